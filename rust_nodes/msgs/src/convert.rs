@@ -1,0 +1,172 @@
+//! Conversions between sensor_msgs and snow_common's image and camera types. Every
+//! `*_from_msg` validates encoding, sizes and step and returns a clear error instead of panicking.
+use crate::msg::sensor_msgs::{CameraInfo, Image};
+use crate::msg::std_msgs::Header;
+use snow_common::{DepthImage, MonoImage, PinholeCamera, RgbImage};
+use std::fmt;
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum ImageError {
+    Encoding { got: String, expected: &'static str },
+    Size { width: u32, height: u32, step: u32, len: usize },
+    Empty,
+}
+
+impl fmt::Display for ImageError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ImageError::Encoding { got, expected } => write!(f, "unsupported encoding '{got}' (expected {expected})"),
+            ImageError::Size { width, height, step, len } => {
+                write!(f, "inconsistent image: {width}x{height}, step {step}, {len} bytes of data")
+            }
+            ImageError::Empty => write!(f, "empty image (0 width or height)"),
+        }
+    }
+}
+impl std::error::Error for ImageError {}
+
+fn check(msg: &Image, bpp: u32) -> Result<(), ImageError> {
+    if msg.width == 0 || msg.height == 0 {
+        return Err(ImageError::Empty);
+    }
+    let size_err = || ImageError::Size { width: msg.width, height: msg.height, step: msg.step, len: msg.data.len() };
+    let row = msg.width.checked_mul(bpp).ok_or_else(size_err)?;
+    let need = (msg.step as u64) * (msg.height as u64);
+    if msg.step < row || (msg.data.len() as u64) < need {
+        return Err(size_err());
+    }
+    Ok(())
+}
+
+/// Rows of `msg` without the step padding.
+fn rows(msg: &Image, bpp: u32) -> impl Iterator<Item = &[u8]> {
+    let row = (msg.width * bpp) as usize;
+    msg.data.chunks(msg.step as usize).take(msg.height as usize).map(move |r| &r[..row])
+}
+
+/// rgb8 or bgr8 -> RGB.
+pub fn rgb_from_msg(msg: &Image) -> Result<RgbImage, ImageError> {
+    let swap = match msg.encoding.as_str() {
+        "rgb8" => false,
+        "bgr8" => true,
+        other => return Err(ImageError::Encoding { got: other.to_string(), expected: "rgb8 or bgr8" }),
+    };
+    check(msg, 3)?;
+    let mut data = Vec::with_capacity((msg.width * msg.height * 3) as usize);
+    for r in rows(msg, 3) {
+        if swap {
+            for p in r.chunks_exact(3) {
+                data.extend_from_slice(&[p[2], p[1], p[0]]);
+            }
+        } else {
+            data.extend_from_slice(r);
+        }
+    }
+    Ok(RgbImage { width: msg.width, height: msg.height, data })
+}
+
+/// mono8 -> grey.
+pub fn mono_from_msg(msg: &Image) -> Result<MonoImage, ImageError> {
+    if msg.encoding != "mono8" && msg.encoding != "8UC1" {
+        return Err(ImageError::Encoding { got: msg.encoding.clone(), expected: "mono8" });
+    }
+    check(msg, 1)?;
+    Ok(MonoImage { width: msg.width, height: msg.height, data: rows(msg, 1).flatten().copied().collect() })
+}
+
+/// 32FC1 metres (or 16UC1 millimetres, as OpenNI drivers publish) -> metres.
+pub fn depth_from_msg(msg: &Image) -> Result<DepthImage, ImageError> {
+    let big = msg.is_bigendian != 0;
+    let data: Vec<f32> = match msg.encoding.as_str() {
+        "32FC1" => {
+            check(msg, 4)?;
+            rows(msg, 4)
+                .flat_map(|r| r.chunks_exact(4))
+                .map(|b| {
+                    let b = [b[0], b[1], b[2], b[3]];
+                    if big { f32::from_be_bytes(b) } else { f32::from_le_bytes(b) }
+                })
+                .collect()
+        }
+        "16UC1" => {
+            check(msg, 2)?;
+            rows(msg, 2)
+                .flat_map(|r| r.chunks_exact(2))
+                .map(|b| {
+                    let v = if big { u16::from_be_bytes([b[0], b[1]]) } else { u16::from_le_bytes([b[0], b[1]]) };
+                    v as f32 * 1e-3
+                })
+                .collect()
+        }
+        other => return Err(ImageError::Encoding { got: other.to_string(), expected: "32FC1 or 16UC1" }),
+    };
+    Ok(DepthImage { width: msg.width, height: msg.height, data })
+}
+
+pub fn rgb_to_msg(img: &RgbImage, header: Header) -> Image {
+    Image { header, height: img.height, width: img.width, encoding: "rgb8".into(), is_bigendian: 0, step: img.width * 3, data: img.data.clone() }
+}
+
+pub fn mono_to_msg(img: &MonoImage, header: Header) -> Image {
+    Image { header, height: img.height, width: img.width, encoding: "mono8".into(), is_bigendian: 0, step: img.width, data: img.data.clone() }
+}
+
+pub fn depth_to_msg(img: &DepthImage, header: Header) -> Image {
+    let data = img.data.iter().flat_map(|v| v.to_le_bytes()).collect();
+    Image { header, height: img.height, width: img.width, encoding: "32FC1".into(), is_bigendian: 0, step: img.width * 4, data }
+}
+
+/// CameraInfo of an ideal pinhole (no distortion; plumb_bob with zero coefficients).
+pub fn camera_info(cam: &PinholeCamera, header: Header) -> CameraInfo {
+    let k = cam.k();
+    CameraInfo {
+        header,
+        height: cam.height,
+        width: cam.width,
+        distortion_model: "plumb_bob".into(),
+        D: vec![0.0; 5],
+        K: k,
+        R: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+        P: [k[0], 0.0, k[2], 0.0, 0.0, k[4], k[5], 0.0, 0.0, 0.0, 1.0, 0.0],
+        ..Default::default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn rgb_bgr_round_trip_and_bad_input() {
+        let mut img = RgbImage::new(4, 2);
+        img.data.iter_mut().enumerate().for_each(|(i, b)| *b = i as u8);
+        let m = rgb_to_msg(&img, Header::default());
+        assert_eq!(rgb_from_msg(&m).unwrap(), img);
+        let mut b = m.clone();
+        b.encoding = "bgr8".into();
+        let back = rgb_from_msg(&b).unwrap();
+        assert_eq!(&back.data[..3], &[2, 1, 0]);
+        let mut bad = m.clone();
+        bad.encoding = "rgba8".into();
+        assert!(matches!(rgb_from_msg(&bad), Err(ImageError::Encoding { .. })));
+        let mut short = m.clone();
+        short.data.truncate(5);
+        assert!(matches!(rgb_from_msg(&short), Err(ImageError::Size { .. })));
+        let mut empty = m.clone();
+        empty.width = 0;
+        assert_eq!(rgb_from_msg(&empty), Err(ImageError::Empty));
+        let mut huge = m;
+        huge.width = u32::MAX;
+        assert!(rgb_from_msg(&huge).is_err());
+    }
+    #[test]
+    fn padded_rows_and_depth() {
+        let m = Image { width: 2, height: 2, step: 8, encoding: "rgb8".into(), data: (0..16).collect(), ..Default::default() };
+        assert_eq!(rgb_from_msg(&m).unwrap().data, vec![0, 1, 2, 3, 4, 5, 8, 9, 10, 11, 12, 13]);
+        let d = DepthImage { width: 2, height: 1, data: vec![1.5, f32::NAN] };
+        let back = depth_from_msg(&depth_to_msg(&d, Header::default())).unwrap();
+        assert_eq!(back.data[0], 1.5);
+        assert!(back.data[1].is_nan());
+        let mm = Image { width: 1, height: 1, step: 2, encoding: "16UC1".into(), data: 1500u16.to_le_bytes().to_vec(), ..Default::default() };
+        assert!((depth_from_msg(&mm).unwrap().data[0] - 1.5).abs() < 1e-6);
+    }
+}
