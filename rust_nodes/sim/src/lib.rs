@@ -3,4 +3,9 @@
 //! with snow slip, driven only by velocity commands. No ROS in this crate: the node and the
 //! CLI wrap it.
 pub mod noise;
+pub mod render;
+pub mod sensors;
+pub mod uav;
+pub mod ugv;
+pub mod weather;
 pub mod world;

@@ -534,7 +534,14 @@ impl World {
     /// Bilinear surface height at (x, y) (clamped at the border).
     #[inline]
     pub fn height(&self, x: f64, y: f64) -> f64 {
-        bilinear(&self.surface, self.n, (x + self.half) / self.res - 0.5, (y + self.half) / self.res - 0.5)
+        let inv = 1.0 / self.res; // constant-folded by the caller's loop in practice
+        bilinear(&self.surface, self.n, (x + self.half) * inv - 0.5, (y + self.half) * inv - 0.5)
+    }
+
+    /// Surface height with a precomputed 1/resolution (the renderer's inner loop).
+    #[inline(always)]
+    pub fn height_fast(&self, x: f64, y: f64, inv_res: f64) -> f64 {
+        bilinear(&self.surface, self.n, (x + self.half) * inv_res - 0.5, (y + self.half) * inv_res - 0.5)
     }
 
     #[inline]
