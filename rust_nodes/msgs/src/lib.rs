@@ -23,7 +23,8 @@ rosrust::rosmsg_include!(
     tf2_msgs / TFMessage,
     rosgraph_msgs / Clock,
     snow_nav_msgs / DriftEvent,
-    snow_nav_msgs / DriftArray
+    snow_nav_msgs / DriftArray,
+    snow_nav_msgs / UgvStatus
 );
 }
 

@@ -1,0 +1,211 @@
+//! The one mapping from snow_sim's outputs to ROS topics and messages, used by `sim_node`
+//! (publishing live) and by `snow_nav sim record` (writing a bag directly).
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use snow_common::{frames, stamp::Stamp};
+use snow_msgs::msg::{geometry_msgs, nav_msgs, sensor_msgs, snow_nav_msgs};
+use snow_msgs::{bag::BagWriter, convert, header};
+use snow_sim::scenario::{Output, Sim, Stamped};
+
+pub mod topics {
+    pub const CLOCK: &str = "/clock";
+    pub const RGB: &str = "/uav/camera/rgb/image_raw";
+    pub const DEPTH: &str = "/uav/camera/depth/image_raw";
+    pub const RGB_INFO: &str = "/uav/camera/rgb/camera_info";
+    pub const DEPTH_INFO: &str = "/uav/camera/depth/camera_info";
+    pub const IMU: &str = "/uav/imu/data";
+    pub const GPS: &str = "/uav/gps/fix";
+    pub const CMD_VEL: &str = "/ugv/cmd_vel";
+    pub const UAV_SETPOINT: &str = "/uav/setpoint";
+    pub const UAV_WAYPOINTS: &str = "/uav/waypoints";
+    pub const SIM_UAV: &str = "/sim/uav/odometry";
+    pub const SIM_UGV: &str = "/sim/ugv/odometry";
+    pub const SIM_UGV_STATUS: &str = "/sim/ugv/status";
+    pub const SIM_CAMERA_POSE: &str = "/sim/camera/pose";
+    pub const SIM_MASK: &str = "/sim/road_mask";
+    pub const SIM_DRIFTS: &str = "/sim/drifts";
+}
+
+/// One message ready to publish or to write to a bag.
+pub enum RosOut {
+    Image(&'static str, sensor_msgs::Image),
+    CameraInfo(&'static str, sensor_msgs::CameraInfo),
+    Imu(sensor_msgs::Imu),
+    Fix(sensor_msgs::NavSatFix),
+    Odom(&'static str, nav_msgs::Odometry),
+    Pose(&'static str, geometry_msgs::PoseStamped),
+    Drifts(snow_nav_msgs::DriftArray),
+    Status(snow_nav_msgs::UgvStatus),
+}
+
+impl RosOut {
+    pub fn topic(&self) -> &'static str {
+        match self {
+            RosOut::Image(t, _) | RosOut::CameraInfo(t, _) | RosOut::Odom(t, _) | RosOut::Pose(t, _) => t,
+            RosOut::Imu(_) => topics::IMU,
+            RosOut::Fix(_) => topics::GPS,
+            RosOut::Drifts(_) => topics::SIM_DRIFTS,
+            RosOut::Status(_) => topics::SIM_UGV_STATUS,
+        }
+    }
+
+    pub fn write(&self, bag: &mut BagWriter, time_ns: u64) -> anyhow::Result<()> {
+        let t = self.topic();
+        match self {
+            RosOut::Image(_, m) => bag.write(t, time_ns, m),
+            RosOut::CameraInfo(_, m) => bag.write(t, time_ns, m),
+            RosOut::Imu(m) => bag.write(t, time_ns, m),
+            RosOut::Fix(m) => bag.write(t, time_ns, m),
+            RosOut::Odom(_, m) => bag.write(t, time_ns, m),
+            RosOut::Pose(_, m) => bag.write(t, time_ns, m),
+            RosOut::Drifts(m) => bag.write_latched(t, time_ns, m),
+            RosOut::Status(m) => bag.write(t, time_ns, m),
+        }
+    }
+}
+
+fn quat(q: &UnitQuaternion<f64>) -> geometry_msgs::Quaternion {
+    geometry_msgs::Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+}
+fn point(v: &Vector3<f64>) -> geometry_msgs::Point {
+    geometry_msgs::Point { x: v.x, y: v.y, z: v.z }
+}
+fn vec3(v: &Vector3<f64>) -> geometry_msgs::Vector3 {
+    geometry_msgs::Vector3 { x: v.x, y: v.y, z: v.z }
+}
+fn diag3(v: [f64; 3]) -> [f64; 9] {
+    [v[0], 0.0, 0.0, 0.0, v[1], 0.0, 0.0, 0.0, v[2]]
+}
+
+pub fn pose_msg(p: &Isometry3<f64>) -> geometry_msgs::Pose {
+    geometry_msgs::Pose { position: point(&p.translation.vector), orientation: quat(&p.rotation) }
+}
+
+/// Convert one step's outputs. `with_truth` = include the /sim/ ground truth topics.
+pub fn to_ros(sim: &Sim, s: &Stamped, with_truth: bool) -> Vec<RosOut> {
+    let st = Stamp::from_secs(s.t);
+    let mut out = Vec::new();
+    match &s.out {
+        Output::Imu(i) => {
+            let [vr, vp, vy] = i.var_orientation;
+            out.push(RosOut::Imu(sensor_msgs::Imu {
+                header: header(st, frames::UAV_IMU),
+                orientation: quat(&i.orientation),
+                orientation_covariance: diag3([vr, vp, vy]),
+                angular_velocity: vec3(&i.angular_velocity),
+                angular_velocity_covariance: diag3([i.var_gyro; 3]),
+                linear_acceleration: vec3(&i.linear_acceleration),
+                linear_acceleration_covariance: diag3([i.var_accel; 3]),
+            }));
+        }
+        Output::Gps(f) => {
+            out.push(RosOut::Fix(sensor_msgs::NavSatFix {
+                header: header(st, frames::UAV_GPS),
+                status: sensor_msgs::NavSatStatus { status: sensor_msgs::NavSatStatus::STATUS_FIX, service: sensor_msgs::NavSatStatus::SERVICE_GPS },
+                latitude: f.position.lat_deg,
+                longitude: f.position.lon_deg,
+                altitude: f.position.alt_m,
+                position_covariance: diag3(f.var),
+                position_covariance_type: sensor_msgs::NavSatFix::COVARIANCE_TYPE_DIAGONAL_KNOWN,
+            }));
+        }
+        Output::Camera(c) => {
+            let h = header(st, frames::UAV_CAMERA_OPTICAL);
+            out.push(RosOut::Image(topics::RGB, convert::rgb_to_msg(&c.frame.rgb, h.clone())));
+            out.push(RosOut::Image(topics::DEPTH, convert::depth_to_msg(&c.frame.depth, h.clone())));
+            let info = convert::camera_info(&sim.renderer.cam, h.clone());
+            out.push(RosOut::CameraInfo(topics::RGB_INFO, info.clone()));
+            out.push(RosOut::CameraInfo(topics::DEPTH_INFO, info));
+            if with_truth {
+                out.push(RosOut::Image(topics::SIM_MASK, convert::mono_to_msg(&c.frame.mask, h)));
+                out.push(RosOut::Pose(topics::SIM_CAMERA_POSE, geometry_msgs::PoseStamped { header: header(st, frames::MAP), pose: pose_msg(&c.world_from_optical) }));
+            }
+        }
+        Output::Truth(t) if with_truth => {
+            let u = &t.uav;
+            let body = frames::pose(u.p, u.roll, u.pitch, u.yaw);
+            let v_body = body.rotation.inverse() * u.v;
+            out.push(RosOut::Odom(topics::SIM_UAV, nav_msgs::Odometry {
+                header: header(st, frames::MAP),
+                child_frame_id: frames::UAV_BASE.into(),
+                pose: geometry_msgs::PoseWithCovariance { pose: pose_msg(&body), covariance: [0.0; 36] },
+                twist: geometry_msgs::TwistWithCovariance {
+                    twist: geometry_msgs::Twist { linear: vec3(&v_body), angular: vec3(&u.omega) },
+                    covariance: [0.0; 36],
+                },
+            }));
+            let g = &t.ugv;
+            let gp = frames::pose(Vector3::new(g.x, g.y, g.z), 0.0, 0.0, g.yaw);
+            out.push(RosOut::Odom(topics::SIM_UGV, nav_msgs::Odometry {
+                header: header(st, frames::MAP),
+                child_frame_id: frames::UGV_BASE.into(),
+                pose: geometry_msgs::PoseWithCovariance { pose: pose_msg(&gp), covariance: [0.0; 36] },
+                twist: geometry_msgs::TwistWithCovariance {
+                    twist: geometry_msgs::Twist {
+                        linear: geometry_msgs::Vector3 { x: g.speed, y: g.lateral_speed, z: 0.0 },
+                        angular: geometry_msgs::Vector3 { x: 0.0, y: 0.0, z: g.yaw_rate },
+                    },
+                    covariance: [0.0; 36],
+                },
+            }));
+            out.push(RosOut::Status(snow_nav_msgs::UgvStatus {
+                header: header(st, frames::MAP),
+                stuck: g.stuck,
+                collided: g.collided,
+                on_road: sim.world.road_edge_distance(g.x, g.y) < 0.0,
+                drift_depth: sim.world.drift_depth(g.x, g.y) as f32,
+                wheel_speed: g.wheel_speed as f32,
+                ground_speed: g.speed as f32,
+            }));
+        }
+        Output::Drifts(ds) if with_truth => {
+            let t = s.t - sim.cfg.time_offset_s;
+            let drifts = ds
+                .iter()
+                .map(|(d, h)| {
+                    let state = if d.is_initial() {
+                        snow_nav_msgs::DriftEvent::STATE_PRESENT
+                    } else if t < d.start_time {
+                        snow_nav_msgs::DriftEvent::STATE_SCHEDULED
+                    } else if *h < d.full_height {
+                        snow_nav_msgs::DriftEvent::STATE_FORMING
+                    } else {
+                        snow_nav_msgs::DriftEvent::STATE_FORMED
+                    };
+                    snow_nav_msgs::DriftEvent {
+                        id: d.id,
+                        center: geometry_msgs::Point { x: d.x, y: d.y, z: sim.world.ground_height(d.x, d.y) },
+                        radius_major: d.r_major as f32,
+                        radius_minor: d.r_minor as f32,
+                        yaw: d.yaw as f32,
+                        full_height: d.full_height as f32,
+                        current_height: *h as f32,
+                        start_time: d.start_time + sim.cfg.time_offset_s,
+                        growth_duration: d.growth_s,
+                        on_road: d.on_road,
+                        state,
+                    }
+                })
+                .collect();
+            out.push(RosOut::Drifts(snow_nav_msgs::DriftArray { header: header(st, frames::MAP), drifts }));
+        }
+        _ => {}
+    }
+    out
+}
+
+/// Record a scenario straight to a bag (no master): every topic of `to_ros` at its stamp.
+/// `progress` gets the scenario time after each step.
+pub fn record(sim: &mut Sim, bag: &mut BagWriter, duration_s: f64, with_truth: bool, progress: &mut dyn FnMut(f64)) -> anyhow::Result<u64> {
+    let mut n = 0;
+    while sim.time() < duration_s - 1e-9 {
+        for s in sim.step() {
+            let ns = Stamp::from_secs(s.t).nanos();
+            for m in to_ros(sim, &s, with_truth) {
+                m.write(bag, ns)?;
+                n += 1;
+            }
+        }
+        progress(sim.time());
+    }
+    Ok(n)
+}

@@ -1,0 +1,31 @@
+//! The paper's premise, measured: Otsu thresholding of the grey image cannot find the road
+//! under snow. On the default held-out test set (300 images, seeds 10000..10075 x 4 frames,
+//! harder weather) its road IoU must stay below 0.6, even with the polarity chosen per image
+//! in Otsu's favour.
+use snow_seg::metrics::Confusion;
+use snow_seg::otsu::{segment, Polarity};
+use snow_sim::dataset::{frames_for_seeds, DatasetConfig, TEST_FRAMES_PER_SEED, TEST_SEEDS};
+
+#[test]
+fn otsu_road_iou_below_0_6_on_default_held_out_set() {
+    let cfg = DatasetConfig { frames_per_seed: TEST_FRAMES_PER_SEED, weather: "test".into(), ..Default::default() };
+    let seeds: Vec<u64> = TEST_SEEDS.collect();
+    let frames = frames_for_seeds(&seeds, &cfg, &|| {}).unwrap();
+    assert_eq!(frames.len(), 300);
+    let mut total = Confusion::default();
+    let mut road_px = 0u64;
+    for f in &frames {
+        let best = [Polarity::Dark, Polarity::Bright]
+            .iter()
+            .map(|&p| Confusion::of(&segment(&f.rgb, p), &f.mask))
+            .max_by(|a, b| a.iou().partial_cmp(&b.iou()).unwrap())
+            .unwrap();
+        total.add(&best);
+        road_px += f.mask.data.iter().filter(|&&m| m == 255).count() as u64;
+    }
+    let iou = total.iou();
+    eprintln!("otsu road IoU {iou:.3} over {} images ({} road pixels)", frames.len(), road_px);
+    assert!(road_px > 300 * 320 * 240 / 20, "the test set must show the road");
+    assert!(iou < 0.6, "Otsu road IoU {iou:.3} >= 0.6: the simulator makes the task too easy");
+    assert!(iou > 0.02, "IoU {iou} suspiciously low: masks or images broken?");
+}
