@@ -1,1 +1,288 @@
-fn main(){}
+//! snow_nav: the one command line for offline jobs (simulate, export, record, evaluate,
+//! benchmark, fixtures). Evaluations print a table, or with --json one JSON object on stdout.
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::json;
+use snow_common::seed::parse_range;
+use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
+use std::path::{Path, PathBuf};
+
+mod report;
+
+#[derive(Parser)]
+#[command(name = "snow_nav", version, about = "snow_nav offline jobs: simulator, datasets, bags, evaluation, benchmarks")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// The simulator: export datasets, record bags, pictures, its default config.
+    #[command(subcommand)]
+    Sim(SimCmd),
+    /// Evaluations on held-out seeds.
+    #[command(subcommand)]
+    Eval(EvalCmd),
+    /// Benchmarks.
+    #[command(subcommand)]
+    Bench(BenchCmd),
+    /// Regenerate the fixture bags of tests/fixtures (or --check them).
+    Fixtures {
+        #[arg(long, default_value = "tests/fixtures")]
+        dir: PathBuf,
+        /// Regenerate into a temporary directory and compare message by message.
+        #[arg(long)]
+        check: bool,
+    },
+}
+
+#[derive(Args, Clone)]
+struct CameraArgs {
+    #[arg(long, default_value_t = 320)]
+    width: u32,
+    #[arg(long, default_value_t = 240)]
+    height: u32,
+}
+
+#[derive(Subcommand)]
+enum SimCmd {
+    /// Export a dataset: images/ (RGB PNG), depth/ (16-bit PNG, mm), masks/ (road = 255),
+    /// labels/ (UGV boxes, YOLO txt), meta.jsonl (poses, K, weather) and data.yaml.
+    Export {
+        #[arg(long, default_value = "0..95")]
+        seeds: String,
+        /// mixed (training distribution), test (held-out cycle), or a preset.
+        #[arg(long, default_value = "mixed")]
+        weather: String,
+        #[arg(long, default_value_t = 1)]
+        frames_per_seed: u32,
+        #[command(flatten)]
+        camera: CameraArgs,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Run a scenario and write every topic straight to a rosbag (no master needed).
+    Record {
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value = "default")]
+        scenario: String,
+        #[arg(long, default_value = "clear")]
+        weather: String,
+        #[arg(long, default_value_t = 20.0)]
+        duration: f64,
+        #[arg(long, default_value_t = 10.0)]
+        camera_rate: f64,
+        #[command(flatten)]
+        camera: CameraArgs,
+        /// IMU, GPS and truth only.
+        #[arg(long)]
+        no_camera: bool,
+        /// Leave out the /sim/ ground-truth topics.
+        #[arg(long)]
+        no_truth: bool,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// One frame's RGB, depth and road mask side by side as a PNG.
+    Picture {
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value = "clear")]
+        weather: String,
+        #[command(flatten)]
+        camera: CameraArgs,
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print the default scenario configuration (YAML; the documented defaults).
+    Config {
+        #[arg(long, default_value = "default")]
+        scenario: String,
+    },
+    /// Summarise a recorded bag: topics, counts, rates, a picture, Otsu on the fly.
+    Report {
+        #[arg(long)]
+        bag: PathBuf,
+        #[arg(long)]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum EvalCmd {
+    /// Otsu thresholding of the grey image against the ground-truth road mask.
+    Otsu {
+        #[arg(long, default_value = "10000..10075")]
+        seeds: String,
+        /// test (the held-out cycle of conditions), mixed, or a preset.
+        #[arg(long, default_value = "test")]
+        weather: String,
+        #[arg(long, default_value_t = 4)]
+        frames_per_seed: u32,
+        #[command(flatten)]
+        camera: CameraArgs,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+enum BenchCmd {
+    /// RGB-D rendering speed on one core (frames per second).
+    Render {
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[arg(long, default_value = "clear")]
+        weather: String,
+        #[arg(long, default_value_t = 60)]
+        frames: u32,
+        #[command(flatten)]
+        camera: CameraArgs,
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+pub fn progress(n: u64, what: &str, quiet: bool) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(n);
+    pb.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} ({eta})").unwrap().progress_chars("=> "));
+    pb.set_message(what.to_string());
+    pb
+}
+
+fn seeds(s: &str) -> Result<Vec<u64>> {
+    parse_range(s).map_err(anyhow::Error::msg)
+}
+
+fn dataset_cfg(weather: &str, fps: u32, cam: &CameraArgs) -> Result<DatasetConfig> {
+    if cam.width < 16 || cam.height < 16 {
+        bail!("camera must be at least 16x16");
+    }
+    let mut c = DatasetConfig { weather: weather.into(), frames_per_seed: fps, ..Default::default() };
+    c.camera.width = cam.width;
+    c.camera.height = cam.height;
+    Ok(c)
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Sim(SimCmd::Export { seeds: s, weather, frames_per_seed, camera, out }) => {
+            let seeds = seeds(&s)?;
+            let cfg = dataset_cfg(&weather, frames_per_seed, &camera)?;
+            let pb = progress(seeds.len() as u64, "exporting seeds", false);
+            let frames = frames_for_seeds(&seeds, &cfg, &|| pb.inc(1)).map_err(anyhow::Error::msg)?;
+            pb.finish_and_clear();
+            for d in ["images", "depth", "masks", "labels"] {
+                std::fs::create_dir_all(out.join(d))?;
+            }
+            let mut meta = String::new();
+            for f in &frames {
+                let name = format!("s{:06}_f{:02}", f.meta.seed, f.meta.index);
+                f.rgb.save_png(&out.join("images").join(format!("{name}.png")))?;
+                f.depth.save_png_mm(&out.join("depth").join(format!("{name}.png")))?;
+                f.mask.save_png(&out.join("masks").join(format!("{name}.png")))?;
+                std::fs::write(out.join("labels").join(format!("{name}.txt")), f.yolo_label())?;
+                meta.push_str(&serde_json::to_string(&json!({"name": name, "meta": f.meta}))?);
+                meta.push('\n');
+            }
+            std::fs::write(out.join("meta.jsonl"), meta)?;
+            let abs = std::fs::canonicalize(&out)?;
+            std::fs::write(out.join("data.yaml"), format!("# YOLOv5 dataset (snow_nav sim export --seeds {s} --weather {weather})\npath: {}\ntrain: images\nval: images\nnames:\n  0: ugv\n", abs.display()))?;
+            eprintln!("wrote {} frames to {}", frames.len(), out.display());
+        }
+        Cmd::Sim(SimCmd::Record { seed, scenario, weather, duration, camera_rate, camera, no_camera, no_truth, out }) => {
+            let mut cfg = snow_sim::scenario::ScenarioConfig::named(&scenario).map_err(anyhow::Error::msg)?;
+            cfg.weather = weather;
+            cfg.camera.width = camera.width;
+            cfg.camera.height = camera.height;
+            cfg.camera.rate_hz = camera_rate;
+            let mut sim = snow_sim::scenario::Sim::new(seed, cfg).map_err(anyhow::Error::msg)?;
+            sim.set_render(!no_camera);
+            let mut bag = snow_msgs::bag::BagWriter::create(&out)?;
+            let pb = progress((duration * 10.0).round() as u64, "recording", false);
+            let n = snow_sim_node::record(&mut sim, &mut bag, duration, !no_truth, &mut |t| pb.set_position((t * 10.0) as u64))?;
+            bag.finish()?;
+            pb.finish_and_clear();
+            eprintln!("wrote {n} messages ({duration} s of sim time) to {}", out.display());
+        }
+        Cmd::Sim(SimCmd::Picture { seed, weather, camera, out }) => {
+            let img = report::picture(seed, &weather, camera.width, camera.height)?;
+            img.save_png(&out)?;
+            eprintln!("wrote {}", out.display());
+        }
+        Cmd::Sim(SimCmd::Config { scenario }) => {
+            let cfg = snow_sim::scenario::ScenarioConfig::named(&scenario).map_err(anyhow::Error::msg)?;
+            print!("{}", serde_yaml_string(&cfg)?);
+        }
+        Cmd::Sim(SimCmd::Report { bag, out, json }) => report::bag_report(&bag, &out, json)?,
+        Cmd::Eval(EvalCmd::Otsu { seeds: s, weather, frames_per_seed, camera, json }) => {
+            let seeds = seeds(&s)?;
+            let cfg = dataset_cfg(&weather, frames_per_seed, &camera)?;
+            let r = report::eval_otsu(&seeds, &cfg, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                report::print_otsu_table(&r);
+            }
+        }
+        Cmd::Bench(BenchCmd::Render { seed, weather, frames, camera, json }) => {
+            let r = report::bench_render(seed, &weather, frames, camera.width, camera.height)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("render {}x{} ({}): {:.1} frames/s on one core, median {:.2} ms/frame over {} frames",
+                    camera.width, camera.height, weather, r["render_fps"].as_f64().unwrap(), r["ms_per_frame_median"].as_f64().unwrap(), frames);
+            }
+        }
+        Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
+    }
+    Ok(())
+}
+
+fn serde_yaml_string<T: serde::Serialize>(v: &T) -> Result<String> {
+    Ok(serde_yaml::to_string(v)?)
+}
+
+fn fixtures(dir: &Path, check: bool) -> Result<()> {
+    use snow_msgs::bag::read_messages;
+    let tmp = std::env::temp_dir().join(format!("snow_nav_fixtures_{}", std::process::id()));
+    let target = if check { tmp.clone() } else { dir.to_path_buf() };
+    std::fs::create_dir_all(&target)?;
+    let mut bad = 0;
+    for f in snow_sim_node::FIXTURES {
+        let path = target.join(f.file);
+        let n = f.write(&path).with_context(|| format!("writing {}", path.display()))?;
+        let size = std::fs::metadata(&path)?.len();
+        eprintln!("{}: {n} messages, {:.2} MB ({})", f.file, size as f64 / 1e6, f.what);
+        if size > 5_000_000 {
+            bail!("{} is {size} bytes: fixtures must stay under 5 MB", f.file);
+        }
+        if check {
+            let a = read_messages(&dir.join(f.file), None)?;
+            let b = read_messages(&path, None)?;
+            if a != b {
+                let first = a.iter().zip(&b).position(|(x, y)| x != y);
+                eprintln!("{}: DIFFERS from the committed bag ({} vs {} messages, first difference at {:?})", f.file, a.len(), b.len(), first);
+                bad += 1;
+            } else {
+                eprintln!("{}: identical to the committed bag ({} messages)", f.file, a.len());
+            }
+        }
+    }
+    if check {
+        std::fs::remove_dir_all(&tmp).ok();
+        if bad > 0 {
+            bail!("{bad} fixture(s) differ: run `snow_nav fixtures` and commit them if the change is intended");
+        }
+    }
+    Ok(())
+}

@@ -1,1 +1,38 @@
-fn main(){}
+//! otsu_node: the Otsu baseline road segmenter. Subscribes `image` (rgb8/bgr8; remap it to
+//! the camera), publishes `road_mask_otsu` (mono8, 255 = road, the input's header).
+//! Parameters: ~polarity "dark" (road is the darker class) or "bright".
+use rosrust::{ros_err_throttle, ros_info};
+use snow_msgs::msg::sensor_msgs::Image;
+use snow_seg_node::OtsuFilter;
+use std::sync::Mutex;
+
+fn main() {
+    rosrust::init("otsu_segmentation");
+    let polarity = rosrust::param("~polarity").and_then(|p| p.get::<String>().ok()).unwrap_or_else(|| "dark".into());
+    let polarity = match polarity.parse() {
+        Ok(p) => p,
+        Err(e) => {
+            rosrust::ros_fatal!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let publisher = rosrust::publish::<Image>("road_mask_otsu", 2).unwrap();
+    let filter = Mutex::new(OtsuFilter::new(polarity));
+    // queue of 1: when segmentation is slower than the camera, only the newest frame is kept
+    let _sub = rosrust::subscribe("image", 1, move |msg: Image| {
+        let r = filter.lock().unwrap().process(&msg);
+        match r {
+            Ok(mask) => {
+                if let Err(e) = publisher.send(mask) {
+                    ros_err_throttle!(5.0, "publish failed: {e}");
+                }
+            }
+            Err(e) => {
+                ros_err_throttle!(2.0, "{e}");
+            }
+        }
+    })
+    .unwrap();
+    ros_info!("otsu_segmentation: polarity {:?}, listening", polarity);
+    rosrust::spin();
+}

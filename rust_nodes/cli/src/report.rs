@@ -1,0 +1,213 @@
+//! The CLI's jobs that do more than call a library: evaluation tables, the render benchmark,
+//! pictures and the bag report.
+use anyhow::{bail, Result};
+use nalgebra::Vector3;
+use serde_json::{json, Value};
+use snow_common::{frames, image::hstack, PinholeCamera, RgbImage};
+use snow_msgs::bag::read_messages;
+use snow_msgs::convert::{depth_from_msg, mono_from_msg, rgb_from_msg};
+use snow_msgs::msg::{sensor_msgs::Image, snow_nav_msgs::DriftArray};
+use snow_seg::metrics::Confusion;
+use snow_seg::otsu::{segment, Polarity};
+use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
+use snow_sim::render::Renderer;
+use snow_sim::weather::Weather;
+use snow_sim::world::{World, WorldConfig};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+/// RGB | depth | mask of one frame over the main road, for the README.
+pub fn picture(seed: u64, weather: &str, w: u32, h: u32) -> Result<RgbImage> {
+    let world = World::generate(seed, &WorldConfig::default());
+    let wx = Weather::for_condition(weather, seed).map_err(anyhow::Error::msg)?;
+    let mut r = Renderer::new(PinholeCamera::from_hfov(w, h, 70.0));
+    let (p, hd) = world.roads[0].at(world.roads[0].length() * 0.4);
+    let alt = 25.0;
+    let pose = frames::pose(Vector3::new(p[0] + 2.0, p[1], world.ground_height(p[0], p[1]) + alt), 0.0, 0.0, hd) * frames::base_to_optical();
+    let ugv = snow_sim::render::UgvShape { x: p[0] - 4.0 * hd.cos(), y: p[1] - 4.0 * hd.sin(), z: world.height(p[0], p[1]), yaw: hd };
+    let f = r.render(&world, &pose, &wx, Some(&ugv), seed);
+    let d = f.depth.colorize(alt as f32 - 10.0, alt as f32 + 6.0);
+    Ok(hstack(&[&f.rgb, &d, &RgbImage::from(&f.mask)], 6))
+}
+
+pub fn eval_otsu(seeds: &[u64], cfg: &DatasetConfig, quiet: bool) -> Result<Value> {
+    let pb = crate::progress(seeds.len() as u64, "rendering held-out frames", quiet);
+    let frames = frames_for_seeds(seeds, cfg, &|| pb.inc(1)).map_err(anyhow::Error::msg)?;
+    pb.finish_and_clear();
+    let mut total = Confusion::default();
+    let mut per: BTreeMap<String, (Confusion, usize)> = BTreeMap::new();
+    for f in &frames {
+        // the polarity that suits Otsu best, per image: a generous baseline
+        let best = [Polarity::Dark, Polarity::Bright]
+            .iter()
+            .map(|&p| Confusion::of(&segment(&f.rgb, p), &f.mask))
+            .max_by(|a, b| a.iou().partial_cmp(&b.iou()).unwrap())
+            .unwrap();
+        total.add(&best);
+        let e = per.entry(f.meta.weather.clone()).or_default();
+        e.0.add(&best);
+        e.1 += 1;
+    }
+    let per_condition: serde_json::Map<String, Value> = per
+        .iter()
+        .map(|(k, (c, n))| (k.clone(), json!({"otsu_road_iou": c.iou(), "otsu_pixel_accuracy": c.accuracy(), "n_images": n})))
+        .collect();
+    Ok(json!({
+        "otsu_road_iou": total.iou(),
+        "otsu_pixel_accuracy": total.accuracy(),
+        "otsu_f1": total.f1(),
+        "n_images": frames.len(),
+        "seeds": format!("{}..{}", seeds.first().unwrap_or(&0), seeds.last().map(|s| s + 1).unwrap_or(0)),
+        "weather": cfg.weather,
+        "per_condition": per_condition,
+    }))
+}
+
+pub fn print_otsu_table(r: &Value) {
+    println!("Otsu baseline (best polarity per image) vs ground-truth road mask");
+    println!("{:<14} {:>8} {:>10} {:>8}", "condition", "images", "road IoU", "acc");
+    for (k, v) in r["per_condition"].as_object().unwrap() {
+        println!("{:<14} {:>8} {:>10.3} {:>8.3}", k, v["n_images"], v["otsu_road_iou"].as_f64().unwrap(), v["otsu_pixel_accuracy"].as_f64().unwrap());
+    }
+    println!("{:<14} {:>8} {:>10.3} {:>8.3}", "all", r["n_images"], r["otsu_road_iou"].as_f64().unwrap(), r["otsu_pixel_accuracy"].as_f64().unwrap());
+}
+
+/// Render `frames` frames flying along the main road; one thread; the first frame (which
+/// also builds the shadow map) is not counted.
+pub fn bench_render(seed: u64, weather: &str, frames: u32, w: u32, h: u32) -> Result<Value> {
+    if frames < 2 {
+        bail!("need at least 2 frames");
+    }
+    let world = World::generate(seed, &WorldConfig::default());
+    let wx = Weather::for_condition(weather, seed).map_err(anyhow::Error::msg)?;
+    let mut r = Renderer::new(PinholeCamera::from_hfov(w, h, 70.0));
+    let len = world.roads[0].length();
+    let mut ms = Vec::new();
+    for i in 0..=frames {
+        let (p, hd) = world.roads[0].at(len * (0.2 + 0.6 * i as f64 / frames as f64));
+        let pose = frames::pose(Vector3::new(p[0], p[1], world.ground_height(p[0], p[1]) + 25.0), 0.03, -0.02, hd) * frames::base_to_optical();
+        let ugv = snow_sim::render::UgvShape { x: p[0], y: p[1], z: world.height(p[0], p[1]), yaw: hd };
+        let t = Instant::now();
+        let f = r.render(&world, &pose, &wx, Some(&ugv), i as u64);
+        let dt = t.elapsed().as_secs_f64() * 1e3;
+        std::hint::black_box(&f);
+        if i > 0 {
+            ms.push(dt);
+        }
+    }
+    ms.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    let med = ms[ms.len() / 2];
+    Ok(json!({
+        "render_fps": 1000.0 / med,
+        "ms_per_frame_median": med,
+        "ms_per_frame_min": ms[0],
+        "ms_per_frame_max": ms[ms.len() - 1],
+        "frames": frames,
+        "width": w,
+        "height": h,
+        "weather": weather,
+        "threads": 1,
+    }))
+}
+
+/// Topics, counts and rates of a bag, a picture of its first camera frame, and the Otsu
+/// baseline's IoU against /sim/road_mask on every frame.
+pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
+    std::fs::create_dir_all(out)?;
+    let msgs = read_messages(bag, None)?;
+    let mut topics: BTreeMap<String, (String, usize, u64, u64)> = BTreeMap::new();
+    for m in &msgs {
+        let e = topics.entry(m.topic.clone()).or_insert((m.msg_type.clone(), 0, u64::MAX, 0));
+        e.1 += 1;
+        e.2 = e.2.min(m.time_ns);
+        e.3 = e.3.max(m.time_ns);
+    }
+    let mut masks: BTreeMap<u64, Image> = BTreeMap::new();
+    for m in msgs.iter().filter(|m| m.topic == "/sim/road_mask") {
+        let im: Image = m.decode()?;
+        masks.insert(im.header.stamp.nanos() as u64, im);
+    }
+    let mut otsu = Confusion::default();
+    let mut n_frames = 0;
+    let mut picture = None;
+    let depths: BTreeMap<u64, Image> = msgs
+        .iter()
+        .filter(|m| m.topic == "/uav/camera/depth/image_raw")
+        .filter_map(|m| m.decode::<Image>().ok())
+        .map(|i| (i.header.stamp.nanos() as u64, i))
+        .collect();
+    for m in msgs.iter().filter(|m| m.topic == "/uav/camera/rgb/image_raw") {
+        let im: Image = m.decode()?;
+        let st = im.header.stamp.nanos() as u64;
+        let rgb = rgb_from_msg(&im)?;
+        if let Some(mask) = masks.get(&st) {
+            let truth = mono_from_msg(mask)?;
+            let best = [Polarity::Dark, Polarity::Bright]
+                .iter()
+                .map(|&p| Confusion::of(&segment(&rgb, p), &truth))
+                .max_by(|a, b| a.iou().partial_cmp(&b.iou()).unwrap())
+                .unwrap();
+            otsu.add(&best);
+            n_frames += 1;
+            if picture.is_none() {
+                if let Some(d) = depths.get(&st) {
+                    let depth = depth_from_msg(d)?;
+                    let mut v: Vec<f32> = depth.data.iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
+                    v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+                    let med = v.get(v.len() / 2).copied().unwrap_or(25.0);
+                    let dc = depth.colorize(med - 10.0, med + 6.0);
+                    picture = Some(hstack(&[&rgb, &dc, &RgbImage::from(&truth)], 6));
+                }
+            }
+        }
+    }
+    if let Some(p) = &picture {
+        p.save_png(&out.join("frame.png"))?;
+    }
+    let drifts = msgs
+        .iter()
+        .filter(|m| m.topic == "/sim/drifts")
+        .last()
+        .map(|m| m.decode::<DriftArray>())
+        .transpose()?;
+    let forming = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.state >= 2).count());
+    let topic_json: serde_json::Map<String, Value> = topics
+        .iter()
+        .map(|(t, (ty, n, a, b))| {
+            let span = (*b as f64 - *a as f64) * 1e-9;
+            let rate = if *n > 1 && span > 0.0 { (*n - 1) as f64 / span } else { 0.0 };
+            (t.clone(), json!({"type": ty, "count": n, "rate_hz": rate}))
+        })
+        .collect();
+    let r = json!({
+        "bag": bag.display().to_string(),
+        "messages": msgs.len(),
+        "topics": topic_json,
+        "camera_frames": n_frames,
+        "otsu_road_iou": if n_frames > 0 { Some(otsu.iou()) } else { None },
+        "drifts_total": drifts.as_ref().map_or(0, |d| d.drifts.len()),
+        "drifts_formed_during_run": forming,
+    });
+    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&r)?)?;
+    let mut md = String::from("# snow_nav simulator run\n\n");
+    md.push_str(&format!("Bag: `{}` ({} messages)\n\n| topic | type | messages | rate (Hz, sim time) |\n|---|---|---|---|\n", bag.display(), msgs.len()));
+    for (t, v) in &topic_json {
+        md.push_str(&format!("| {} | {} | {} | {:.2} |\n", t, v["type"].as_str().unwrap(), v["count"], v["rate_hz"].as_f64().unwrap()));
+    }
+    md.push_str(&format!(
+        "\nCamera frames: {n_frames}. Otsu baseline road IoU on them (best polarity per frame): {}.\n\nDrifts: {} in the scenario, {} formed on the road during the run.\n\n",
+        r["otsu_road_iou"].as_f64().map_or("n/a".into(), |v| format!("{v:.3}")),
+        r["drifts_total"], forming
+    ));
+    if picture.is_some() {
+        md.push_str("![first frame: RGB, depth, ground-truth road mask](frame.png)\n");
+    }
+    std::fs::write(out.join("report.md"), md)?;
+    if json_out {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        eprintln!("wrote {}/report.md, report.json{}", out.display(), if picture.is_some() { ", frame.png" } else { "" });
+    }
+    Ok(())
+}
