@@ -174,7 +174,9 @@ impl BagWriter {
         field(&mut h, "op", &[OP_MSG_DATA]);
         field(&mut h, "conn", &id.to_le_bytes());
         field(&mut h, "time", &time_bytes(time_ns));
-        let data = msg.encode_vec()?;
+        // plain ROS serialisation: RosMsg::encode_vec would add a 4-byte length prefix
+        let mut data = Vec::with_capacity(256);
+        msg.encode(&mut data)?;
         record(&mut self.chunk, &h, &data);
         self.chunk_index.entry(id).or_default().push((time_ns, offset));
         self.chunk_start = self.chunk_start.min(time_ns);
@@ -268,7 +270,13 @@ impl BagMessage {
         if self.msg_type != T::msg_type() {
             bail!("{} carries {}, not {}", self.topic, self.msg_type, T::msg_type());
         }
-        Ok(T::decode_slice(&self.data)?)
+        // bag payloads carry no length prefix (unlike RosMsg::decode_slice's input)
+        let mut cur = std::io::Cursor::new(&self.data[..]);
+        let m = T::decode(&mut cur).with_context(|| format!("decoding {} on {}", self.msg_type, self.topic))?;
+        if cur.position() as usize != self.data.len() {
+            bail!("{} on {}: {} trailing bytes after the message", self.msg_type, self.topic, self.data.len() - cur.position() as usize);
+        }
+        Ok(m)
     }
 }
 
@@ -292,7 +300,7 @@ fn check_complete(path: &Path) -> Result<()> {
         i += 4 + flen;
     }
     match index_pos {
-        Some(p) if p >= 13 + 4096 && (p as usize) < data.len() => Ok(()),
+        Some(p) if p >= 13 + 4096 && (p as usize) <= data.len() => Ok(()),
         Some(_) => bail!(
             "{}: bag is truncated or was never closed (index missing); try `rosbag reindex`",
             path.display()
@@ -306,6 +314,18 @@ pub fn read_messages(path: &Path, topics: Option<&[&str]>) -> Result<Vec<BagMess
     use rosbag::{ChunkRecord, MessageRecord, RosBag};
     check_complete(path)?;
     let bag = RosBag::new(path).with_context(|| format!("opening {}", path.display()))?;
+    // the index section must be whole too (a cut there leaves the chunks readable)
+    let mut chunk_infos = 0u32;
+    for rec in bag.index_records() {
+        match rec {
+            Ok(rosbag::IndexRecord::ChunkInfo(_)) => chunk_infos += 1,
+            Ok(_) => {}
+            Err(e) => bail!("{}: bag is truncated or corrupt in its index ({e}); try `rosbag reindex`", path.display()),
+        }
+    }
+    if chunk_infos != bag.get_chunk_count() {
+        bail!("{}: bag is truncated: index lists {chunk_infos} of {} chunks", path.display(), bag.get_chunk_count());
+    }
     let mut conns: BTreeMap<u32, (String, String)> = BTreeMap::new();
     let mut out = Vec::new();
     for rec in bag.chunk_records() {

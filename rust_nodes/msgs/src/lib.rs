@@ -37,3 +37,9 @@ pub fn ros_time(s: snow_common::stamp::Stamp) -> Time {
 pub fn header(stamp: snow_common::stamp::Stamp, frame_id: &str) -> msg::std_msgs::Header {
     msg::std_msgs::Header { seq: 0, stamp: ros_time(stamp), frame_id: frame_id.to_string() }
 }
+
+/// Route the `log` crate's records (rosrust reports connection failures there) to stderr,
+/// warnings and up unless RUST_LOG says otherwise. Call once at node start.
+pub fn init_logging() {
+    let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).format_timestamp_millis().try_init();
+}

@@ -39,6 +39,7 @@ fn point_ok(p: &geometry_msgs::Point) -> Option<Vector3<f64>> {
 }
 
 fn main() {
+    snow_msgs::init_logging();
     rosrust::init("sim_node");
     let seed = param::<i64>("~seed").unwrap_or(1).max(0) as u64;
     let scenario = param::<String>("~scenario").unwrap_or_else(|| "default".into());
