@@ -1,5 +1,7 @@
 # snow_nav environment: `source env.sh` in bash. ROS on a loopback master, the built
 # workspace, Debian's python (/usr/bin) before pyenv's, and the snow_nav CLI on PATH.
+# (works under `set -u` too: catkin's profile scripts read unset variables)
+case $- in *u*) _snow_nounset=1; set +u;; *) _snow_nounset=0;; esac
 SNOW_NAV_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 export SNOW_NAV_ROOT
 export PATH="/usr/bin:/bin:${PATH}:${HOME}/.cargo/bin"
@@ -18,3 +20,5 @@ for _so in "${SNOW_NAV_ROOT}"/.venv/lib/python3*/site-packages/onnxruntime/capi/
   [ -f "$_so" ] && export ORT_DYLIB_PATH="$_so"
 done
 unset _so
+[ "$_snow_nounset" = 1 ] && set -u
+unset _snow_nounset

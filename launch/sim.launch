@@ -11,6 +11,7 @@
   <arg name="camera_width" default="320"/>
   <arg name="camera_height" default="240"/>
   <arg name="camera_rate" default="10"/>
+  <arg name="exit_at_end" default="false"/>  <!-- end the launch when the duration is reached -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/.ros/snow_sim.bag"/>
 
@@ -25,6 +26,7 @@
     <param name="camera_width" value="$(arg camera_width)"/>
     <param name="camera_height" value="$(arg camera_height)"/>
     <param name="camera_rate" value="$(arg camera_rate)"/>
+    <param name="exit_at_end" value="$(arg exit_at_end)"/>
   </node>
   <include file="$(find snow_nav)/launch/include/static_tf.launch"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record_sim"

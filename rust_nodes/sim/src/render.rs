@@ -2,7 +2,7 @@
 //! tile-wise Lipschitz bound), Lambert + sky shading with a precomputed sun shadow map,
 //! procedural snow texture, the UGV as two boxes, then weather in image space (whiteout,
 //! exposure/saturation, falling snow, vignetting, noise) and the depth sensor model.
-use crate::noise::{fbm, hash01, value};
+use crate::noise::{hash01, value};
 use crate::weather::Weather;
 use crate::world::{World, DRIFT_COVER_M, ROAD, ROCK, TILE, TREE};
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -84,6 +84,7 @@ const LUT: usize = 4096;
 const MIN_STEP: f64 = 0.12;
 const LIP_CAP: f64 = 0.35;
 const HIT_EPS: f64 = 0.015;
+const OVER_RELAX: f64 = 1.5;
 #[cfg(feature = "trace_stats")]
 pub static TRACE_ITERS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 #[cfg(feature = "trace_stats")]
@@ -238,7 +239,8 @@ impl Renderer {
             // Lipschitz bound capped at LIP_CAP: steeper features (trees) are found by overshoot and
             // secant refinement instead of crawling; features thinner than MIN_STEP can be missed.
             let l = (world.tile_lip[ty * tn + tx] as f64).min(LIP_CAP);
-            let step = (gap / (-d.z + l * dh)).max(MIN_STEP).min(max_step);
+            // over-relaxed step (an overshoot is caught by the secant refinement above)
+            let step = (OVER_RELAX * gap / (-d.z + l * dh)).max(MIN_STEP).min(max_step);
             gap_prev = gap;
             t_prev = t;
             t += step;
@@ -300,7 +302,7 @@ impl Renderer {
         let fog = 0.93f32;
         let dm = self.depth_model.clone();
         let ugv_local = ugv.map(|u| (u, u.yaw.sin_cos()));
-        let noshade = std::env::var_os("NOSHADE").is_some();
+        let mut rng = FrameRng(snow_common::seed::splitmix(frame_seed) | 1);
         for j in 0..h {
             for i in 0..w {
                 let (u, v) = (i as f64 + 0.5, j as f64 + 0.5);
@@ -321,7 +323,7 @@ impl Renderer {
                     }
                     (_, Some(t)) => {
                         let p = o + d * t;
-                        let (c, road) = if noshade { ([0.5f32;3], false) } else { self.shade(world, &p, &sun, weather, &sky, &sunc, wseed) };
+                        let (c, road) = self.shade(world, &p, &sun, weather, &sky, &sunc, wseed);
                         (t, c, road)
                     }
                     _ => {
@@ -339,7 +341,7 @@ impl Renderer {
                 for ch in 0..3 {
                     lin[ch] = (col[ch] * ext + fog * (weather.sky as f32 + weather.sun as f32 * 0.3) * (1.0 - ext)) * weather.exposure as f32 * vig;
                 }
-                let noise = (hash01(fseed, k as i32, 1) + hash01(fseed, k as i32, 2) - 1.0) * 2.45 * weather.pixel_noise as f32;
+                let noise = (rng.next_f32() + rng.next_f32() - 1.0) * 2.45 * weather.pixel_noise as f32;
                 for ch in 0..3 {
                     let idx = ((lin[ch].max(0.0) * (LUT - 1) as f32) as usize).min(LUT - 1);
                     rgb.data[3 * k + ch] = (self.srgb[idx] as f32 + noise).round().clamp(0.0, 255.0) as u8;
@@ -347,12 +349,11 @@ impl Renderer {
                 mask.data[k] = if is_road { 255 } else { 0 };
                 // depth sensor
                 let z = t;
-                let drop = hash01(fseed ^ 0xd00d, k as i32, 3) < dm.dropout as f32;
+                let drop = rng.next_f32() < dm.dropout as f32;
                 depth.data[k] = if z > dm.max_range || drop {
                     f32::NAN
                 } else {
-                    let g = (hash01(fseed ^ 0xbeef, k as i32, 4) + hash01(fseed ^ 0xbeef, k as i32, 5)
-                        + hash01(fseed ^ 0xbeef, k as i32, 6) - 1.5) * 2.0;
+                    let g = (rng.next_f32() + rng.next_f32() + rng.next_f32() - 1.5) * 2.0;
                     (z + g as f64 * (dm.sigma_a + dm.sigma_b * z * z)) as f32
                 };
             }
@@ -374,10 +375,8 @@ impl Renderer {
         let class = world.class[k];
         let drift = (world.surface[k] - world.ground[k]) as f64;
         let (xf, yf) = (p.x as f32, p.y as f32);
-        let fine = value(wseed ^ 0x51, xf * 7.0, yf * 7.0);
-        let large = fbm(wseed ^ 0x52, xf, yf, 9.0, 2);
         let mut road = false;
-        let mut albedo: [f32; 3] = match class {
+        let albedo: [f32; 3] = match class {
             TREE => {
                 let snow = value(wseed ^ 0x53, xf * 2.0, yf * 2.0) + 0.3 * (n.z as f32 - 0.5);
                 if snow > 0.15 { [0.78, 0.80, 0.84] } else { [0.05, 0.11, 0.06] }
@@ -388,21 +387,19 @@ impl Renderer {
             }
             ROAD if drift < DRIFT_COVER_M as f64 => {
                 road = true;
-                let c = world.road_center[k];
-                let track = (-((c - 0.8) / 0.14).powi(2)).exp() * (0.5 + 0.5 * fbm(wseed ^ 0x55, xf, yf, 6.0, 2)).max(0.0);
-                let a = 0.885 + 0.025 * large + 0.010 * fine - 0.035 * track;
+                let a = world.albedo[k];
                 [a * 0.99, a * 0.985, a * 0.97]
             }
+            // a road buried by a drift that formed during the run looks like powder
+            ROAD => {
+                let a = crate::world::powder_albedo(wseed, xf, yf);
+                [a, a, a]
+            }
             _ => {
-                let ripple = value(wseed ^ 0x56, xf * 1.3 + yf * 0.4, yf * 1.3 - xf * 0.2);
-                let a = 0.91 + 0.035 * large + 0.03 * fine + 0.012 * ripple;
+                let a = world.albedo[k];
                 [a, a, a]
             }
         };
-        // glints on powder
-        if !road && class != TREE && hash01(wseed ^ 0x57, (p.x * 30.0) as i32, (p.y * 30.0) as i32) > 0.992 {
-            albedo = [1.2, 1.2, 1.2];
-        }
         let ndl = n.dot(sun).max(0.0) as f32;
         let lit = if sun.z > 0.0 { self.lit(p.x, p.y) } else { 0.0 };
         let direct = weather.sun as f32 * ndl * lit;
@@ -455,6 +452,19 @@ impl Renderer {
                 }
             }
         }
+    }
+}
+
+/// xorshift64* stream for per-pixel sensor noise (the renderer is sequential per frame).
+struct FrameRng(u64);
+
+impl FrameRng {
+    #[inline(always)]
+    fn next_f32(&mut self) -> f32 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 40) as f32) * (1.0 / 16_777_216.0)
     }
 }
 

@@ -145,6 +145,8 @@ pub struct World {
     /// What the camera sees now: static surface plus the dynamic drifts at the current time.
     pub surface: Vec<f32>,
     pub class: Vec<u8>,
+    /// Baked snow albedo of road and powder cells (texture, tyre tracks, glints).
+    pub albedo: Vec<f32>,
     /// Distance from the nearest road centreline (m, capped) and that road's index.
     pub road_center: Vec<f32>,
     pub road_id: Vec<u8>,
@@ -364,6 +366,7 @@ impl World {
             static_surface: ground.clone(),
             surface: Vec::new(),
             ground,
+            albedo: Vec::new(),
             class,
             road_center,
             road_id,
@@ -378,6 +381,7 @@ impl World {
             applied_drift_t: 0.0,
         };
         w.stamp_objects();
+        w.bake_albedo();
         w.surface = w.static_surface.clone();
         w.update_tiles(0, 0, n, n);
         w
@@ -418,6 +422,29 @@ impl World {
             });
         }
         let _ = (n, res, half);
+    }
+
+    /// Texture of the snow surface, one value per cell: powder has more grain, ripples and
+    /// glints; the packed road is smoother, a few percent darker, with faint tyre tracks.
+    fn bake_albedo(&mut self) {
+        let (n, res, half) = (self.n, self.res, self.half);
+        let wseed = self.seed as u32;
+        let mut albedo = vec![0f32; n * n];
+        let class = &self.class;
+        let road_center = &self.road_center;
+        albedo.par_chunks_mut(n).enumerate().for_each(|(iy, row)| {
+            let y = ((iy as f64 + 0.5) * res - half) as f32;
+            for (ix, a) in row.iter_mut().enumerate() {
+                let x = ((ix as f64 + 0.5) * res - half) as f32;
+                let k = iy * n + ix;
+                *a = if class[k] == ROAD {
+                    road_albedo(wseed, x, y, road_center[k])
+                } else {
+                    powder_albedo(wseed, x, y)
+                };
+            }
+        });
+        self.albedo = albedo;
     }
 
     /// Visit the cells within `r` of (cx, cy): closure gets (world, index, x, y).
@@ -604,7 +631,22 @@ impl World {
     }
 }
 
-#[inline]
+pub fn powder_albedo(wseed: u32, x: f32, y: f32) -> f32 {
+    let fine = crate::noise::value(wseed ^ 0x51, x * 7.0, y * 7.0);
+    let large = fbm(wseed ^ 0x52, x, y, 9.0, 2);
+    let ripple = crate::noise::value(wseed ^ 0x56, x * 1.3 + y * 0.4, y * 1.3 - x * 0.2);
+    let a = 0.91 + 0.035 * large + 0.03 * fine + 0.012 * ripple;
+    if hash01(wseed ^ 0x57, (x * 30.0) as i32, (y * 30.0) as i32) > 0.992 { 1.2 } else { a }
+}
+
+pub fn road_albedo(wseed: u32, x: f32, y: f32, center_dist: f32) -> f32 {
+    let fine = crate::noise::value(wseed ^ 0x51, x * 7.0, y * 7.0);
+    let large = fbm(wseed ^ 0x52, x, y, 9.0, 2);
+    let track = (-((center_dist - 0.8) / 0.14).powi(2)).exp() * (0.5 + 0.5 * fbm(wseed ^ 0x55, x, y, 6.0, 2)).max(0.0);
+    0.885 + 0.025 * large + 0.010 * fine - 0.035 * track
+}
+
+#[inline(always)]
 pub fn bilinear(g: &[f32], n: usize, fx: f64, fy: f64) -> f64 {
     let fx = fx.clamp(0.0, (n - 1) as f64 - 1e-9);
     let fy = fy.clamp(0.0, (n - 1) as f64 - 1e-9);

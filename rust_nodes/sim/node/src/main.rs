@@ -3,13 +3,14 @@
 //! Parameters (private, with defaults): ~seed 1, ~scenario "default", ~weather "clear",
 //! ~config "" (YAML file overriding ScenarioConfig fields), ~rate 1.0 (sim seconds per wall
 //! second; 0 = as fast as possible), ~duration 0 (s; 0 = the scenario's), ~camera_width,
-//! ~camera_height, ~camera_rate (override the config), ~publish_truth true (the /sim/ topics).
+//! ~camera_height, ~camera_rate (override the config), ~publish_truth true (the /sim/ topics),
+//! ~exit_at_end false (exit when the duration is reached, ending a `required` launch).
 //! Subscribes /ugv/cmd_vel (Twist), /uav/setpoint (PoseStamped), /uav/waypoints (Path).
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 use rosrust::{ros_err_throttle, ros_info, ros_warn};
 use snow_msgs::msg::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, snow_nav_msgs};
 use snow_sim::scenario::{ScenarioConfig, Sim};
-use snow_sim_node::{to_ros, topics, RosOut};
+use snow_sim_node::{point_ok, to_ros, topics, twist_ok, yaw_of, RosOut};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -21,21 +22,6 @@ enum Cmd {
 
 fn param<T: serde::de::DeserializeOwned>(name: &str) -> Option<T> {
     rosrust::param(name).and_then(|p| p.get::<T>().ok())
-}
-
-/// Yaw of a quaternion message, or None when it is not a valid rotation (e.g. all zeros).
-fn yaw_of(q: &geometry_msgs::Quaternion) -> Option<f64> {
-    let n = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
-    if !n.is_finite() || n < 1e-6 {
-        return None;
-    }
-    let uq = UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z));
-    Some(uq.euler_angles().2)
-}
-
-fn point_ok(p: &geometry_msgs::Point) -> Option<Vector3<f64>> {
-    let v = Vector3::new(p.x, p.y, p.z);
-    v.iter().all(|c| c.is_finite()).then_some(v)
 }
 
 fn main() {
@@ -74,6 +60,7 @@ fn main() {
     let duration = param::<f64>("~duration").filter(|d| *d > 0.0).unwrap_or(cfg.duration_s);
     let rate = param::<f64>("~rate").unwrap_or(1.0).max(0.0);
     let with_truth = param::<bool>("~publish_truth").unwrap_or(true);
+    let exit_at_end = param::<bool>("~exit_at_end").unwrap_or(false);
     let mut sim = match Sim::new(seed, cfg) {
         Ok(s) => s,
         Err(e) => {
@@ -104,8 +91,8 @@ fn main() {
     let (tx, rx) = mpsc::channel::<Cmd>();
     let t1 = tx.clone();
     let _s1 = rosrust::subscribe(topics::CMD_VEL, 10, move |m: geometry_msgs::Twist| {
-        if m.linear.x.is_finite() && m.angular.z.is_finite() {
-            let _ = t1.send(Cmd::Vel(m.linear.x, m.angular.z));
+        if let Some((v, w)) = twist_ok(&m) {
+            let _ = t1.send(Cmd::Vel(v, w));
         } else {
             ros_err_throttle!(2.0, "dropping /ugv/cmd_vel with non-finite values ({}, {})", m.linear.x, m.angular.z);
         }
@@ -155,8 +142,13 @@ fn main() {
         }
         if sim.time() >= duration {
             if !finished {
-                ros_info!("snow_sim: scenario finished at {:.1} s of sim time; holding the clock", sim.time());
+                ros_info!("snow_sim: scenario finished at {:.1} s of sim time{}", sim.time(), if exit_at_end { "; exiting" } else { "; holding the clock" });
                 finished = true;
+                if exit_at_end {
+                    // let subscribers (rosbag record) drain the last messages
+                    std::thread::sleep(Duration::from_secs(1));
+                    break;
+                }
             }
             std::thread::sleep(Duration::from_millis(50));
             continue;
