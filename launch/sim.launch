@@ -12,6 +12,7 @@
   <arg name="camera_height" default="240"/>
   <arg name="camera_rate" default="10"/>
   <arg name="exit_at_end" default="false"/>  <!-- end the launch when the duration is reached -->
+  <arg name="rviz" default="false"/>         <!-- rviz with rviz/sim.rviz (needs a display) -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/.ros/snow_sim.bag"/>
 
@@ -29,6 +30,7 @@
     <param name="exit_at_end" value="$(arg exit_at_end)"/>
   </node>
   <include file="$(find snow_nav)/launch/include/static_tf.launch"/>
+  <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find snow_nav)/rviz/sim.rviz"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record_sim"
         args="-O $(arg bag) -a -x '/rosout(.*)'"/>
 </launch>

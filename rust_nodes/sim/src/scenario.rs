@@ -178,7 +178,7 @@ impl Sim {
         let g0 = world.height(start[0], start[1]);
         let uav_start = Vector3::new(start[0], start[1], g0 + cfg.uav.altitude_m);
         let mut uav = Uav::new(cfg.uav.clone(), uav_start, start_yaw, derive(seed, "uav"));
-        uav.pattern = lawnmower(world.half, cfg.uav.lane_spacing_m, 10.0, cfg.uav.altitude_m, |x, y| world.ground_height(x, y));
+        uav.pattern = lawnmower(world.half, cfg.uav.lane_spacing_m, 20.0, cfg.uav.altitude_m, |x, y| world.ground_height(x, y));
         let mut ugv = Ugv::new(cfg.ugv.clone(), start[0], start[1], start_yaw, derive(seed, "ugv"));
         ugv.state.z = world.height(start[0], start[1]);
         let mut renderer = Renderer::new(cfg.camera.pinhole());
