@@ -8,7 +8,7 @@ use snow_msgs::bag::read_messages;
 use snow_msgs::convert::{depth_from_msg, mono_from_msg, rgb_from_msg};
 use snow_msgs::msg::{sensor_msgs::Image, snow_nav_msgs::DriftArray};
 use snow_seg::metrics::Confusion;
-use snow_seg::otsu::{segment, Polarity};
+use snow_seg::otsu::best_polarity_confusion;
 use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
 use snow_sim::render::Renderer;
 use snow_sim::weather::Weather;
@@ -38,12 +38,7 @@ pub fn eval_otsu(seeds: &[u64], cfg: &DatasetConfig, quiet: bool) -> Result<Valu
     let mut total = Confusion::default();
     let mut per: BTreeMap<String, (Confusion, usize)> = BTreeMap::new();
     for f in &frames {
-        // the polarity that suits Otsu best, per image: a generous baseline
-        let best = [Polarity::Dark, Polarity::Bright]
-            .iter()
-            .map(|&p| Confusion::of(&segment(&f.rgb, p), &f.mask))
-            .max_by(|a, b| a.iou().partial_cmp(&b.iou()).unwrap())
-            .unwrap();
+        let best = best_polarity_confusion(&f.rgb, &f.mask);
         total.add(&best);
         let e = per.entry(f.meta.weather.clone()).or_default();
         e.0.add(&best);
@@ -143,11 +138,7 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         let rgb = rgb_from_msg(&im)?;
         if let Some(mask) = masks.get(&st) {
             let truth = mono_from_msg(mask)?;
-            let best = [Polarity::Dark, Polarity::Bright]
-                .iter()
-                .map(|&p| Confusion::of(&segment(&rgb, p), &truth))
-                .max_by(|a, b| a.iou().partial_cmp(&b.iou()).unwrap())
-                .unwrap();
+            let best = best_polarity_confusion(&rgb, &truth);
             otsu.add(&best);
             n_frames += 1;
             if picture.is_none() {

@@ -81,3 +81,12 @@ mod tests {
         assert_eq!(segment(&img, Polarity::Bright).data.iter().filter(|&&v| v == 255).count(), 60);
     }
 }
+
+/// The baseline as evaluated: Otsu with whichever polarity scores the higher road IoU against
+/// `truth` on this image (a generous baseline: a real method cannot peek at the truth).
+pub fn best_polarity_confusion(rgb: &RgbImage, truth: &MonoImage) -> crate::metrics::Confusion {
+    use crate::metrics::Confusion;
+    let a = Confusion::of(&segment(rgb, Polarity::Dark), truth);
+    let b = Confusion::of(&segment(rgb, Polarity::Bright), truth);
+    if b.iou() > a.iou() { b } else { a }
+}

@@ -3,7 +3,7 @@
 //! harder weather) its road IoU must stay below 0.6, even with the polarity chosen per image
 //! in Otsu's favour.
 use snow_seg::metrics::Confusion;
-use snow_seg::otsu::{segment, Polarity};
+use snow_seg::otsu::best_polarity_confusion;
 use snow_sim::dataset::{frames_for_seeds, DatasetConfig, TEST_FRAMES_PER_SEED, TEST_SEEDS};
 
 #[test]
@@ -15,12 +15,7 @@ fn otsu_road_iou_below_0_6_on_default_held_out_set() {
     let mut total = Confusion::default();
     let mut road_px = 0u64;
     for f in &frames {
-        let best = [Polarity::Dark, Polarity::Bright]
-            .iter()
-            .map(|&p| Confusion::of(&segment(&f.rgb, p), &f.mask))
-            .max_by(|a, b| a.iou().partial_cmp(&b.iou()).unwrap())
-            .unwrap();
-        total.add(&best);
+        total.add(&best_polarity_confusion(&f.rgb, &f.mask));
         road_px += f.mask.data.iter().filter(|&&m| m == 255).count() as u64;
     }
     let iou = total.iou();
