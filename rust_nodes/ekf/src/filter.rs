@@ -1,0 +1,257 @@
+//! The filter proper: robot_localization's 15-state kinematic model, predicted with a
+//! numerically differentiated Jacobian, corrected by any subset of the state with angle-wrapped
+//! innovations, Mahalanobis gating and the Joseph-form covariance update.
+use crate::idx::*;
+use nalgebra::{DMatrix, DVector, Rotation3, SMatrix, SVector, Vector3};
+use snow_common::frames::wrap_angle;
+
+pub const STATE: usize = 15;
+pub type State = SVector<f64, STATE>;
+pub type Cov = SMatrix<f64, STATE, STATE>;
+
+#[derive(Clone, Debug)]
+pub struct Ekf {
+    pub x: State,
+    pub p: Cov,
+    /// Process noise diagonal, per second.
+    pub q: State,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum UpdateOutcome {
+    Accepted,
+    /// Innovation beyond the gate: its Mahalanobis distance (standard deviations).
+    Gated(f64),
+    /// The innovation covariance was not invertible or the numbers were not finite.
+    Singular,
+}
+
+fn is_angle(i: usize) -> bool {
+    (ROLL..=YAW).contains(&i)
+}
+
+/// robot_localization's transfer function over `dt`.
+pub fn transition(x: &State, dt: f64) -> State {
+    let (r, p, y) = (x[ROLL], x[PITCH], x[YAW]);
+    let rot = Rotation3::from_euler_angles(r, p, y);
+    let v = Vector3::new(x[VX], x[VY], x[VZ]);
+    let a = Vector3::new(x[AX], x[AY], x[AZ]);
+    let dp = rot * (v * dt + a * (0.5 * dt * dt));
+    let (sr, cr) = r.sin_cos();
+    let (cp, tp) = (p.cos(), p.tan());
+    let cp = if cp.abs() < 1e-6 { 1e-6f64.copysign(cp) } else { cp };
+    let (wr, wp, wy) = (x[VROLL], x[VPITCH], x[VYAW]);
+    let mut n = *x;
+    n[X] += dp.x;
+    n[Y] += dp.y;
+    n[Z] += dp.z;
+    n[ROLL] = wrap_angle(r + dt * (wr + sr * tp * wp + cr * tp * wy));
+    n[PITCH] = wrap_angle(p + dt * (cr * wp - sr * wy));
+    n[YAW] = wrap_angle(y + dt * (sr / cp * wp + cr / cp * wy));
+    n[VX] += a.x * dt;
+    n[VY] += a.y * dt;
+    n[VZ] += a.z * dt;
+    n
+}
+
+impl Ekf {
+    pub fn new(x0: State, p0_diag: &[f64; STATE], q_diag: &[f64; STATE]) -> Ekf {
+        Ekf { x: x0, p: Cov::from_diagonal(&State::from_column_slice(p0_diag)), q: State::from_column_slice(q_diag) }
+    }
+
+    /// Jacobian of `transition` at the current state (central differences).
+    pub fn jacobian(&self, dt: f64) -> Cov {
+        let mut f = Cov::zeros();
+        for j in 0..STATE {
+            let h = 1e-6 * (1.0 + self.x[j].abs());
+            let (mut a, mut b) = (self.x, self.x);
+            a[j] += h;
+            b[j] -= h;
+            let (fa, fb) = (transition(&a, dt), transition(&b, dt));
+            for i in 0..STATE {
+                let mut d = fa[i] - fb[i];
+                if is_angle(i) {
+                    d = wrap_angle(d);
+                }
+                f[(i, j)] = d / (2.0 * h);
+            }
+        }
+        f
+    }
+
+    pub fn predict(&mut self, dt: f64) {
+        if !(dt > 0.0) {
+            return;
+        }
+        let f = self.jacobian(dt);
+        self.x = transition(&self.x, dt);
+        self.p = f * self.p * f.transpose() + Cov::from_diagonal(&(self.q * dt));
+        self.symmetrize();
+    }
+
+    fn symmetrize(&mut self) {
+        self.p = (self.p + self.p.transpose()) * 0.5;
+    }
+
+    /// Fuse measurement `z` of the state variables `which` with covariance `r`; `gate` in
+    /// standard deviations (infinite = no gating).
+    pub fn update(&mut self, which: &[usize], z: &[f64], r: &DMatrix<f64>, gate: f64) -> UpdateOutcome {
+        let m = which.len();
+        if m == 0 {
+            return UpdateOutcome::Accepted;
+        }
+        if z.iter().any(|v| !v.is_finite()) || r.iter().any(|v| !v.is_finite()) {
+            return UpdateOutcome::Singular;
+        }
+        let mut h = DMatrix::<f64>::zeros(m, STATE);
+        let mut y = DVector::<f64>::zeros(m);
+        for (k, &i) in which.iter().enumerate() {
+            h[(k, i)] = 1.0;
+            y[k] = z[k] - self.x[i];
+            if is_angle(i) {
+                y[k] = wrap_angle(y[k]);
+            }
+        }
+        let p = DMatrix::from_column_slice(STATE, STATE, self.p.as_slice());
+        let pht = &p * h.transpose();
+        let s = &h * &pht + r;
+        let Some(s_inv) = s.clone().cholesky().map(|c| c.inverse()) else {
+            return UpdateOutcome::Singular;
+        };
+        let d2 = (y.transpose() * &s_inv * &y)[(0, 0)];
+        if !d2.is_finite() {
+            return UpdateOutcome::Singular;
+        }
+        if gate.is_finite() && d2.sqrt() > gate {
+            return UpdateOutcome::Gated(d2.sqrt());
+        }
+        let k = &pht * &s_inv;
+        let dx = &k * &y;
+        for i in 0..STATE {
+            self.x[i] += dx[i];
+            if is_angle(i) {
+                self.x[i] = wrap_angle(self.x[i]);
+            }
+        }
+        // Joseph form: P = (I - K H) P (I - K H)^T + K R K^T
+        let ikh = DMatrix::<f64>::identity(STATE, STATE) - &k * &h;
+        let pn = &ikh * &p * ikh.transpose() + &k * r * k.transpose();
+        self.p = Cov::from_column_slice(pn.as_slice());
+        self.symmetrize();
+        UpdateOutcome::Accepted
+    }
+
+    /// Smallest eigenvalue of P (for health checks and tests).
+    pub fn min_eigenvalue(&self) -> f64 {
+        self.p.symmetric_eigenvalues().min()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ekf() -> Ekf {
+        Ekf::new(State::zeros(), &[1.0; STATE], &[0.01; STATE])
+    }
+
+    #[test]
+    fn full_state_measurement_with_tiny_covariance_yields_that_state() {
+        let mut f = ekf();
+        let z: Vec<f64> = (0..STATE).map(|i| 0.1 * (i as f64 + 1.0) * if i % 2 == 0 { 1.0 } else { -1.0 }).collect();
+        let which: Vec<usize> = (0..STATE).collect();
+        let r = DMatrix::from_diagonal_element(STATE, STATE, 1e-12);
+        assert_eq!(f.update(&which, &z, &r, f64::INFINITY), UpdateOutcome::Accepted);
+        for i in 0..STATE {
+            assert!((f.x[i] - z[i]).abs() < 1e-9, "state {i}: {} vs {}", f.x[i], z[i]);
+        }
+        assert!(f.p.diagonal().iter().all(|&v| v < 1e-9 && v >= 0.0));
+    }
+
+    #[test]
+    fn angle_innovations_wrap() {
+        let mut f = ekf();
+        f.x[YAW] = 3.1;
+        let r = DMatrix::from_diagonal_element(1, 1, 1e-9);
+        f.update(&[YAW], &[-3.1], &r, f64::INFINITY);
+        // the short way round: through pi, not back through zero
+        assert!((f.x[YAW] - (-3.1)).abs() < 1e-6, "{}", f.x[YAW]);
+        let mut g = ekf();
+        g.x[YAW] = 3.1;
+        let r = DMatrix::from_diagonal_element(1, 1, 1.0);
+        g.p[(YAW, YAW)] = 1.0;
+        g.update(&[YAW], &[-3.1], &r, f64::INFINITY);
+        // halfway between 3.1 and -3.1 the short way is pi
+        assert!((g.x[YAW].abs() - std::f64::consts::PI).abs() < 1e-3, "{}", g.x[YAW]);
+    }
+
+    #[test]
+    fn gating_rejects_a_ten_sigma_outlier() {
+        let mut f = ekf();
+        f.p = Cov::identity() * 0.01;
+        let r = DMatrix::from_diagonal_element(1, 1, 0.09);
+        // S = 0.01 + 0.09 = 0.1, sigma 0.316: 10 sigma = 3.16 m
+        let out = f.update(&[X], &[3.17], &r, 5.0);
+        assert!(matches!(out, UpdateOutcome::Gated(d) if d > 9.9), "{out:?}");
+        assert_eq!(f.x[X], 0.0, "state untouched");
+        assert_eq!(f.update(&[X], &[0.5], &r, 5.0), UpdateOutcome::Accepted);
+    }
+
+    #[test]
+    fn non_finite_measurements_do_not_touch_the_state() {
+        let mut f = ekf();
+        let before = f.clone();
+        let r = DMatrix::from_diagonal_element(1, 1, 0.1);
+        assert_eq!(f.update(&[X], &[f64::NAN], &r, 5.0), UpdateOutcome::Singular);
+        let rn = DMatrix::from_diagonal_element(1, 1, f64::INFINITY);
+        assert_eq!(f.update(&[X], &[1.0], &rn, 5.0), UpdateOutcome::Singular);
+        assert_eq!(f.x, before.x);
+        assert_eq!(f.p, before.p);
+    }
+
+    #[test]
+    fn constant_velocity_and_turn_prediction() {
+        let mut f = ekf();
+        f.x[VX] = 2.0;
+        f.x[YAW] = std::f64::consts::FRAC_PI_2;
+        for _ in 0..100 {
+            f.predict(0.01);
+        }
+        // 2 m/s along body x, which points north (+y)
+        assert!((f.x[Y] - 2.0).abs() < 1e-9 && f.x[X].abs() < 1e-9, "{} {}", f.x[X], f.x[Y]);
+        let mut g = ekf();
+        g.x[VYAW] = 0.5;
+        for _ in 0..100 {
+            g.predict(0.01);
+        }
+        assert!((g.x[YAW] - 0.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn covariance_stays_symmetric_positive_definite_over_long_runs() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let n = Normal::new(0.0, 1.0).unwrap();
+        let mut f = Ekf::new(State::zeros(), &[1.0; STATE], &crate::EkfConfig::default().process_noise_covariance);
+        for k in 0..60_000 {
+            f.predict(0.01);
+            // IMU-like: orientation, rates, accelerations
+            let which = [ROLL, PITCH, YAW, VROLL, VPITCH, VYAW, AX, AY, AZ];
+            let z: Vec<f64> = which.iter().map(|_| 0.05 * n.sample(&mut rng)).collect();
+            let r = DMatrix::from_diagonal(&DVector::from_vec(vec![2.5e-5, 2.5e-5, 1e-4, 4e-6, 4e-6, 4e-6, 1e-3, 1e-3, 1e-3]));
+            f.update(&which, &z, &r, f64::INFINITY);
+            if k % 20 == 0 {
+                let z: Vec<f64> = (0..3).map(|_| 0.3 * n.sample(&mut rng)).collect();
+                let r = DMatrix::from_diagonal(&DVector::from_vec(vec![0.09, 0.09, 0.25]));
+                f.update(&[X, Y, Z], &z, &r, 5.0);
+            }
+            if k % 5000 == 0 {
+                assert!((f.p - f.p.transpose()).abs().max() < 1e-12);
+                assert!(f.min_eigenvalue() > 0.0, "P lost positive definiteness at step {k}");
+            }
+        }
+        assert!(f.min_eigenvalue() > 0.0);
+        assert!(f.x.iter().all(|v| v.is_finite()));
+    }
+}

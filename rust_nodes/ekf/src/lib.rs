@@ -1,0 +1,32 @@
+//! snow_ekf: a 15-state extended Kalman filter for the UAV, in robot_localization's state
+//! order and with its kinematic model, fusing a 100 Hz IMU and GPS (NavSatFix turned into local
+//! ENU about a datum, as navsat_transform does). No ROS here: `ekf_node` adapts it.
+//!
+//! State: x y z (odom), roll pitch yaw, vx vy vz (body), vroll vpitch vyaw (body), ax ay az
+//! (body). Each sensor fuses the subset of the state its `*_config` vector selects.
+pub mod config;
+pub mod filter;
+pub mod fuser;
+
+pub use config::EkfConfig;
+pub use filter::{Ekf, UpdateOutcome, STATE};
+pub use fuser::{Estimate, Fuser, GpsMeasurement, ImuMeasurement, Rejection};
+
+/// State indices, robot_localization's order.
+pub mod idx {
+    pub const X: usize = 0;
+    pub const Y: usize = 1;
+    pub const Z: usize = 2;
+    pub const ROLL: usize = 3;
+    pub const PITCH: usize = 4;
+    pub const YAW: usize = 5;
+    pub const VX: usize = 6;
+    pub const VY: usize = 7;
+    pub const VZ: usize = 8;
+    pub const VROLL: usize = 9;
+    pub const VPITCH: usize = 10;
+    pub const VYAW: usize = 11;
+    pub const AX: usize = 12;
+    pub const AY: usize = 13;
+    pub const AZ: usize = 14;
+}
