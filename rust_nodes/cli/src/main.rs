@@ -8,6 +8,7 @@ use snow_common::seed::parse_range;
 use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
 use std::path::{Path, PathBuf};
 
+mod eval_ekf;
 mod report;
 
 #[derive(Parser)]
@@ -28,6 +29,12 @@ enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
+    /// Print a component's default configuration as YAML: sim (scenario) or ekf.
+    Config {
+        what: String,
+        #[arg(long, default_value = "default")]
+        scenario: String,
+    },
     /// Regenerate the fixture bags of tests/fixtures (or --check them).
     Fixtures {
         #[arg(long, default_value = "tests/fixtures")]
@@ -129,10 +136,33 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The EKF on simulated flights (IMU 100 Hz + GPS 5 Hz, default noise) against ground truth;
+    /// each seed also flies the gps_outage scenario (10 s without GPS at 40 s).
+    Ekf {
+        #[arg(long, default_value = "1..4")]
+        seeds: String,
+        #[arg(long, default_value_t = 120.0)]
+        duration: f64,
+        /// Seconds after the first fix left out of the statistics (convergence).
+        #[arg(long, default_value_t = 5.0)]
+        warmup: f64,
+        /// EKF parameters (YAML, as ekf_node's); default: config/ekf.yaml's values.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 #[derive(Subcommand)]
 enum BenchCmd {
+    /// EKF predict+update cycles per second on one core (one IMU update per cycle, GPS at 5 Hz).
+    Ekf {
+        #[arg(long, default_value_t = 200_000)]
+        cycles: u32,
+        #[arg(long)]
+        json: bool,
+    },
     /// RGB-D rendering speed on one core (frames per second).
     Render {
         #[arg(long, default_value_t = 1)]
@@ -234,6 +264,34 @@ fn main() -> Result<()> {
                 report::print_otsu_table(&r);
             }
         }
+        Cmd::Eval(EvalCmd::Ekf { seeds: s, duration, warmup, config, json }) => {
+            let seeds = seeds(&s)?;
+            let cfg: snow_ekf::EkfConfig = match config {
+                Some(p) => snow_common::config::load_yaml(&p)?,
+                None => Default::default(),
+            };
+            let r = eval_ekf::eval(&seeds, duration, warmup, &cfg, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("EKF vs ground truth over {} flights of {} s (after {} s warm-up)", r["n_flights"], duration, warmup);
+                println!("{:<22} {:>8} {:>8} {:>8}", "", "x", "y", "z");
+                for (name, key) in [("EKF max |error| (m)", "max_abs_error_m"), ("EKF RMS error (m)", "rms_error_m"), ("GPS max |error| (m)", "gps_max_abs_error_m"), ("GPS RMS error (m)", "gps_rms_error_m")] {
+                    let v = &r[key];
+                    println!("{:<22} {:>8.3} {:>8.3} {:>8.3}", name, v["x"].as_f64().unwrap(), v["y"].as_f64().unwrap(), v["z"].as_f64().unwrap());
+                }
+                println!("horizontal RMS: EKF {:.3} m, GPS {:.3} m; 10 s GPS outage: max error {:.3} m (growth {:.3} m)",
+                    r["rms_horizontal_m"].as_f64().unwrap(), r["gps_rms_horizontal_m"].as_f64().unwrap(), r["outage_max_error_m"].as_f64().unwrap(), r["outage_error_growth_m"].as_f64().unwrap());
+            }
+        }
+        Cmd::Bench(BenchCmd::Ekf { cycles, json }) => {
+            let r = report::bench_ekf(cycles)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("EKF: {:.0} predict+update cycles/s on one core ({} cycles)", r["cycles_per_s"].as_f64().unwrap(), cycles);
+            }
+        }
         Cmd::Bench(BenchCmd::Render { seed, weather, frames, camera, json }) => {
             let r = report::bench_render(seed, &weather, frames, camera.width, camera.height)?;
             if json {
@@ -244,6 +302,11 @@ fn main() -> Result<()> {
             }
         }
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
+        Cmd::Config { what, scenario } => match what.as_str() {
+            "sim" => print!("{}", serde_yaml_string(&snow_sim::scenario::ScenarioConfig::named(&scenario).map_err(anyhow::Error::msg)?)?),
+            "ekf" => print!("{}", serde_yaml_string(&snow_ekf::EkfConfig::default())?),
+            other => bail!("no configuration '{other}' (sim, ekf)"),
+        },
     }
     Ok(())
 }

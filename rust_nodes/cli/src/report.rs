@@ -202,3 +202,32 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
     }
     Ok(())
 }
+
+/// Predict + IMU update cycles per second on one core, with a GPS update every 20 cycles.
+pub fn bench_ekf(cycles: u32) -> Result<Value> {
+    use snow_ekf::{EkfConfig, Fuser, GpsMeasurement, ImuMeasurement};
+    let cfg = EkfConfig::default();
+    let mut f = Fuser::new(cfg.clone());
+    let enu = snow_common::geodesy::EnuFrame::new(snow_common::geodesy::Geodetic { lat_deg: cfg.datum[0], lon_deg: cfg.datum[1], alt_m: cfg.datum[2] });
+    let c = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4];
+    let t0 = Instant::now();
+    for k in 0..cycles {
+        let t = 1.0 + k as f64 * 0.01;
+        let s = (t * 0.3).sin();
+        let _ = f.push_imu(ImuMeasurement {
+            stamp: t,
+            orientation: Some((nalgebra::UnitQuaternion::from_euler_angles(0.01 * s, -0.01 * s, 0.2 * t), c)),
+            angular_velocity: Some((Vector3::new(0.0, 0.0, 0.2), c)),
+            linear_acceleration: Some((Vector3::new(0.3 * s, 0.0, 9.8), c)),
+        });
+        if k % 20 == 0 {
+            let g = enu.to_geodetic(&Vector3::new(s, t * 0.1, 25.0));
+            let _ = f.push_gps(GpsMeasurement { stamp: t, latitude: g.lat_deg, longitude: g.lon_deg, altitude: g.alt_m, covariance: [0.09, 0.0, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, 0.25], status: 0 });
+        }
+        f.process();
+    }
+    f.flush();
+    let secs = t0.elapsed().as_secs_f64();
+    std::hint::black_box(f.estimate_at(f.time()));
+    Ok(json!({"cycles_per_s": cycles as f64 / secs, "cycles": cycles, "us_per_cycle": secs * 1e6 / cycles as f64, "threads": 1}))
+}

@@ -15,6 +15,9 @@ pub struct EkfConfig {
     /// Which state variables the IMU measures (x y z, r p y, vx vy vz, vr vp vy, ax ay az).
     pub imu0_config: [bool; 15],
     pub imu0_remove_gravitational_acceleration: bool,
+    /// Remove gravity with the filter's (smoothed) attitude instead of the IMU message's own
+    /// (robot_localization uses the message's; its noise then leaks into the acceleration).
+    pub imu0_gravity_from_estimate: bool,
     /// Mahalanobis thresholds (in standard deviations) per IMU part; inf = no gating.
     pub imu0_pose_rejection_threshold: f64,
     pub imu0_twist_rejection_threshold: f64,
@@ -40,6 +43,8 @@ pub struct EkfConfig {
     /// restarted, the clock jumped back).
     pub reset_on_time_jump_back: f64,
     pub gravity: f64,
+    /// Include the w x v term in the body-frame velocity model (robot_localization: false).
+    pub coriolis: bool,
 }
 
 impl Default for EkfConfig {
@@ -54,6 +59,7 @@ impl Default for EkfConfig {
             imu0: "/uav/imu/data".into(),
             imu0_config: [f, f, f, t, t, t, f, f, f, t, t, t, t, t, t],
             imu0_remove_gravitational_acceleration: true,
+            imu0_gravity_from_estimate: true,
             imu0_pose_rejection_threshold: f64::INFINITY,
             imu0_twist_rejection_threshold: f64::INFINITY,
             imu0_linear_acceleration_rejection_threshold: f64::INFINITY,
@@ -63,7 +69,7 @@ impl Default for EkfConfig {
             datum: vec![46.55, 8.05, 2400.0],
             yaw_offset: 0.0,
             process_noise_covariance: [
-                0.0, 0.0, 0.0, 1e-4, 1e-4, 1e-4, 2e-3, 2e-3, 2e-3, 0.02, 0.02, 0.02, 4.0, 4.0, 4.0,
+                0.0, 0.0, 0.0, 1e-4, 1e-4, 1e-4, 5e-3, 5e-3, 5e-3, 0.02, 0.02, 0.02, 4.0, 4.0, 4.0,
             ],
             initial_estimate_covariance: [
                 1.0, 1.0, 1.0, 0.1, 0.1, 0.3, 1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 1.0, 1.0, 1.0,
@@ -72,6 +78,7 @@ impl Default for EkfConfig {
             min_variance: 1e-6,
             reset_on_time_jump_back: 1.0,
             gravity: 9.80665,
+            coriolis: true,
         }
     }
 }

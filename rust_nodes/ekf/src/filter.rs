@@ -15,6 +15,7 @@ pub struct Ekf {
     pub p: Cov,
     /// Process noise diagonal, per second.
     pub q: State,
+    pub coriolis: bool,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -30,8 +31,10 @@ fn is_angle(i: usize) -> bool {
     (ROLL..=YAW).contains(&i)
 }
 
-/// robot_localization's transfer function over `dt`.
-pub fn transition(x: &State, dt: f64) -> State {
+/// robot_localization's transfer function over `dt`, plus (when `coriolis`) the transport
+/// term of a body-frame velocity, dv/dt = a - w x v, which robot_localization leaves out and
+/// which matters for a UAV that yaws while it moves and has no velocity sensor.
+pub fn transition(x: &State, dt: f64, coriolis: bool) -> State {
     let (r, p, y) = (x[ROLL], x[PITCH], x[YAW]);
     let rot = Rotation3::from_euler_angles(r, p, y);
     let v = Vector3::new(x[VX], x[VY], x[VZ]);
@@ -48,15 +51,19 @@ pub fn transition(x: &State, dt: f64) -> State {
     n[ROLL] = wrap_angle(r + dt * (wr + sr * tp * wp + cr * tp * wy));
     n[PITCH] = wrap_angle(p + dt * (cr * wp - sr * wy));
     n[YAW] = wrap_angle(y + dt * (sr / cp * wp + cr / cp * wy));
-    n[VX] += a.x * dt;
-    n[VY] += a.y * dt;
-    n[VZ] += a.z * dt;
+    let mut dv = a;
+    if coriolis {
+        dv -= Vector3::new(wr, wp, wy).cross(&v);
+    }
+    n[VX] += dv.x * dt;
+    n[VY] += dv.y * dt;
+    n[VZ] += dv.z * dt;
     n
 }
 
 impl Ekf {
     pub fn new(x0: State, p0_diag: &[f64; STATE], q_diag: &[f64; STATE]) -> Ekf {
-        Ekf { x: x0, p: Cov::from_diagonal(&State::from_column_slice(p0_diag)), q: State::from_column_slice(q_diag) }
+        Ekf { x: x0, p: Cov::from_diagonal(&State::from_column_slice(p0_diag)), q: State::from_column_slice(q_diag), coriolis: true }
     }
 
     /// Jacobian of `transition` at the current state (central differences).
@@ -67,7 +74,7 @@ impl Ekf {
             let (mut a, mut b) = (self.x, self.x);
             a[j] += h;
             b[j] -= h;
-            let (fa, fb) = (transition(&a, dt), transition(&b, dt));
+            let (fa, fb) = (transition(&a, dt, self.coriolis), transition(&b, dt, self.coriolis));
             for i in 0..STATE {
                 let mut d = fa[i] - fb[i];
                 if is_angle(i) {
@@ -84,7 +91,7 @@ impl Ekf {
             return;
         }
         let f = self.jacobian(dt);
-        self.x = transition(&self.x, dt);
+        self.x = transition(&self.x, dt, self.coriolis);
         self.p = f * self.p * f.transpose() + Cov::from_diagonal(&(self.q * dt));
         self.symmetrize();
     }

@@ -289,8 +289,10 @@ impl Fuser {
             if let Some(r) = cov3(cov, min_var) {
                 let mut a = *f;
                 if c.imu0_remove_gravitational_acceleration {
-                    // with the IMU's own attitude (as robot_localization does), else the estimate's
-                    let q = q_meas.unwrap_or_else(|| UnitQuaternion::from_euler_angles(ekf.x[ROLL], ekf.x[PITCH], ekf.x[YAW]));
+                    // with the filter's attitude (just corrected by this message's orientation), or
+                    // the message's own as robot_localization does
+                    let est = UnitQuaternion::from_euler_angles(ekf.x[ROLL], ekf.x[PITCH], ekf.x[YAW]);
+                    let q = if c.imu0_gravity_from_estimate { est } else { q_meas.unwrap_or(est) };
                     a -= q.inverse() * Vector3::new(0.0, 0.0, c.gravity);
                 }
                 rej.extend(fuse(ekf, AX, [a.x, a.y, a.z], &r, c.imu0_linear_acceleration_rejection_threshold, "linear acceleration"));
@@ -323,7 +325,9 @@ impl Fuser {
                 x0[PITCH] = pitch;
                 x0[YAW] = snow_common::frames::wrap_angle(yaw + self.cfg.yaw_offset);
             }
-            self.ekf = Some(Ekf::new(x0, &p0, &self.cfg.process_noise_covariance));
+            let mut ekf = Ekf::new(x0, &p0, &self.cfg.process_noise_covariance);
+            ekf.coriolis = self.cfg.coriolis;
+            self.ekf = Some(ekf);
             self.t = m.stamp;
             self.stats.gps_fused += 1;
             return;

@@ -147,6 +147,7 @@ impl Uav {
             self.wind[i] = self.wind[i] * k + q * n * if i == 2 { 0.4 } else { 1.0 };
         }
         let a = a_cmd + self.wind;
+        let q_prev = s.orientation();
         s.v += a * dt;
         s.p += s.v * dt;
         s.a = a;
@@ -162,7 +163,6 @@ impl Uav {
         let fy = -sy * f.x + cy * f.y;
         let pitch_des = fx.atan2(f.z);
         let roll_des = (-fy).atan2((fx * fx + f.z * f.z).sqrt());
-        let q_prev = s.orientation();
         let alpha = 1.0 - (-dt / c.tilt_tau).exp();
         s.roll += alpha * (roll_des - s.roll);
         s.pitch += alpha * (pitch_des - s.pitch);
@@ -212,5 +212,17 @@ mod tests {
         // REP-103: positive pitch is nose down, which accelerates a quadrotor along +x
         assert!(u.state.pitch > 0.05, "{}", u.state.pitch);
         assert!(u.state.omega.y > 0.0);
+    }
+    #[test]
+    fn gyro_rate_integrates_to_the_attitude_change() {
+        let mut u = Uav::new(UavConfig { wind_sigma: 0.0, ..Default::default() }, Vector3::zeros(), 0.0, 1);
+        u.set_setpoint(Goal { p: Vector3::new(0.0, 0.0, 0.0), yaw: Some(1.0) });
+        let mut q = u.state.orientation();
+        for _ in 0..300 {
+            u.step(0.01);
+            q *= UnitQuaternion::from_scaled_axis(u.state.omega * 0.01);
+        }
+        assert!((u.state.yaw - 1.0).abs() < 0.05, "{}", u.state.yaw);
+        assert!(q.angle_to(&u.state.orientation()) < 1e-6, "body rates must integrate to the attitude");
     }
 }

@@ -1,1 +1,99 @@
+//! ekf_node's message handling, testable without a master: sensor_msgs -> snow_ekf
+//! measurements (ROS conventions: covariance[0] = -1 marks a part as absent) and the estimate
+//! -> nav_msgs/Odometry and the odom -> base_link transform.
+use nalgebra::{UnitQuaternion, Vector3};
+use snow_ekf::{Estimate, GpsMeasurement, ImuMeasurement};
+use snow_msgs::msg::{geometry_msgs, nav_msgs, sensor_msgs};
+use snow_msgs::header;
 
+fn v3(v: &geometry_msgs::Vector3) -> Vector3<f64> {
+    Vector3::new(v.x, v.y, v.z)
+}
+
+pub fn imu_from_msg(m: &sensor_msgs::Imu) -> ImuMeasurement {
+    let q = &m.orientation;
+    let orientation = (m.orientation_covariance[0] != -1.0).then(|| {
+        // normalise what is nearly unit; the fuser rejects what is far from it
+        let raw = nalgebra::Quaternion::new(q.w, q.x, q.y, q.z);
+        let n = raw.norm();
+        let uq = if (n - 1.0).abs() < 1e-3 && n.is_finite() { UnitQuaternion::from_quaternion(raw) } else { UnitQuaternion::new_unchecked(raw) };
+        (uq, m.orientation_covariance)
+    });
+    ImuMeasurement {
+        stamp: m.header.stamp.seconds(),
+        orientation,
+        angular_velocity: (m.angular_velocity_covariance[0] != -1.0).then(|| (v3(&m.angular_velocity), m.angular_velocity_covariance)),
+        linear_acceleration: (m.linear_acceleration_covariance[0] != -1.0).then(|| (v3(&m.linear_acceleration), m.linear_acceleration_covariance)),
+    }
+}
+
+pub fn gps_from_msg(m: &sensor_msgs::NavSatFix) -> GpsMeasurement {
+    GpsMeasurement {
+        stamp: m.header.stamp.seconds(),
+        latitude: m.latitude,
+        longitude: m.longitude,
+        altitude: m.altitude,
+        covariance: m.position_covariance,
+        status: m.status.status,
+    }
+}
+
+fn quat(q: &UnitQuaternion<f64>) -> geometry_msgs::Quaternion {
+    geometry_msgs::Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+}
+
+pub fn odometry(e: &Estimate, odom_frame: &str, base_frame: &str) -> nav_msgs::Odometry {
+    let st = snow_common::stamp::Stamp::from_secs(e.stamp);
+    nav_msgs::Odometry {
+        header: header(st, odom_frame),
+        child_frame_id: base_frame.into(),
+        pose: geometry_msgs::PoseWithCovariance {
+            pose: geometry_msgs::Pose {
+                position: geometry_msgs::Point { x: e.position.x, y: e.position.y, z: e.position.z },
+                orientation: quat(&e.orientation),
+            },
+            covariance: e.pose_covariance,
+        },
+        twist: geometry_msgs::TwistWithCovariance {
+            twist: geometry_msgs::Twist {
+                linear: geometry_msgs::Vector3 { x: e.linear_velocity.x, y: e.linear_velocity.y, z: e.linear_velocity.z },
+                angular: geometry_msgs::Vector3 { x: e.angular_velocity.x, y: e.angular_velocity.y, z: e.angular_velocity.z },
+            },
+            covariance: e.twist_covariance,
+        },
+    }
+}
+
+pub fn transform(e: &Estimate, odom_frame: &str, base_frame: &str) -> geometry_msgs::TransformStamped {
+    let st = snow_common::stamp::Stamp::from_secs(e.stamp);
+    geometry_msgs::TransformStamped {
+        header: header(st, odom_frame),
+        child_frame_id: base_frame.into(),
+        transform: geometry_msgs::Transform {
+            translation: geometry_msgs::Vector3 { x: e.position.x, y: e.position.y, z: e.position.z },
+            rotation: quat(&e.orientation),
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn absent_parts_follow_the_ros_convention() {
+        let mut m = sensor_msgs::Imu::default();
+        m.orientation.w = 1.0;
+        m.orientation_covariance[0] = -1.0;
+        m.angular_velocity_covariance = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4];
+        let i = imu_from_msg(&m);
+        assert!(i.orientation.is_none());
+        assert!(i.angular_velocity.is_some());
+        // an all-zero covariance is "unknown", not "absent": kept (the fuser floors it)
+        assert!(i.linear_acceleration.is_some());
+        let mut bad = sensor_msgs::Imu::default();
+        bad.orientation = geometry_msgs::Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 0.0 };
+        let mut f = snow_ekf::Fuser::new(snow_ekf::EkfConfig::default());
+        // a zero quaternion passes validation as finite but is rejected as not unit when fused
+        assert!(f.push_imu(imu_from_msg(&bad)).is_ok());
+    }
+}

@@ -1,1 +1,112 @@
-fn main() {}
+//! ekf_node: fuses /uav/imu/data and /uav/gps/fix into /uav/odometry/filtered
+//! (nav_msgs/Odometry in odom, with covariance) and the TF odom -> uav/base_link.
+//!
+//! Parameters: ~config, a YAML file with robot_localization-like names (default: the package's
+//! config/ekf.yaml, which documents every default); fields left out keep their defaults.
+use rosrust::{ros_err_throttle, ros_info, ros_warn_throttle};
+use snow_ekf::{EkfConfig, Fuser, Rejection};
+use snow_ekf_node::{gps_from_msg, imu_from_msg, odometry, transform};
+use snow_msgs::msg::{nav_msgs, sensor_msgs, tf2_msgs};
+use std::sync::mpsc;
+use std::time::Duration;
+
+enum In {
+    Imu(sensor_msgs::Imu),
+    Gps(sensor_msgs::NavSatFix),
+}
+
+fn log_rejection(r: &Rejection) {
+    // one rate-limited site per kind, so one kind of problem cannot hide another
+    match r {
+        Rejection::NonFinite { .. } => {
+            ros_err_throttle!(2.0, "{r}");
+        }
+        Rejection::NoFix => {
+            ros_warn_throttle!(5.0, "{r}");
+        }
+        Rejection::Late { .. } => {
+            ros_warn_throttle!(2.0, "{r}");
+        }
+        Rejection::Gated { .. } => {
+            ros_warn_throttle!(2.0, "{r}");
+        }
+        Rejection::Singular { .. } | Rejection::BadQuaternion => {
+            ros_err_throttle!(2.0, "{r}");
+        }
+    }
+}
+
+fn main() {
+    snow_msgs::init_logging();
+    rosrust::init("ekf_node");
+    let path = rosrust::param("~config").and_then(|p| p.get::<String>().ok()).unwrap_or_default();
+    let cfg: EkfConfig = if path.is_empty() {
+        EkfConfig::default()
+    } else {
+        match snow_common::config::load_yaml(std::path::Path::new(&path)) {
+            Ok(c) => c,
+            Err(e) => {
+                rosrust::ros_fatal!("cannot load ~config {path}: {e:#}");
+                std::process::exit(2);
+            }
+        }
+    };
+    if !(cfg.frequency > 0.0) {
+        rosrust::ros_fatal!("frequency must be positive, not {}", cfg.frequency);
+        std::process::exit(2);
+    }
+    let odom_pub = rosrust::publish::<nav_msgs::Odometry>("/uav/odometry/filtered", 10).unwrap();
+    let tf_pub = rosrust::publish::<tf2_msgs::TFMessage>("/tf", 100).unwrap();
+    let (tx, rx) = mpsc::channel::<In>();
+    let t1 = tx.clone();
+    let _imu = rosrust::subscribe(&cfg.imu0, 200, move |m: sensor_msgs::Imu| {
+        let _ = t1.send(In::Imu(m));
+    })
+    .unwrap();
+    let _gps = rosrust::subscribe(&cfg.gps0, 20, move |m: sensor_msgs::NavSatFix| {
+        let _ = tx.send(In::Gps(m));
+    })
+    .unwrap();
+    ros_info!("ekf_node: {} + {} -> /uav/odometry/filtered at {} Hz, datum {:?}", cfg.imu0, cfg.gps0, cfg.frequency, cfg.datum);
+    let (odom_frame, base_frame) = (cfg.odom_frame.clone(), cfg.base_link_frame.clone());
+    let mut fuser = Fuser::new(cfg.clone());
+    let period = Duration::from_secs_f64(1.0 / cfg.frequency);
+    let mut last_pub = f64::NEG_INFINITY;
+    let mut resets = 0;
+    while rosrust::is_ok() {
+        for m in rx.try_iter() {
+            let r = match m {
+                In::Imu(i) => fuser.push_imu(imu_from_msg(&i)),
+                In::Gps(g) => fuser.push_gps(gps_from_msg(&g)),
+            };
+            if let Err(e) = r {
+                log_rejection(&e);
+            }
+        }
+        for r in fuser.process() {
+            log_rejection(&r);
+        }
+        if fuser.stats.resets != resets {
+            resets = fuser.stats.resets;
+            rosrust::ros_warn!("ekf_node: time jumped back; filter reset, waiting for a GPS fix");
+            last_pub = f64::NEG_INFINITY;
+        }
+        if fuser.initialized() {
+            let now = rosrust::now().seconds();
+            let stale = fuser.stale(now.max(fuser.time()));
+            if !stale.is_empty() && now > 0.0 {
+                ros_warn_throttle!(5.0, "ekf_node: no recent data from {} (timeout {} s); predicting", stale.join(", "), cfg.sensor_timeout);
+            }
+            if fuser.time() > last_pub {
+                if let Some(e) = fuser.estimate_at(fuser.time()) {
+                    last_pub = fuser.time();
+                    let _ = odom_pub.send(odometry(&e, &odom_frame, &base_frame));
+                    let _ = tf_pub.send(tf2_msgs::TFMessage { transforms: vec![transform(&e, &odom_frame, &base_frame)] });
+                }
+            }
+        }
+        // wall-clock pacing: output follows the data's stamps, and a paused /clock (a bag
+        // that ended) must not block shutdown
+        std::thread::sleep(period);
+    }
+}

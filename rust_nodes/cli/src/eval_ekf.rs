@@ -1,0 +1,112 @@
+//! `snow_nav eval ekf`: simulated flights through the EKF, through the same message
+//! conversions as ekf_node (sim -> sensor_msgs -> measurements), against ground truth.
+use anyhow::Result;
+use nalgebra::Vector3;
+use serde_json::{json, Value};
+use snow_common::geodesy::{EnuFrame, Geodetic};
+use snow_ekf::{EkfConfig, Fuser};
+use snow_sim::scenario::{Output, ScenarioConfig, Sim};
+use snow_sim_node::{to_ros, RosOut};
+
+pub struct Flight {
+    /// (t, estimate - truth) at the truth rate, after the warm-up.
+    pub err: Vec<(f64, Vector3<f64>)>,
+    pub gps_err: Vec<Vector3<f64>>,
+    pub outage: Option<(f64, f64)>,
+    pub rejected: u64,
+}
+
+pub fn fly(seed: u64, scenario: &str, duration: f64, warmup: f64, cfg: &EkfConfig) -> Result<Flight> {
+    let sc = ScenarioConfig { duration_s: duration, ..ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)? };
+    let outage = sc.gps.outages.first().map(|&(s, d)| (s + sc.time_offset_s, d));
+    let datum = sc.gps.datum;
+    let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
+    sim.set_render(false);
+    let mut fuser = Fuser::new(EkfConfig { datum: vec![datum.lat_deg, datum.lon_deg, datum.alt_m], ..cfg.clone() });
+    let enu = EnuFrame::new(datum);
+    let (mut err, mut gps_err) = (Vec::new(), Vec::new());
+    while sim.time() < duration {
+        let steps = sim.step();
+        for s in &steps {
+            for m in to_ros(&sim, s, false) {
+                match m {
+                    RosOut::Imu(msg) => {
+                        let _ = fuser.push_imu(snow_ekf_node::imu_from_msg(&msg));
+                    }
+                    RosOut::Fix(msg) => {
+                        let p = enu.to_enu(&Geodetic { lat_deg: msg.latitude, lon_deg: msg.longitude, alt_m: msg.altitude });
+                        gps_err.push(p - sim.uav.state.p);
+                        let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(&msg));
+                        if std::env::var_os("SNOW_EKF_DEBUG").is_some() {
+                            if let Some(e) = fuser.estimate_at(s.t) {
+                                let d = e.position - sim.uav.state.p;
+                                let v = sim.uav.state.orientation().inverse() * sim.uav.state.v;
+                                eprintln!("t {:.1} err {:.2} {:.2} {:.2} gps {:.2} {:.2} vest {:.2} {:.2} {:.2} vtrue {:.2} {:.2} {:.2} rej {}", s.t, d.x, d.y, d.z, (p - sim.uav.state.p).x, (p - sim.uav.state.p).y, e.linear_velocity.x, e.linear_velocity.y, e.linear_velocity.z, v.x, v.y, v.z, fuser.stats.rejected);
+                            }
+                        }
+                    }
+                    _ => {}
+                }
+            }
+        }
+        fuser.process();
+        for s in &steps {
+            if let Output::Truth(t) = &s.out {
+                if s.t - sim.cfg.time_offset_s >= warmup {
+                    if let Some(e) = fuser.estimate_at(s.t) {
+                        err.push((s.t, e.position - t.uav.p));
+                    }
+                }
+            }
+        }
+    }
+    Ok(Flight { err, gps_err, outage, rejected: fuser.stats.rejected })
+}
+
+fn rms(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    if n == 0 { f64::NAN } else { (s / n as f64).sqrt() }
+}
+
+pub fn eval(seeds: &[u64], duration: f64, warmup: f64, cfg: &EkfConfig, quiet: bool) -> Result<Value> {
+    let pb = crate::progress(2 * seeds.len() as u64, "flying", quiet);
+    let mut flights = Vec::new();
+    let mut outages = Vec::new();
+    for &s in seeds {
+        flights.push(fly(s, "default", duration, warmup, cfg)?);
+        pb.inc(1);
+        outages.push(fly(s, "gps_outage", duration, warmup, cfg)?);
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let all: Vec<Vector3<f64>> = flights.iter().flat_map(|f| f.err.iter().map(|e| e.1)).collect();
+    let gps: Vec<Vector3<f64>> = flights.iter().flat_map(|f| f.gps_err.iter().copied()).collect();
+    let max_axis = |v: &[Vector3<f64>], i: usize| v.iter().map(|e| e[i].abs()).fold(0.0, f64::max);
+    let rms_axis = |v: &[Vector3<f64>], i: usize| rms(v.iter().map(|e| e[i]));
+    let horiz = |v: &[Vector3<f64>]| rms(v.iter().map(|e| e.x.hypot(e.y)));
+    let mut out_max: f64 = 0.0;
+    let mut out_growth: f64 = 0.0;
+    for f in &outages {
+        let (s, d) = f.outage.unwrap();
+        let during: Vec<f64> = f.err.iter().filter(|(t, _)| *t >= s && *t < s + d).map(|(_, e)| e.norm()).collect();
+        let at_start = f.err.iter().filter(|(t, _)| *t >= s).map(|(_, e)| e.norm()).next().unwrap_or(0.0);
+        let m = during.iter().copied().fold(0.0, f64::max);
+        out_max = out_max.max(m);
+        out_growth = out_growth.max(m - at_start);
+    }
+    Ok(json!({
+        "max_abs_error_m": {"x": max_axis(&all, 0), "y": max_axis(&all, 1), "z": max_axis(&all, 2)},
+        "rms_error_m": {"x": rms_axis(&all, 0), "y": rms_axis(&all, 1), "z": rms_axis(&all, 2)},
+        "rms_horizontal_m": horiz(&all),
+        "gps_max_abs_error_m": {"x": max_axis(&gps, 0), "y": max_axis(&gps, 1), "z": max_axis(&gps, 2)},
+        "gps_rms_error_m": {"x": rms_axis(&gps, 0), "y": rms_axis(&gps, 1), "z": rms_axis(&gps, 2)},
+        "gps_rms_horizontal_m": horiz(&gps),
+        "outage_max_error_m": out_max,
+        "outage_error_growth_m": out_growth,
+        "rejected_measurements": flights.iter().map(|f| f.rejected).sum::<u64>(),
+        "n_flights": flights.len(),
+        "duration_s": duration,
+        "warmup_s": warmup,
+        "seeds": seeds,
+    }))
+}

@@ -1,0 +1,99 @@
+//! Rosbag replay through ekf_node (robot_localization's bag tests are the model): the IMU+GPS
+//! fixture bag played with --clock under a private roscore, /uav/odometry/filtered recorded and
+//! compared with (a) the bag's ground truth and (b) the golden run of the same filter library
+//! over the same messages offline. Tolerances from run-to-run spread: see TOL_* below.
+use snow_ekf::{EkfConfig, Fuser};
+use snow_msgs::msg::{nav_msgs::Odometry, sensor_msgs, tf2_msgs::TFMessage};
+use snow_nav_tests::{fixture, read_messages, read_topic, repo_root, Ros};
+use std::time::Duration;
+
+/// Node vs offline golden position, final and anywhere (m). Three runs of this test differed
+/// from the golden run by at most 4e-4 m (max) and 0 (final); the tolerance leaves room for a message arriving
+/// outside the re-order window on a loaded machine.
+const TOL_GOLDEN_FINAL: f64 = 0.05;
+const TOL_GOLDEN_MAX: f64 = 0.15;
+/// Against ground truth after a 5 s warm-up: what the filter achieves on this flight
+/// (offline: see the printed figures) plus margin.
+const TOL_TRUTH_MAX_H: f64 = 0.6;
+const TOL_TRUTH_MAX_V: f64 = 0.8;
+
+fn golden(bag: &std::path::Path, cfg: &EkfConfig) -> Vec<(f64, nalgebra::Vector3<f64>)> {
+    let mut f = Fuser::new(cfg.clone());
+    let mut out = Vec::new();
+    for m in read_messages(bag, Some(&["/uav/imu/data", "/uav/gps/fix"])).unwrap() {
+        if m.topic == "/uav/imu/data" {
+            let _ = f.push_imu(snow_ekf_node::imu_from_msg(&m.decode::<sensor_msgs::Imu>().unwrap()));
+        } else {
+            let _ = f.push_gps(snow_ekf_node::gps_from_msg(&m.decode::<sensor_msgs::NavSatFix>().unwrap()));
+        }
+        f.process();
+        if let Some(e) = f.estimate_at(f.time()) {
+            out.push((f.time(), e.position));
+        }
+    }
+    out
+}
+
+fn at(series: &[(f64, nalgebra::Vector3<f64>)], t: f64) -> Option<nalgebra::Vector3<f64>> {
+    let i = series.partition_point(|(s, _)| *s < t - 1e-6);
+    series.get(i).filter(|(s, _)| (s - t).abs() < 0.011).map(|(_, p)| *p)
+}
+
+#[test]
+fn imu_gps_bag_through_ekf_node() {
+    let bag = fixture("imu_gps_40s.bag");
+    let config = repo_root().join("config/ekf.yaml");
+    let cfg: EkfConfig = snow_common::config::load_yaml(&config).unwrap();
+    let mut ros = Ros::start().unwrap();
+    ros.set_param("/use_sim_time", "true").unwrap();
+    let cfg_arg = format!("_config:={}", config.display());
+    let node = ros.node("ekf", "snow_nav", "ekf_node", &[&cfg_arg]).unwrap();
+    let out = ros.dir.join("ekf.bag");
+    ros.record(&out, &["/uav/odometry/filtered", "/tf"]).unwrap();
+    ros.wait_for("/uav/imu/data", false, Some("/ekf_node"), Duration::from_secs(30)).unwrap();
+    ros.wait_for("/uav/odometry/filtered", true, None, Duration::from_secs(30)).unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    ros.play(&bag, &["-r", "2"]).unwrap();
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(ros.is_running(node), "ekf_node exited: {}", ros.log_tail("ekf"));
+    let rec = ros.record_pid();
+    ros.stop(rec);
+
+    let est: Vec<(u64, Odometry)> = read_topic(&out, "/uav/odometry/filtered").unwrap();
+    let tf: Vec<(u64, TFMessage)> = read_topic(&out, "/tf").unwrap();
+    let truth: Vec<(u64, Odometry)> = read_topic(&bag, "/sim/uav/odometry").unwrap();
+    assert!(est.len() > 500, "only {} estimates in 40 s", est.len());
+    assert!(!tf.is_empty() && tf[0].1.transforms[0].child_frame_id == "uav/base_link" && tf[0].1.transforms[0].header.frame_id == "odom");
+    let e0 = &est[0].1;
+    assert_eq!((e0.header.frame_id.as_str(), e0.child_frame_id.as_str()), ("odom", "uav/base_link"));
+    assert!(est.iter().all(|(_, o)| o.pose.covariance.iter().all(|v| v.is_finite()) && o.pose.covariance[0] > 0.0));
+    // stamps strictly increase
+    assert!(est.windows(2).all(|w| w[1].1.header.stamp.seconds() > w[0].1.header.stamp.seconds()));
+
+    let p = |o: &Odometry| nalgebra::Vector3::new(o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z);
+    let gold = golden(&bag, &cfg);
+    let (mut max_gold, mut max_h, mut max_v, mut n_cmp) = (0.0f64, 0.0f64, 0.0f64, 0);
+    let t0 = est[0].1.header.stamp.seconds();
+    for (_, o) in &est {
+        let t = o.header.stamp.seconds();
+        if let Some(g) = at(&gold, t) {
+            max_gold = max_gold.max((p(o) - g).norm());
+        }
+        if t - t0 < 5.0 {
+            continue;
+        }
+        if let Some((_, tr)) = truth.iter().find(|(_, tr)| (tr.header.stamp.seconds() - t).abs() < 0.005) {
+            let d = p(o) - p(tr);
+            max_h = max_h.max(d.x.hypot(d.y));
+            max_v = max_v.max(d.z.abs());
+            n_cmp += 1;
+        }
+    }
+    let last = &est[est.len() - 1].1;
+    let final_gold = (p(last) - gold[gold.len() - 1].1).norm();
+    eprintln!("ekf_node replay: {} estimates, vs golden: final {final_gold:.4} m, max {max_gold:.4} m; vs truth ({n_cmp} points): max horizontal {max_h:.3} m, max vertical {max_v:.3} m", est.len());
+    assert!(n_cmp > 100);
+    assert!(final_gold < TOL_GOLDEN_FINAL, "final position {final_gold} m from the golden run");
+    assert!(max_gold < TOL_GOLDEN_MAX, "{max_gold} m from the golden run");
+    assert!(max_h < TOL_TRUTH_MAX_H && max_v < TOL_TRUTH_MAX_V, "error vs truth: {max_h} m horizontal, {max_v} m vertical");
+}
