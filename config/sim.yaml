@@ -46,8 +46,8 @@ gps:
   rate_hz: 5.0
   sigma_h: 0.3
   sigma_v: 0.5
-  bias_sigma_h: 0.15
-  bias_sigma_v: 0.25
+  bias_sigma_h: 0.05
+  bias_sigma_v: 0.1
   bias_tau: 300.0
   outlier_prob: 0.01
   outlier_m:

@@ -16,4 +16,5 @@
     <arg name="bag" value="$(arg bag)"/>
   </include>
   <include file="$(find snow_nav)/launch/otsu.launch"/>
+  <include file="$(find snow_nav)/launch/ekf.launch"/>
 </launch>

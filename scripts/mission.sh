@@ -4,7 +4,8 @@
 #
 # What runs today: the snow_sim simulator through `roslaunch snow_nav sim.launch` (UAV flying
 # its scripted pattern, UGV waiting, drifts forming on the road) with the Otsu baseline node
-# segmenting the camera live. The perception, mapping, planning and control nodes join this
+# segmenting the camera live and ekf_node localising the UAV (its error against ground truth is
+# in the report). The segmentation, tracking, mapping, planning and control nodes join this
 # launch as their issues land (the full mission is issue 8).
 #
 #   scripts/mission.sh [--seed N] [--duration S] [--weather W] [--out DIR]

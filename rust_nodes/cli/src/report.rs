@@ -163,6 +163,34 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         .map(|m| m.decode::<DriftArray>())
         .transpose()?;
     let forming = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.state >= 2).count());
+    // the EKF against ground truth, where the bag has both (nearest truth within 10 ms)
+    let odom = |topic: &str| -> Vec<(f64, Vector3<f64>)> {
+        msgs.iter()
+            .filter(|m| m.topic == topic)
+            .filter_map(|m| m.decode::<snow_msgs::msg::nav_msgs::Odometry>().ok())
+            .map(|o| (o.header.stamp.seconds(), Vector3::new(o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z)))
+            .collect()
+    };
+    let (est, truth) = (odom("/uav/odometry/filtered"), odom("/sim/uav/odometry"));
+    let ekf = if est.is_empty() || truth.is_empty() {
+        Value::Null
+    } else {
+        let t0 = est[0].0;
+        let errs: Vec<Vector3<f64>> = est
+            .iter()
+            .filter(|(t, _)| t - t0 >= 5.0)
+            .filter_map(|(t, p)| {
+                let i = truth.partition_point(|(s, _)| s < t);
+                [i.saturating_sub(1), i].iter().filter_map(|&k| truth.get(k)).find(|(s, _)| (s - t).abs() < 0.01).map(|(_, q)| p - q)
+            })
+            .collect();
+        let n = errs.len().max(1) as f64;
+        json!({
+            "n": errs.len(),
+            "max_abs_error_m": {"x": errs.iter().map(|e| e.x.abs()).fold(0.0, f64::max), "y": errs.iter().map(|e| e.y.abs()).fold(0.0, f64::max), "z": errs.iter().map(|e| e.z.abs()).fold(0.0, f64::max)},
+            "rms_horizontal_m": (errs.iter().map(|e| e.x * e.x + e.y * e.y).sum::<f64>() / n).sqrt(),
+        })
+    };
     let topic_json: serde_json::Map<String, Value> = topics
         .iter()
         .map(|(t, (ty, n, a, b))| {
@@ -179,6 +207,7 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         "otsu_road_iou": if n_frames > 0 { Some(otsu.iou()) } else { None },
         "drifts_total": drifts.as_ref().map_or(0, |d| d.drifts.len()),
         "drifts_formed_during_run": forming,
+        "ekf": ekf,
     });
     std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = String::from("# snow_nav simulator run\n\n");
@@ -191,6 +220,14 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         r["otsu_road_iou"].as_f64().map_or("n/a".into(), |v| format!("{v:.3}")),
         r["drifts_total"], forming
     ));
+    if !r["ekf"].is_null() {
+        let e = &r["ekf"];
+        md.push_str(&format!(
+            "EKF (/uav/odometry/filtered) vs ground truth, after 5 s: horizontal RMS {:.3} m; max |error| x {:.3}, y {:.3}, z {:.3} m ({} samples).\n\n",
+            e["rms_horizontal_m"].as_f64().unwrap_or(f64::NAN), e["max_abs_error_m"]["x"].as_f64().unwrap_or(f64::NAN),
+            e["max_abs_error_m"]["y"].as_f64().unwrap_or(f64::NAN), e["max_abs_error_m"]["z"].as_f64().unwrap_or(f64::NAN), e["n"]
+        ));
+    }
     if picture.is_some() {
         md.push_str("![first frame: RGB, depth, ground-truth road mask](frame.png)\n");
     }
