@@ -37,13 +37,6 @@ pub fn fly(seed: u64, scenario: &str, duration: f64, warmup: f64, cfg: &EkfConfi
                         let p = enu.to_enu(&Geodetic { lat_deg: msg.latitude, lon_deg: msg.longitude, alt_m: msg.altitude });
                         gps_err.push(p - sim.uav.state.p);
                         let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(&msg));
-                        if std::env::var_os("SNOW_EKF_DEBUG").is_some() {
-                            if let Some(e) = fuser.estimate_at(s.t) {
-                                let d = e.position - sim.uav.state.p;
-                                let v = sim.uav.state.orientation().inverse() * sim.uav.state.v;
-                                eprintln!("t {:.1} err {:.2} {:.2} {:.2} gps {:.2} {:.2} vest {:.2} {:.2} {:.2} vtrue {:.2} {:.2} {:.2} rej {}", s.t, d.x, d.y, d.z, (p - sim.uav.state.p).x, (p - sim.uav.state.p).y, e.linear_velocity.x, e.linear_velocity.y, e.linear_velocity.z, v.x, v.y, v.z, fuser.stats.rejected);
-                            }
-                        }
                     }
                     _ => {}
                 }

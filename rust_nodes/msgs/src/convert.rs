@@ -170,3 +170,22 @@ mod tests {
         assert!((depth_from_msg(&mm).unwrap().data[0] - 1.5).abs() < 1e-6);
     }
 }
+
+/// geometry_msgs <-> nalgebra (one home for these small conversions).
+pub mod geom {
+    use crate::msg::geometry_msgs::{Point, Quaternion, Vector3 as V3};
+    use nalgebra::{UnitQuaternion, Vector3};
+
+    pub fn quat(q: &UnitQuaternion<f64>) -> Quaternion {
+        Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
+    }
+    pub fn point(v: &Vector3<f64>) -> Point {
+        Point { x: v.x, y: v.y, z: v.z }
+    }
+    pub fn vec3(v: &Vector3<f64>) -> V3 {
+        V3 { x: v.x, y: v.y, z: v.z }
+    }
+    pub fn from_vec3(v: &V3) -> Vector3<f64> {
+        Vector3::new(v.x, v.y, v.z)
+    }
+}

@@ -1,14 +1,12 @@
 //! ekf_node's message handling, testable without a master: sensor_msgs -> snow_ekf
 //! measurements (ROS conventions: covariance[0] = -1 marks a part as absent) and the estimate
 //! -> nav_msgs/Odometry and the odom -> base_link transform.
-use nalgebra::{UnitQuaternion, Vector3};
+use nalgebra::UnitQuaternion;
 use snow_ekf::{Estimate, GpsMeasurement, ImuMeasurement};
 use snow_msgs::msg::{geometry_msgs, nav_msgs, sensor_msgs};
 use snow_msgs::header;
 
-fn v3(v: &geometry_msgs::Vector3) -> Vector3<f64> {
-    Vector3::new(v.x, v.y, v.z)
-}
+use snow_msgs::convert::geom::{from_vec3 as v3, point, quat, vec3};
 
 pub fn imu_from_msg(m: &sensor_msgs::Imu) -> ImuMeasurement {
     let q = &m.orientation;
@@ -38,9 +36,6 @@ pub fn gps_from_msg(m: &sensor_msgs::NavSatFix) -> GpsMeasurement {
     }
 }
 
-fn quat(q: &UnitQuaternion<f64>) -> geometry_msgs::Quaternion {
-    geometry_msgs::Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
-}
 
 pub fn odometry(e: &Estimate, odom_frame: &str, base_frame: &str) -> nav_msgs::Odometry {
     let st = snow_common::stamp::Stamp::from_secs(e.stamp);
@@ -49,15 +44,15 @@ pub fn odometry(e: &Estimate, odom_frame: &str, base_frame: &str) -> nav_msgs::O
         child_frame_id: base_frame.into(),
         pose: geometry_msgs::PoseWithCovariance {
             pose: geometry_msgs::Pose {
-                position: geometry_msgs::Point { x: e.position.x, y: e.position.y, z: e.position.z },
+                position: point(&e.position),
                 orientation: quat(&e.orientation),
             },
             covariance: e.pose_covariance,
         },
         twist: geometry_msgs::TwistWithCovariance {
             twist: geometry_msgs::Twist {
-                linear: geometry_msgs::Vector3 { x: e.linear_velocity.x, y: e.linear_velocity.y, z: e.linear_velocity.z },
-                angular: geometry_msgs::Vector3 { x: e.angular_velocity.x, y: e.angular_velocity.y, z: e.angular_velocity.z },
+                linear: vec3(&e.linear_velocity),
+                angular: vec3(&e.angular_velocity),
             },
             covariance: e.twist_covariance,
         },
@@ -70,7 +65,7 @@ pub fn transform(e: &Estimate, odom_frame: &str, base_frame: &str) -> geometry_m
         header: header(st, odom_frame),
         child_frame_id: base_frame.into(),
         transform: geometry_msgs::Transform {
-            translation: geometry_msgs::Vector3 { x: e.position.x, y: e.position.y, z: e.position.z },
+            translation: vec3(&e.position),
             rotation: quat(&e.orientation),
         },
     }

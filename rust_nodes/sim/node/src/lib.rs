@@ -63,15 +63,7 @@ impl RosOut {
     }
 }
 
-fn quat(q: &UnitQuaternion<f64>) -> geometry_msgs::Quaternion {
-    geometry_msgs::Quaternion { x: q.i, y: q.j, z: q.k, w: q.w }
-}
-fn point(v: &Vector3<f64>) -> geometry_msgs::Point {
-    geometry_msgs::Point { x: v.x, y: v.y, z: v.z }
-}
-fn vec3(v: &Vector3<f64>) -> geometry_msgs::Vector3 {
-    geometry_msgs::Vector3 { x: v.x, y: v.y, z: v.z }
-}
+use snow_msgs::convert::geom::{point, quat, vec3};
 fn diag3(v: [f64; 3]) -> [f64; 9] {
     [v[0], 0.0, 0.0, 0.0, v[1], 0.0, 0.0, 0.0, v[2]]
 }
