@@ -12,10 +12,12 @@ use std::time::Duration;
 /// outside the re-order window on a loaded machine.
 const TOL_GOLDEN_FINAL: f64 = 0.05;
 const TOL_GOLDEN_MAX: f64 = 0.15;
-/// Against ground truth after a 5 s warm-up: what the filter achieves on this flight
-/// (offline: see the printed figures) plus margin.
-const TOL_TRUTH_MAX_H: f64 = 0.6;
-const TOL_TRUTH_MAX_V: f64 = 0.8;
+/// Against ground truth after a 5 s warm-up: the node may not do worse than the golden run at
+/// the truth's own stamps by more than this (the node's estimates fall at other instants).
+const TOL_TRUTH_OVER_GOLDEN: f64 = 0.1;
+/// And the golden run itself on this flight (0.42 m horizontal, 0.71 m vertical when written).
+const MAX_GOLDEN_H: f64 = 0.6;
+const MAX_GOLDEN_V: f64 = 0.9;
 
 fn golden(bag: &std::path::Path, cfg: &EkfConfig) -> Vec<(f64, nalgebra::Vector3<f64>)> {
     let mut f = Fuser::new(cfg.clone());
@@ -62,7 +64,8 @@ fn imu_gps_bag_through_ekf_node() {
     let est: Vec<(u64, Odometry)> = read_topic(&out, "/uav/odometry/filtered").unwrap();
     let tf: Vec<(u64, TFMessage)> = read_topic(&out, "/tf").unwrap();
     let truth: Vec<(u64, Odometry)> = read_topic(&bag, "/sim/uav/odometry").unwrap();
-    assert!(est.len() > 500, "only {} estimates in 40 s", est.len());
+    // 30 Hz of wall time with the bag at 2x: about 15 per second of bag time
+    assert!(est.len() > 400, "only {} estimates in 40 s", est.len());
     assert!(!tf.is_empty() && tf[0].1.transforms[0].child_frame_id == "uav/base_link" && tf[0].1.transforms[0].header.frame_id == "odom");
     let e0 = &est[0].1;
     assert_eq!((e0.header.frame_id.as_str(), e0.child_frame_id.as_str()), ("odom", "uav/base_link"));
@@ -82,8 +85,13 @@ fn imu_gps_bag_through_ekf_node() {
         if t - t0 < 5.0 {
             continue;
         }
-        if let Some((_, tr)) = truth.iter().find(|(_, tr)| (tr.header.stamp.seconds() - t).abs() < 0.005) {
-            let d = p(o) - p(tr);
+        // truth is at 10 Hz: interpolate it linearly at the estimate's stamp
+        let k = truth.partition_point(|(_, tr)| tr.header.stamp.seconds() <= t);
+        if k > 0 && k < truth.len() {
+            let (a, b) = (&truth[k - 1].1, &truth[k].1);
+            let (ta, tb) = (a.header.stamp.seconds(), b.header.stamp.seconds());
+            let w = (t - ta) / (tb - ta);
+            let d = p(o) - (p(a) * (1.0 - w) + p(b) * w);
             max_h = max_h.max(d.x.hypot(d.y));
             max_v = max_v.max(d.z.abs());
             n_cmp += 1;
@@ -92,8 +100,22 @@ fn imu_gps_bag_through_ekf_node() {
     let last = &est[est.len() - 1].1;
     let final_gold = (p(last) - gold[gold.len() - 1].1).norm();
     eprintln!("ekf_node replay: {} estimates, vs golden: final {final_gold:.4} m, max {max_gold:.4} m; vs truth ({n_cmp} points): max horizontal {max_h:.3} m, max vertical {max_v:.3} m", est.len());
-    assert!(n_cmp > 100);
+    assert!(n_cmp > 300, "only {n_cmp} estimates compared with truth");
     assert!(final_gold < TOL_GOLDEN_FINAL, "final position {final_gold} m from the golden run");
     assert!(max_gold < TOL_GOLDEN_MAX, "{max_gold} m from the golden run");
-    assert!(max_h < TOL_TRUTH_MAX_H && max_v < TOL_TRUTH_MAX_V, "error vs truth: {max_h} m horizontal, {max_v} m vertical");
+    let (mut gh, mut gv) = (0.0f64, 0.0f64);
+    for (_, tr) in &truth {
+        let t = tr.header.stamp.seconds();
+        if t - t0 < 5.0 {
+            continue;
+        }
+        if let Some(g) = at(&gold, t) {
+            let d = g - p(tr);
+            gh = gh.max(d.x.hypot(d.y));
+            gv = gv.max(d.z.abs());
+        }
+    }
+    eprintln!("golden run vs truth: max horizontal {gh:.3} m, max vertical {gv:.3} m");
+    assert!(gh < MAX_GOLDEN_H && gv < MAX_GOLDEN_V, "the filter got worse on this flight: {gh} m, {gv} m");
+    assert!(max_h < gh + TOL_TRUTH_OVER_GOLDEN && max_v < gv + TOL_TRUTH_OVER_GOLDEN, "node vs truth: {max_h} m horizontal, {max_v} m vertical");
 }
