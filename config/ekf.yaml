@@ -15,6 +15,8 @@
 #                           ones are rejected as late
 #   reset_on_time_jump_back a stamp this far (s) behind the filter resets it (bag restarted)
 #   min_variance            zero or unset variances are raised to this
+#   estimate_accel_bias     3 accelerometer-bias states after the 15 (internal, not published);
+#                           accel_bias_initial_covariance, accel_bias_process_noise (per second)
 frequency: 30.0
 sensor_timeout: 0.1
 odom_frame: odom
@@ -71,9 +73,9 @@ process_noise_covariance:
 - 0.0001
 - 0.0001
 - 0.0001
-- 0.005
-- 0.005
-- 0.005
+- 0.00001
+- 0.00001
+- 0.00001
 - 0.02
 - 0.02
 - 0.02
@@ -100,4 +102,7 @@ reorder_window: 0.02
 min_variance: 1e-6
 reset_on_time_jump_back: 1.0
 gravity: 9.80665
+estimate_accel_bias: true
+accel_bias_initial_covariance: 0.0025
+accel_bias_process_noise: 1e-6
 coriolis: true

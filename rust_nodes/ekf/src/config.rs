@@ -43,6 +43,12 @@ pub struct EkfConfig {
     /// restarted, the clock jumped back).
     pub reset_on_time_jump_back: f64,
     pub gravity: f64,
+    /// Estimate accelerometer biases (3 states after robot_localization's 15, not published):
+    /// without them the filter cannot average GPS over long windows.
+    pub estimate_accel_bias: bool,
+    /// Initial variance and random-walk variance per second of each accelerometer bias.
+    pub accel_bias_initial_covariance: f64,
+    pub accel_bias_process_noise: f64,
     /// Include the w x v term in the body-frame velocity model (robot_localization: false).
     pub coriolis: bool,
 }
@@ -69,7 +75,7 @@ impl Default for EkfConfig {
             datum: vec![46.55, 8.05, 2400.0],
             yaw_offset: 0.0,
             process_noise_covariance: [
-                0.0, 0.0, 0.0, 1e-4, 1e-4, 1e-4, 5e-3, 5e-3, 5e-3, 0.02, 0.02, 0.02, 4.0, 4.0, 4.0,
+                0.0, 0.0, 0.0, 1e-4, 1e-4, 1e-4, 1e-5, 1e-5, 1e-5, 0.02, 0.02, 0.02, 4.0, 4.0, 4.0,
             ],
             initial_estimate_covariance: [
                 1.0, 1.0, 1.0, 0.1, 0.1, 0.3, 1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 1.0, 1.0, 1.0,
@@ -78,6 +84,9 @@ impl Default for EkfConfig {
             min_variance: 1e-6,
             reset_on_time_jump_back: 1.0,
             gravity: 9.80665,
+            estimate_accel_bias: true,
+            accel_bias_initial_covariance: 2.5e-3,
+            accel_bias_process_noise: 1e-6,
             coriolis: true,
         }
     }

@@ -5,7 +5,12 @@ use crate::idx::*;
 use nalgebra::{DMatrix, DVector, Rotation3, SMatrix, SVector, Vector3};
 use snow_common::frames::wrap_angle;
 
-pub const STATE: usize = 15;
+/// robot_localization's 15 states, then 3 accelerometer biases (body frame, m/s^2): the IMU
+/// measures acceleration + bias. With `estimate_accel_bias: false` the biases keep zero
+/// variance and the filter is the plain 15-state one.
+pub const STATE: usize = 18;
+pub const PUBLISHED: usize = 15;
+pub const BAX: usize = 15;
 pub type State = SVector<f64, STATE>;
 pub type Cov = SMatrix<f64, STATE, STATE>;
 
@@ -44,7 +49,7 @@ pub fn transition(x: &State, dt: f64, coriolis: bool) -> State {
     let (cp, tp) = (p.cos(), p.tan());
     let cp = if cp.abs() < 1e-6 { 1e-6f64.copysign(cp) } else { cp };
     let (wr, wp, wy) = (x[VROLL], x[VPITCH], x[VYAW]);
-    let mut n = *x;
+    let mut n = *x; // biases: constant
     n[X] += dp.x;
     n[Y] += dp.y;
     n[Z] += dp.z;
@@ -103,6 +108,12 @@ impl Ekf {
     /// Fuse measurement `z` of the state variables `which` with covariance `r`; `gate` in
     /// standard deviations (infinite = no gating).
     pub fn update(&mut self, which: &[usize], z: &[f64], r: &DMatrix<f64>, gate: f64) -> UpdateOutcome {
+        self.update_with(which, &[], z, r, gate)
+    }
+
+    /// As `update`, with extra terms: row k also measures `coef` times state `j` for each
+    /// (k, j, coef) in `extra` (the accelerometer measures acceleration plus bias).
+    pub fn update_with(&mut self, which: &[usize], extra: &[(usize, usize, f64)], z: &[f64], r: &DMatrix<f64>, gate: f64) -> UpdateOutcome {
         let m = which.len();
         if m == 0 {
             return UpdateOutcome::Accepted;
@@ -115,6 +126,12 @@ impl Ekf {
         for (k, &i) in which.iter().enumerate() {
             h[(k, i)] = 1.0;
             y[k] = z[k] - self.x[i];
+        }
+        for &(k, j, c) in extra {
+            h[(k, j)] += c;
+            y[k] -= c * self.x[j];
+        }
+        for (k, &i) in which.iter().enumerate() {
             if is_angle(i) {
                 y[k] = wrap_angle(y[k]);
             }
@@ -217,6 +234,29 @@ mod tests {
     }
 
     #[test]
+    fn accelerometer_bias_is_learnt_from_position_fixes() {
+        // at rest, the accelerometer reads a 0.05 m/s^2 bias on x; position fixes say no motion
+        let mut q = [0.0; STATE];
+        q[VX] = 1e-5;
+        q[AX] = 4.0;
+        q[BAX] = 1e-8;
+        let mut p0 = [0.01; STATE];
+        p0[BAX] = 0.01;
+        let mut f = Ekf::new(State::zeros(), &p0, &q);
+        let r_acc = DMatrix::from_diagonal_element(1, 1, 1e-3);
+        let r_pos = DMatrix::from_diagonal_element(1, 1, 0.09);
+        for k in 0..6000 {
+            f.predict(0.01);
+            f.update_with(&[AX], &[(0, BAX, 1.0)], &[0.05], &r_acc, f64::INFINITY);
+            if k % 20 == 0 {
+                f.update(&[X], &[0.0], &r_pos, f64::INFINITY);
+            }
+        }
+        assert!((f.x[BAX] - 0.05).abs() < 0.005, "bias {}", f.x[BAX]);
+        assert!(f.x[AX].abs() < 0.005 && f.x[X].abs() < 0.05);
+    }
+
+    #[test]
     fn constant_velocity_and_turn_prediction() {
         let mut f = ekf();
         f.x[VX] = 2.0;
@@ -240,14 +280,18 @@ mod tests {
         use rand_distr::{Distribution, Normal};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         let n = Normal::new(0.0, 1.0).unwrap();
-        let mut f = Ekf::new(State::zeros(), &[1.0; STATE], &crate::EkfConfig::default().process_noise_covariance);
+        let mut q = [1e-6; STATE];
+        q[..15].copy_from_slice(&crate::EkfConfig::default().process_noise_covariance);
+        let mut f = Ekf::new(State::zeros(), &[1.0; STATE], &q);
         for k in 0..60_000 {
             f.predict(0.01);
             // IMU-like: orientation, rates, accelerations
             let which = [ROLL, PITCH, YAW, VROLL, VPITCH, VYAW, AX, AY, AZ];
             let z: Vec<f64> = which.iter().map(|_| 0.05 * n.sample(&mut rng)).collect();
             let r = DMatrix::from_diagonal(&DVector::from_vec(vec![2.5e-5, 2.5e-5, 1e-4, 4e-6, 4e-6, 4e-6, 1e-3, 1e-3, 1e-3]));
-            f.update(&which, &z, &r, f64::INFINITY);
+            // the accelerometer measures acceleration plus bias
+            let extra = [(6, BAX, 1.0), (7, BAX + 1, 1.0), (8, BAX + 2, 1.0)];
+            f.update_with(&which, &extra, &z, &r, f64::INFINITY);
             if k % 20 == 0 {
                 let z: Vec<f64> = (0..3).map(|_| 0.3 * n.sample(&mut rng)).collect();
                 let r = DMatrix::from_diagonal(&DVector::from_vec(vec![0.09, 0.09, 0.25]));

@@ -295,7 +295,18 @@ impl Fuser {
                     let q = if c.imu0_gravity_from_estimate { est } else { q_meas.unwrap_or(est) };
                     a -= q.inverse() * Vector3::new(0.0, 0.0, c.gravity);
                 }
-                rej.extend(fuse(ekf, AX, [a.x, a.y, a.z], &r, c.imu0_linear_acceleration_rejection_threshold, "linear acceleration"));
+                let keep: Vec<usize> = (0..3).filter(|k| c.imu0_config[AX + k]).collect();
+                if !keep.is_empty() {
+                    let which: Vec<usize> = keep.iter().map(|k| AX + k).collect();
+                    let extra: Vec<(usize, usize, f64)> =
+                        if c.estimate_accel_bias { keep.iter().enumerate().map(|(row, &k)| (row, crate::filter::BAX + k, 1.0)).collect() } else { Vec::new() };
+                    let zz: Vec<f64> = keep.iter().map(|&k| a[k]).collect();
+                    match ekf.update_with(&which, &extra, &zz, &sub(&r, &keep), c.imu0_linear_acceleration_rejection_threshold) {
+                        UpdateOutcome::Accepted => {}
+                        UpdateOutcome::Gated(s) => rej.push(Rejection::Gated { sensor: "IMU", part: "linear acceleration", sigma: s }),
+                        UpdateOutcome::Singular => rej.push(Rejection::Singular { sensor: "IMU", part: "linear acceleration" }),
+                    }
+                }
             }
         }
         self.stats.imu_fused += 1;
@@ -312,10 +323,11 @@ impl Fuser {
         };
         if self.ekf.is_none() {
             let mut x0 = State::zeros();
+            let p0 = &mut [0.0f64; 15];
             x0[X] = p.x;
             x0[Y] = p.y;
             x0[Z] = p.z;
-            let mut p0 = self.cfg.initial_estimate_covariance;
+            p0.copy_from_slice(&self.cfg.initial_estimate_covariance);
             for i in 0..3 {
                 p0[i] = r[(i, i)];
             }
@@ -325,7 +337,16 @@ impl Fuser {
                 x0[PITCH] = pitch;
                 x0[YAW] = snow_common::frames::wrap_angle(yaw + self.cfg.yaw_offset);
             }
-            let mut ekf = Ekf::new(x0, &p0, &self.cfg.process_noise_covariance);
+            let (mut p18, mut q18) = ([0.0; crate::filter::STATE], [0.0; crate::filter::STATE]);
+            p18[..15].copy_from_slice(&p0[..]);
+            q18[..15].copy_from_slice(&self.cfg.process_noise_covariance);
+            if self.cfg.estimate_accel_bias {
+                for i in crate::filter::BAX..crate::filter::STATE {
+                    p18[i] = self.cfg.accel_bias_initial_covariance;
+                    q18[i] = self.cfg.accel_bias_process_noise;
+                }
+            }
+            let mut ekf = Ekf::new(x0, &p18, &q18);
             ekf.coriolis = self.cfg.coriolis;
             self.ekf = Some(ekf);
             self.t = m.stamp;
