@@ -85,10 +85,6 @@ const MIN_STEP: f64 = 0.12;
 const LIP_CAP: f64 = 0.35;
 const HIT_EPS: f64 = 0.015;
 const OVER_RELAX: f64 = 1.5;
-#[cfg(feature = "trace_stats")]
-pub static TRACE_ITERS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-#[cfg(feature = "trace_stats")]
-pub static COARSE_ITERS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 impl Renderer {
     pub fn new(cam: PinholeCamera) -> Self {
@@ -184,8 +180,6 @@ impl Renderer {
         let step_x = if d.x.abs() > 1e-12 { tile_m / d.x } else { f64::MAX };
         let step_y = if d.y.abs() > 1e-12 { tile_m / d.y } else { f64::MAX };
         loop {
-            #[cfg(feature = "trace_stats")]
-            COARSE_ITERS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             let (px, py, pz) = (o.x + d.x * t, o.y + d.y * t, o.z + d.z * t);
             if px.abs() >= half || py.abs() >= half {
                 return None;
@@ -210,9 +204,7 @@ impl Renderer {
         let mut t_prev = t;
         let mut gap_prev = f64::MAX;
         let max_step = if dh > 1e-9 { tile_m * 0.9 / dh } else { f64::MAX };
-        for _it in 0..160 {
-            #[cfg(feature = "trace_stats")]
-            TRACE_ITERS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        for _ in 0..160 {
             let (px, py, pz) = (o.x + d.x * t, o.y + d.y * t, o.z + d.z * t);
             if px.abs() >= half || py.abs() >= half {
                 return None;
@@ -319,7 +311,7 @@ impl Renderer {
                 let (t, col, is_road) = match (hit_ugv, ground_t) {
                     (Some((tu, col, n_z)), gt) if gt.map_or(true, |g| tu < g) => {
                         let lit = 0.35 + 0.65 * n_z as f32;
-                        ([tu, 0.0][0], [col[0] * lit, col[1] * lit, col[2] * lit], false)
+                        (tu, [col[0] * lit, col[1] * lit, col[2] * lit], false)
                     }
                     (_, Some(t)) => {
                         let p = o + d * t;

@@ -304,35 +304,23 @@ impl World {
             (road_center[k] as f64) > half_widths[road_id[k] as usize] as f64 + r + 2.0
         };
         let mut trees = Vec::new();
-        let g = 4.0;
-        let cells = (cfg.size_m / g) as i32;
-        for j in 0..cells {
-            for i in 0..cells {
-                let x = -half + (i as f64 + rng.gen_range(0.1..0.9)) * g;
-                let y = -half + (j as f64 + rng.gen_range(0.1..0.9)) * g;
-                let forest = fbm(forest_seed, x as f32, y as f32, 45.0, 3) > 0.12;
-                let p = if forest { cfg.tree_density.0 } else { cfg.tree_density.1 };
-                let radius = rng.gen_range(1.2..2.6);
-                let height = radius * rng.gen_range(2.2..3.4);
-                if rng.gen_bool(p) && clear_of_road(x, y, radius) {
-                    trees.push(Tree { x, y, radius, height });
-                }
+        jittered_grid(&mut rng, cfg.size_m, 4.0, |rng, x, y| {
+            let forest = fbm(forest_seed, x as f32, y as f32, 45.0, 3) > 0.12;
+            let p = if forest { cfg.tree_density.0 } else { cfg.tree_density.1 };
+            let radius = rng.gen_range(1.2..2.6);
+            let height = radius * rng.gen_range(2.2..3.4);
+            if rng.gen_bool(p) && clear_of_road(x, y, radius) {
+                trees.push(Tree { x, y, radius, height });
             }
-        }
+        });
         let mut rocks = Vec::new();
-        let g = 10.0;
-        let cells = (cfg.size_m / g) as i32;
-        for j in 0..cells {
-            for i in 0..cells {
-                let x = -half + (i as f64 + rng.gen_range(0.1..0.9)) * g;
-                let y = -half + (j as f64 + rng.gen_range(0.1..0.9)) * g;
-                let radius = rng.gen_range(0.5..1.4);
-                let height = radius * rng.gen_range(0.5..0.9);
-                if rng.gen_bool(cfg.rock_density) && clear_of_road(x, y, radius) {
-                    rocks.push(Rock { x, y, radius, height });
-                }
+        jittered_grid(&mut rng, cfg.size_m, 10.0, |rng, x, y| {
+            let radius = rng.gen_range(0.5..1.4);
+            let height = radius * rng.gen_range(0.5..0.9);
+            if rng.gen_bool(cfg.rock_density) && clear_of_road(x, y, radius) {
+                rocks.push(Rock { x, y, radius, height });
             }
-        }
+        });
         let mut drifts = Vec::new();
         for k in 0..(cfg.initial_drifts.0 + cfg.initial_drifts.1) {
             let on_road = k < cfg.initial_drifts.0;
@@ -388,31 +376,18 @@ impl World {
     }
 
     fn stamp_objects(&mut self) {
-        let (n, res, half) = (self.n, self.res, self.half);
-        let trees = self.trees.clone();
-        for t in &trees {
-            self.for_cells(t.x, t.y, t.radius, |w, k, x, y| {
-                let d = ((x - t.x).powi(2) + (y - t.y).powi(2)).sqrt();
-                if d < t.radius {
-                    let top = w.ground[k] as f64 + t.height * (1.0 - d / t.radius);
-                    if top > w.static_surface[k] as f64 {
-                        w.static_surface[k] = top as f32;
-                        w.class[k] = TREE;
-                    }
-                }
+        for t in self.trees.clone() {
+            // a cone
+            self.stamp_obstacle(t.x, t.y, t.radius, TREE, |dist2| {
+                let d = dist2.sqrt();
+                (d < t.radius).then(|| t.height * (1.0 - d / t.radius))
             });
         }
-        let rocks = self.rocks.clone();
-        for r in &rocks {
-            self.for_cells(r.x, r.y, r.radius, |w, k, x, y| {
-                let d2 = ((x - r.x).powi(2) + (y - r.y).powi(2)) / (r.radius * r.radius);
-                if d2 < 1.0 {
-                    let top = w.ground[k] as f64 + r.height * (1.0 - d2).sqrt();
-                    if top > w.static_surface[k] as f64 {
-                        w.static_surface[k] = top as f32;
-                        w.class[k] = ROCK;
-                    }
-                }
+        for r in self.rocks.clone() {
+            // a half ellipsoid
+            self.stamp_obstacle(r.x, r.y, r.radius, ROCK, |dist2| {
+                let d2 = dist2 / (r.radius * r.radius);
+                (d2 < 1.0).then(|| r.height * (1.0 - d2).sqrt())
             });
         }
         let drifts: Vec<Drift> = self.drifts.iter().filter(|d| d.is_initial()).copied().collect();
@@ -421,7 +396,20 @@ impl World {
                 w.static_surface[k] += (d.full_height * d.shape(x, y)) as f32;
             });
         }
-        let _ = (n, res, half);
+    }
+
+    /// Within radius `r` of (cx, cy), raise the static surface to ground + `profile(squared
+    /// distance)` (None = outside the shape) where that is higher, marking those cells `class`.
+    fn stamp_obstacle(&mut self, cx: f64, cy: f64, r: f64, class: u8, profile: impl Fn(f64) -> Option<f64>) {
+        self.for_cells(cx, cy, r, |w, k, x, y| {
+            if let Some(h) = profile((x - cx).powi(2) + (y - cy).powi(2)) {
+                let top = w.ground[k] as f64 + h;
+                if top > w.static_surface[k] as f64 {
+                    w.static_surface[k] = top as f32;
+                    w.class[k] = class;
+                }
+            }
+        });
     }
 
     /// Texture of the snow surface, one value per cell: powder has more grain, ripples and
@@ -490,13 +478,13 @@ impl World {
                 for iy in ty * TILE..((ty + 1) * TILE).min(n) {
                     for ix in tx * TILE..((tx + 1) * TILE).min(n) {
                         let k = iy * n + ix;
-                        let h = self.surface_or_static(k);
+                        let h = self.surface[k];
                         mx = mx.max(h);
                         if ix + 1 < n {
-                            lip = lip.max((self.surface_or_static(k + 1) - h).abs());
+                            lip = lip.max((self.surface[k + 1] - h).abs());
                         }
                         if iy + 1 < n {
-                            lip = lip.max((self.surface_or_static(k + n) - h).abs());
+                            lip = lip.max((self.surface[k + n] - h).abs());
                         }
                     }
                 }
@@ -521,10 +509,6 @@ impl World {
             }
         }
         self.z_max = self.tile_max.iter().copied().fold(f32::MIN, f32::max);
-    }
-
-    fn surface_or_static(&self, k: usize) -> f32 {
-        if self.surface.is_empty() { self.static_surface[k] } else { self.surface[k] }
     }
 
     /// Add a drift that will form later (from a scenario).
@@ -561,8 +545,7 @@ impl World {
     /// Bilinear surface height at (x, y) (clamped at the border).
     #[inline]
     pub fn height(&self, x: f64, y: f64) -> f64 {
-        let inv = 1.0 / self.res; // constant-folded by the caller's loop in practice
-        bilinear(&self.surface, self.n, (x + self.half) * inv - 0.5, (y + self.half) * inv - 0.5)
+        self.height_fast(x, y, 1.0 / self.res)
     }
 
     /// Surface height with a precomputed 1/resolution (the renderer's inner loop).
@@ -623,12 +606,6 @@ impl World {
         }
         (m, out)
     }
-
-    /// Procedural sub-cell detail used by the renderer (texture; metres).
-    #[inline]
-    pub fn detail(&self, salt: u32, x: f64, y: f64) -> f32 {
-        hash01(self.seed as u32 ^ salt, (x * 40.0) as i32, (y * 40.0) as i32)
-    }
 }
 
 pub fn powder_albedo(wseed: u32, x: f32, y: f32) -> f32 {
@@ -644,6 +621,20 @@ pub fn road_albedo(wseed: u32, x: f32, y: f32, center_dist: f32) -> f32 {
     let large = fbm(wseed ^ 0x52, x, y, 9.0, 2);
     let track = (-((center_dist - 0.8) / 0.14).powi(2)).exp() * (0.5 + 0.5 * fbm(wseed ^ 0x55, x, y, 6.0, 2)).max(0.0);
     0.885 + 0.025 * large + 0.010 * fine - 0.035 * track
+}
+
+/// Visit a jittered grid of `g`-metre cells over the world: for each cell, a point drawn
+/// uniformly in its inner 80%, handed to `f` with the generator for further draws.
+fn jittered_grid(rng: &mut ChaCha8Rng, size_m: f64, g: f64, mut f: impl FnMut(&mut ChaCha8Rng, f64, f64)) {
+    let half = size_m / 2.0;
+    let cells = (size_m / g) as i32;
+    for j in 0..cells {
+        for i in 0..cells {
+            let x = -half + (i as f64 + rng.gen_range(0.1..0.9)) * g;
+            let y = -half + (j as f64 + rng.gen_range(0.1..0.9)) * g;
+            f(rng, x, y);
+        }
+    }
 }
 
 #[inline(always)]
