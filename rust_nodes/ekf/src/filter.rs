@@ -101,6 +101,18 @@ impl Ekf {
         self.symmetrize();
     }
 
+    /// Predict over `dt` in sub-steps of at most 50 ms, so long gaps (a GPS-only stretch, an
+    /// estimate asked for ahead of the data) keep the linearisation good.
+    pub fn predict_over(&mut self, dt: f64) {
+        if !(dt > 0.0) {
+            return;
+        }
+        let steps = (dt / 0.05).ceil().max(1.0) as usize;
+        for _ in 0..steps {
+            self.predict(dt / steps as f64);
+        }
+    }
+
     fn symmetrize(&mut self) {
         self.p = (self.p + self.p.transpose()) * 0.5;
     }

@@ -3,7 +3,7 @@
 //! so measurements are fused in stamp order, rejection of late ones, a reset when time jumps
 //! back, sensor time-outs, and the estimate at any time (a predicted copy).
 use crate::config::EkfConfig;
-use crate::filter::{Ekf, State, UpdateOutcome};
+use crate::filter::{Ekf, State, UpdateOutcome, BAX, STATE};
 use crate::idx::*;
 use nalgebra::{DMatrix, UnitQuaternion, Vector3};
 use snow_common::geodesy::{EnuFrame, Geodetic};
@@ -122,6 +122,33 @@ fn sub(m: &DMatrix<f64>, keep: &[usize]) -> DMatrix<f64> {
     DMatrix::from_fn(keep.len(), keep.len(), |i, j| m[(keep[i], keep[j])])
 }
 
+/// Fuse the three-vector `z` of state variables `base..base + 3`, those of them that `config`
+/// selects; `with_bias`: each row also measures the accelerometer bias of its axis.
+#[allow(clippy::too_many_arguments)]
+fn fuse_subset(
+    ekf: &mut Ekf,
+    config: &[bool; 15],
+    base: usize,
+    z: [f64; 3],
+    cov: &DMatrix<f64>,
+    gate: f64,
+    (sensor, part): (&'static str, &'static str),
+    with_bias: bool,
+) -> Option<Rejection> {
+    let keep: Vec<usize> = (0..3).filter(|k| config[base + k]).collect();
+    if keep.is_empty() {
+        return None;
+    }
+    let which: Vec<usize> = keep.iter().map(|k| base + k).collect();
+    let extra: Vec<(usize, usize, f64)> = if with_bias { keep.iter().enumerate().map(|(row, &k)| (row, BAX + k, 1.0)).collect() } else { Vec::new() };
+    let zz: Vec<f64> = keep.iter().map(|&k| z[k]).collect();
+    match ekf.update_with(&which, &extra, &zz, &sub(cov, &keep), gate) {
+        UpdateOutcome::Accepted => None,
+        UpdateOutcome::Gated(sigma) => Some(Rejection::Gated { sensor, part, sigma }),
+        UpdateOutcome::Singular => Some(Rejection::Singular { sensor, part }),
+    }
+}
+
 impl Fuser {
     pub fn new(cfg: EkfConfig) -> Fuser {
         let enu = (cfg.datum.len() == 3).then(|| EnuFrame::new(Geodetic { lat_deg: cfg.datum[0], lon_deg: cfg.datum[1], alt_m: cfg.datum[2] }));
@@ -235,12 +262,7 @@ impl Fuser {
 
     fn advance(&mut self, stamp: f64) {
         if let Some(e) = self.ekf.as_mut() {
-            let dt = stamp - self.t;
-            // long gaps are predicted in steps so the linearisation stays good
-            let steps = (dt / 0.05).ceil().max(1.0) as usize;
-            for _ in 0..steps {
-                e.predict(dt / steps as f64);
-            }
+            e.predict_over(stamp - self.t);
             self.t = stamp;
         }
     }
@@ -258,31 +280,18 @@ impl Fuser {
         }
         self.advance(m.stamp);
         let ekf = self.ekf.as_mut().unwrap();
-        let fuse = |ekf: &mut Ekf, base: usize, z: [f64; 3], cov: &DMatrix<f64>, gate: f64, part: &'static str| -> Option<Rejection> {
-            let keep: Vec<usize> = (0..3).filter(|k| c.imu0_config[base + k]).collect();
-            if keep.is_empty() {
-                return None;
-            }
-            let which: Vec<usize> = keep.iter().map(|k| base + k).collect();
-            let zz: Vec<f64> = keep.iter().map(|&k| z[k]).collect();
-            match ekf.update(&which, &zz, &sub(cov, &keep), gate) {
-                UpdateOutcome::Accepted => None,
-                UpdateOutcome::Gated(s) => Some(Rejection::Gated { sensor: "IMU", part, sigma: s }),
-                UpdateOutcome::Singular => Some(Rejection::Singular { sensor: "IMU", part }),
-            }
-        };
         if let Some((q, cov)) = &m.orientation {
             if (q.coords.norm() - 1.0).abs() > 1e-3 {
                 rej.push(Rejection::BadQuaternion);
             } else if let Some(r) = cov3(cov, min_var) {
                 let (roll, pitch, yaw) = q.euler_angles();
                 let yaw = snow_common::frames::wrap_angle(yaw + c.yaw_offset);
-                rej.extend(fuse(ekf, ROLL, [roll, pitch, yaw], &r, c.imu0_pose_rejection_threshold, "orientation"));
+                rej.extend(fuse_subset(ekf, &c.imu0_config, ROLL, [roll, pitch, yaw], &r, c.imu0_pose_rejection_threshold, ("IMU", "orientation"), false));
             }
         }
         if let Some((w, cov)) = &m.angular_velocity {
             if let Some(r) = cov3(cov, min_var) {
-                rej.extend(fuse(ekf, VROLL, [w.x, w.y, w.z], &r, c.imu0_twist_rejection_threshold, "angular velocity"));
+                rej.extend(fuse_subset(ekf, &c.imu0_config, VROLL, [w.x, w.y, w.z], &r, c.imu0_twist_rejection_threshold, ("IMU", "angular velocity"), false));
             }
         }
         if let Some((f, cov)) = &m.linear_acceleration {
@@ -295,18 +304,9 @@ impl Fuser {
                     let q = if c.imu0_gravity_from_estimate { est } else { q_meas.unwrap_or(est) };
                     a -= q.inverse() * Vector3::new(0.0, 0.0, c.gravity);
                 }
-                let keep: Vec<usize> = (0..3).filter(|k| c.imu0_config[AX + k]).collect();
-                if !keep.is_empty() {
-                    let which: Vec<usize> = keep.iter().map(|k| AX + k).collect();
-                    let extra: Vec<(usize, usize, f64)> =
-                        if c.estimate_accel_bias { keep.iter().enumerate().map(|(row, &k)| (row, crate::filter::BAX + k, 1.0)).collect() } else { Vec::new() };
-                    let zz: Vec<f64> = keep.iter().map(|&k| a[k]).collect();
-                    match ekf.update_with(&which, &extra, &zz, &sub(&r, &keep), c.imu0_linear_acceleration_rejection_threshold) {
-                        UpdateOutcome::Accepted => {}
-                        UpdateOutcome::Gated(s) => rej.push(Rejection::Gated { sensor: "IMU", part: "linear acceleration", sigma: s }),
-                        UpdateOutcome::Singular => rej.push(Rejection::Singular { sensor: "IMU", part: "linear acceleration" }),
-                    }
-                }
+                // the accelerometer measures acceleration plus its bias
+                let gate = c.imu0_linear_acceleration_rejection_threshold;
+                rej.extend(fuse_subset(ekf, &c.imu0_config, AX, [a.x, a.y, a.z], &r, gate, ("IMU", "linear acceleration"), c.estimate_accel_bias));
             }
         }
         self.stats.imu_fused += 1;
@@ -323,13 +323,20 @@ impl Fuser {
         };
         if self.ekf.is_none() {
             let mut x0 = State::zeros();
-            let p0 = &mut [0.0f64; 15];
             x0[X] = p.x;
             x0[Y] = p.y;
             x0[Z] = p.z;
-            p0.copy_from_slice(&self.cfg.initial_estimate_covariance);
+            let (mut p0, mut q0) = ([0.0; STATE], [0.0; STATE]);
+            p0[..15].copy_from_slice(&self.cfg.initial_estimate_covariance);
+            q0[..15].copy_from_slice(&self.cfg.process_noise_covariance);
             for i in 0..3 {
                 p0[i] = r[(i, i)];
+            }
+            if self.cfg.estimate_accel_bias {
+                for i in BAX..STATE {
+                    p0[i] = self.cfg.accel_bias_initial_covariance;
+                    q0[i] = self.cfg.accel_bias_process_noise;
+                }
             }
             if let Some(q) = self.last_orientation {
                 let (roll, pitch, yaw) = q.euler_angles();
@@ -337,16 +344,7 @@ impl Fuser {
                 x0[PITCH] = pitch;
                 x0[YAW] = snow_common::frames::wrap_angle(yaw + self.cfg.yaw_offset);
             }
-            let (mut p18, mut q18) = ([0.0; crate::filter::STATE], [0.0; crate::filter::STATE]);
-            p18[..15].copy_from_slice(&p0[..]);
-            q18[..15].copy_from_slice(&self.cfg.process_noise_covariance);
-            if self.cfg.estimate_accel_bias {
-                for i in crate::filter::BAX..crate::filter::STATE {
-                    p18[i] = self.cfg.accel_bias_initial_covariance;
-                    q18[i] = self.cfg.accel_bias_process_noise;
-                }
-            }
-            let mut ekf = Ekf::new(x0, &p18, &q18);
+            let mut ekf = Ekf::new(x0, &p0, &q0);
             ekf.coriolis = self.cfg.coriolis;
             self.ekf = Some(ekf);
             self.t = m.stamp;
@@ -354,13 +352,11 @@ impl Fuser {
             return;
         }
         self.advance(m.stamp);
-        let keep: Vec<usize> = (0..3).filter(|&k| self.cfg.gps0_config[k]).collect();
-        let zz: Vec<f64> = keep.iter().map(|&k| p[k]).collect();
+        let c = &self.cfg;
         let ekf = self.ekf.as_mut().unwrap();
-        match ekf.update(&keep, &zz, &sub(&r, &keep), self.cfg.gps0_pose_rejection_threshold) {
-            UpdateOutcome::Accepted => self.stats.gps_fused += 1,
-            UpdateOutcome::Gated(s) => rej.push(Rejection::Gated { sensor: "GPS", part: "position", sigma: s }),
-            UpdateOutcome::Singular => rej.push(Rejection::Singular { sensor: "GPS", part: "position" }),
+        match fuse_subset(ekf, &c.gps0_config, X, [p.x, p.y, p.z], &r, c.gps0_pose_rejection_threshold, ("GPS", "position"), false) {
+            None => self.stats.gps_fused += 1,
+            Some(e) => rej.push(e),
         }
     }
 
@@ -379,13 +375,7 @@ impl Fuser {
     /// The estimate predicted to `t` (the filter itself is not changed); None before the first fix.
     pub fn estimate_at(&self, t: f64) -> Option<Estimate> {
         let mut e = self.ekf.clone()?;
-        let dt = t - self.t;
-        if dt > 0.0 {
-            let steps = (dt / 0.05).ceil().max(1.0) as usize;
-            for _ in 0..steps {
-                e.predict(dt / steps as f64);
-            }
-        }
+        e.predict_over(t - self.t);
         let x = &e.x;
         let mut pc = [0.0; 36];
         let mut tc = [0.0; 36];
