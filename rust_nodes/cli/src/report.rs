@@ -126,12 +126,6 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
     let mut otsu = Confusion::default();
     let mut n_frames = 0;
     let mut picture = None;
-    let depths: BTreeMap<u64, Image> = msgs
-        .iter()
-        .filter(|m| m.topic == "/uav/camera/depth/image_raw")
-        .filter_map(|m| m.decode::<Image>().ok())
-        .map(|i| (i.header.stamp.nanos() as u64, i))
-        .collect();
     for m in msgs.iter().filter(|m| m.topic == "/uav/camera/rgb/image_raw") {
         let im: Image = m.decode()?;
         let st = im.header.stamp.nanos() as u64;
@@ -142,8 +136,14 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
             otsu.add(&best);
             n_frames += 1;
             if picture.is_none() {
-                if let Some(d) = depths.get(&st) {
-                    let depth = depth_from_msg(d)?;
+                // only the picture needs a depth image: decode until the matching one
+                let d = msgs
+                    .iter()
+                    .filter(|m| m.topic == "/uav/camera/depth/image_raw")
+                    .filter_map(|m| m.decode::<Image>().ok())
+                    .find(|i| i.header.stamp.nanos() as u64 == st);
+                if let Some(d) = d {
+                    let depth = depth_from_msg(&d)?;
                     let mut v: Vec<f32> = depth.data.iter().copied().filter(|x| x.is_finite() && *x > 0.0).collect();
                     v.sort_by(|a, b| a.partial_cmp(b).unwrap());
                     let med = v.get(v.len() / 2).copied().unwrap_or(25.0);

@@ -283,12 +283,21 @@ impl BagMessage {
 /// Check the bag header before handing the file to the `rosbag` crate (which would panic on a
 /// truncated or unindexed bag): the index position must lie inside the file.
 fn check_complete(path: &Path) -> Result<()> {
-    let data = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    if data.len() < 13 + 8 || &data[..13] != b"#ROSBAG V2.0\n" {
+    use std::io::Read;
+    // only the version line and the bag header record are read here (the rosbag crate maps
+    // the whole file afterwards)
+    let mut file = File::open(path).with_context(|| format!("reading {}", path.display()))?;
+    let file_len = file.metadata()?.len();
+    let mut start = [0u8; 17];
+    if file.read_exact(&mut start).is_err() || &start[..13] != b"#ROSBAG V2.0\n" {
         bail!("{}: not a rosbag v2.0 file", path.display());
     }
-    let hlen = u32::from_le_bytes(data[13..17].try_into().unwrap()) as usize;
-    let header = data.get(17..17 + hlen).context("truncated bag header")?;
+    let hlen = u32::from_le_bytes(start[13..17].try_into().unwrap()) as usize;
+    if 17 + hlen as u64 > file_len {
+        bail!("{}: truncated bag header", path.display());
+    }
+    let mut header = vec![0u8; hlen];
+    file.read_exact(&mut header).ok().context("truncated bag header")?;
     let mut i = 0;
     let mut index_pos = None;
     while i + 4 <= header.len() {
@@ -300,7 +309,7 @@ fn check_complete(path: &Path) -> Result<()> {
         i += 4 + flen;
     }
     match index_pos {
-        Some(p) if p >= 13 + 4096 && (p as usize) <= data.len() => Ok(()),
+        Some(p) if p >= 13 + 4096 && p <= file_len => Ok(()),
         Some(_) => bail!(
             "{}: bag is truncated or was never closed (index missing); try `rosbag reindex`",
             path.display()
