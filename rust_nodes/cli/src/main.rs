@@ -249,10 +249,7 @@ fn main() -> Result<()> {
             img.save_png(&out)?;
             eprintln!("wrote {}", out.display());
         }
-        Cmd::Sim(SimCmd::Config { scenario }) => {
-            let cfg = snow_sim::scenario::ScenarioConfig::named(&scenario).map_err(anyhow::Error::msg)?;
-            print!("{}", serde_yaml_string(&cfg)?);
-        }
+        Cmd::Sim(SimCmd::Config { scenario }) => print_config("sim", &scenario)?,
         Cmd::Sim(SimCmd::Report { bag, out, json }) => report::bag_report(&bag, &out, json)?,
         Cmd::Eval(EvalCmd::Otsu { seeds: s, weather, frames_per_seed, camera, json }) => {
             let seeds = seeds(&s)?;
@@ -302,17 +299,20 @@ fn main() -> Result<()> {
             }
         }
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
-        Cmd::Config { what, scenario } => match what.as_str() {
-            "sim" => print!("{}", serde_yaml_string(&snow_sim::scenario::ScenarioConfig::named(&scenario).map_err(anyhow::Error::msg)?)?),
-            "ekf" => print!("{}", serde_yaml_string(&snow_ekf::EkfConfig::default())?),
-            other => bail!("no configuration '{other}' (sim, ekf)"),
-        },
+        Cmd::Config { what, scenario } => print_config(&what, &scenario)?,
     }
     Ok(())
 }
 
-fn serde_yaml_string<T: serde::Serialize>(v: &T) -> Result<String> {
-    Ok(serde_yaml::to_string(v)?)
+/// A component's defaults as YAML (`snow_nav config sim|ekf`, and `snow_nav sim config`).
+fn print_config(what: &str, scenario: &str) -> Result<()> {
+    let yaml = match what {
+        "sim" => serde_yaml::to_string(&snow_sim::scenario::ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)?)?,
+        "ekf" => serde_yaml::to_string(&snow_ekf::EkfConfig::default())?,
+        other => bail!("no configuration '{other}' (sim, ekf)"),
+    };
+    print!("{yaml}");
+    Ok(())
 }
 
 fn fixtures(dir: &Path, check: bool) -> Result<()> {
