@@ -2,7 +2,7 @@
 //! weather condition, sensors, where the UGV starts and its goal, and which drifts form on the
 //! road during the run (so the planner must re-route). `Sim::step` advances 10 ms and returns
 //! what the sensors produced in that step, stamped in sim time.
-use crate::render::{DepthModel, Frame, PixelBox, Renderer, UgvShape};
+use crate::render::{DepthModel, Frame, Renderer, UgvShape};
 use crate::sensors::{Gps, GpsConfig, GpsFix, Imu, ImuConfig, ImuSample};
 use crate::uav::{lawnmower, Goal, Uav, UavConfig, UavState};
 use crate::ugv::{Ugv, UgvConfig, UgvState};
@@ -282,11 +282,6 @@ impl Sim {
     }
     pub fn uav_waypoints(&mut self, w: Vec<(Vector3<f64>, Option<f64>)>) {
         self.uav.set_waypoints(w.into_iter().map(|(p, yaw)| Goal { p, yaw }));
-    }
-
-    /// Pixel box of the UGV in the current camera view (for labels).
-    pub fn ugv_box(&self) -> Option<PixelBox> {
-        self.renderer.ugv_box(&self.camera_pose().inverse(), &self.ugv_shape())
     }
 }
 

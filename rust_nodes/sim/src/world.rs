@@ -585,27 +585,6 @@ impl World {
         self.trees.iter().any(|t| (t.x - x).hypot(t.y - y) < t.radius * 0.6 + r)
             || self.rocks.iter().any(|o| (o.x - x).hypot(o.y - y) < o.radius * 0.8 + r)
     }
-
-    /// Ground-truth semantic grid at `cell_m` resolution (row-major from (-half, -half)):
-    /// 1 = road, 2 = obstacle (tree or rock), 3 = drift deeper than DRIFT_COVER_M, 0 = other.
-    pub fn semantic_grid(&self, cell_m: f64) -> (usize, Vec<u8>) {
-        let m = (self.cfg.size_m / cell_m).round() as usize;
-        let mut out = vec![0u8; m * m];
-        for j in 0..m {
-            for i in 0..m {
-                let x = (i as f64 + 0.5) * cell_m - self.half;
-                let y = (j as f64 + 0.5) * cell_m - self.half;
-                let k = self.cell(y) * self.n + self.cell(x);
-                out[j * m + i] = match self.class[k] {
-                    TREE | ROCK => 2,
-                    _ if self.surface[k] - self.ground[k] >= DRIFT_COVER_M => 3,
-                    ROAD => 1,
-                    _ => 0,
-                };
-            }
-        }
-        (m, out)
-    }
 }
 
 pub fn powder_albedo(wseed: u32, x: f32, y: f32) -> f32 {
