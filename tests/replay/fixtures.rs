@@ -1,7 +1,7 @@
 //! The fixture bags: under 5 MB, readable by Debian's `rosbag info` and by the rosbag crate,
 //! and regenerating them (`snow_nav fixtures`) gives the same messages, bit for bit.
 use snow_nav_tests::{fixture, read_messages};
-use snow_sim_node::FIXTURES;
+use snow_sim_node::{FixtureSpec, FIXTURES};
 use std::process::Command;
 
 #[test]
@@ -14,12 +14,9 @@ fn fixtures_regenerate_identically() {
         assert!(size < 5_000_000, "{} is {size} bytes", f.file);
         let fresh = dir.join(f.file);
         f.write(&fresh).unwrap();
-        let (a, b) = (read_messages(&committed, None).unwrap(), read_messages(&fresh, None).unwrap());
-        assert!(!a.is_empty());
-        assert_eq!(a.len(), b.len(), "{}: message count", f.file);
-        for (x, y) in a.iter().zip(&b) {
-            assert_eq!(x, y, "{}: message on {} at {} ns differs; run `snow_nav fixtures` if intended", f.file, x.topic, x.time_ns);
-        }
+        let (n, diff) = FixtureSpec::first_difference(&committed, &fresh).unwrap();
+        assert!(n > 0);
+        assert_eq!(diff, None, "{}: run `snow_nav fixtures` if the change is intended", f.file);
     }
     std::fs::remove_dir_all(&dir).ok();
 }

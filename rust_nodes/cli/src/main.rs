@@ -316,7 +316,6 @@ fn print_config(what: &str, scenario: &str) -> Result<()> {
 }
 
 fn fixtures(dir: &Path, check: bool) -> Result<()> {
-    use snow_msgs::bag::read_messages;
     let tmp = std::env::temp_dir().join(format!("snow_nav_fixtures_{}", std::process::id()));
     let target = if check { tmp.clone() } else { dir.to_path_buf() };
     std::fs::create_dir_all(&target)?;
@@ -330,14 +329,12 @@ fn fixtures(dir: &Path, check: bool) -> Result<()> {
             bail!("{} is {size} bytes: fixtures must stay under 5 MB", f.file);
         }
         if check {
-            let a = read_messages(&dir.join(f.file), None)?;
-            let b = read_messages(&path, None)?;
-            if a != b {
-                let first = a.iter().zip(&b).position(|(x, y)| x != y);
-                eprintln!("{}: DIFFERS from the committed bag ({} vs {} messages, first difference at {:?})", f.file, a.len(), b.len(), first);
-                bad += 1;
-            } else {
-                eprintln!("{}: identical to the committed bag ({} messages)", f.file, a.len());
+            match snow_sim_node::FixtureSpec::first_difference(&dir.join(f.file), &path)? {
+                (_, Some(d)) => {
+                    eprintln!("{}: DIFFERS from the committed bag: {d}", f.file);
+                    bad += 1;
+                }
+                (n, None) => eprintln!("{}: identical to the committed bag ({n} messages)", f.file),
             }
         }
     }

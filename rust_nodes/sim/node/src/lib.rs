@@ -299,6 +299,18 @@ impl FixtureSpec {
         c
     }
 
+    /// Compare a committed bag with a freshly written one, message by message (topic, type,
+    /// time, bytes): the committed bag's message count and the first difference, if any.
+    pub fn first_difference(committed: &std::path::Path, fresh: &std::path::Path) -> anyhow::Result<(usize, Option<String>)> {
+        let (a, b) = (snow_msgs::bag::read_messages(committed, None)?, snow_msgs::bag::read_messages(fresh, None)?);
+        let diff = match a.iter().zip(&b).position(|(x, y)| x != y) {
+            Some(i) => Some(format!("message {i} on {} at {} ns differs", a[i].topic, a[i].time_ns)),
+            None if a.len() != b.len() => Some(format!("{} messages committed, {} regenerated", a.len(), b.len())),
+            None => None,
+        };
+        Ok((a.len(), diff))
+    }
+
     /// Write this fixture to `path`; returns the number of messages.
     pub fn write(&self, path: &std::path::Path) -> anyhow::Result<u64> {
         let mut sim = Sim::new(self.seed, self.scenario_config()).map_err(anyhow::Error::msg)?;
