@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Installs everything snow_nav needs (apt, pip) and builds the workspace. Idempotent: when
-# everything is there it only checks and runs an incremental build (a few seconds).
+# everything is there it only checks and runs an incremental build (about 25 s).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
