@@ -9,6 +9,7 @@ use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
 use std::path::{Path, PathBuf};
 
 mod eval_ekf;
+mod eval_seg;
 mod report;
 
 #[derive(Parser)]
@@ -136,6 +137,33 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The road U-Net (segmentation_node's library) against the ground-truth road masks, per
+    /// condition, with the Otsu baseline on the same frames.
+    Seg {
+        #[arg(long, default_value = "10000..10075")]
+        seeds: String,
+        /// test (the held-out cycle of conditions), mixed, or a preset.
+        #[arg(long, default_value = "test")]
+        weather: String,
+        #[arg(long, default_value_t = 4)]
+        frames_per_seed: u32,
+        #[command(flatten)]
+        camera: CameraArgs,
+        /// ONNX model (default: models/road_unet.onnx).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// ONNX Runtime threads.
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Boundary F1 match distance (pixels).
+        #[arg(long, default_value_t = 3.0)]
+        boundary_tol_px: f64,
+        /// Write a PNG of two frames per condition: RGB | truth | U-Net | Otsu.
+        #[arg(long)]
+        examples: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// The EKF on simulated flights (IMU 100 Hz + GPS 5 Hz, default noise) against ground truth;
     /// each seed also flies the gps_outage scenario (10 s without GPS at 40 s).
     Ekf {
@@ -160,6 +188,23 @@ enum BenchCmd {
     Ekf {
         #[arg(long, default_value_t = 200_000)]
         cycles: u32,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Road segmentation per frame through segmentation_node's library (decode, normalise,
+    /// inference, threshold, mask message): median and p90 ms, model only and end to end.
+    Seg {
+        /// ONNX model (default: models/road_unet.onnx).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        #[arg(long, default_value_t = 200)]
+        frames: u32,
+        #[arg(long, default_value_t = 10)]
+        warmup: u32,
+        #[command(flatten)]
+        camera: CameraArgs,
         #[arg(long)]
         json: bool,
     },
@@ -259,6 +304,30 @@ fn main() -> Result<()> {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
                 report::print_otsu_table(&r);
+            }
+        }
+        Cmd::Eval(EvalCmd::Seg { seeds: s, weather, frames_per_seed, camera, model, threads, boundary_tol_px, examples, json }) => {
+            let seeds = seeds(&s)?;
+            let cfg = dataset_cfg(&weather, frames_per_seed, &camera)?;
+            let model = model.unwrap_or_else(snow_seg::unet::default_model);
+            let opt = eval_seg::SegEval { model: &model, threads, boundary_tol_px, examples: examples.as_deref() };
+            let r = eval_seg::eval(&seeds, &cfg, &opt, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                eval_seg::print_table(&r);
+            }
+        }
+        Cmd::Bench(BenchCmd::Seg { model, threads, frames, warmup, camera, json }) => {
+            let cfg = dataset_cfg("mixed", 1, &camera)?;
+            let model = model.unwrap_or_else(snow_seg::unet::default_model);
+            let r = eval_seg::bench(&model, threads, frames, warmup, &cfg)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("segmentation {}x{} on {} threads ({}): median {:.1} ms end to end (p90 {:.1}), model {:.1} ms (p90 {:.1}), {} frames",
+                    camera.width, camera.height, threads, model.display(), r["ms_per_frame_e2e"].as_f64().unwrap(), r["ms_per_frame_e2e_p90"].as_f64().unwrap(),
+                    r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_p90"].as_f64().unwrap(), frames);
             }
         }
         Cmd::Eval(EvalCmd::Ekf { seeds: s, duration, warmup, config, json }) => {

@@ -5,6 +5,7 @@ pub mod config;
 pub mod frames;
 pub mod geodesy;
 pub mod image;
+pub mod latest;
 pub mod seed;
 pub mod stamp;
 

@@ -43,3 +43,9 @@ pub fn header(stamp: snow_common::stamp::Stamp, frame_id: &str) -> msg::std_msgs
 pub fn init_logging() {
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).format_timestamp_millis().try_init();
 }
+
+/// A parameter of the parameter server as type `T` (`~name` for a private one); None when it is
+/// not set or has another type.
+pub fn param<T: serde::de::DeserializeOwned>(name: &str) -> Option<T> {
+    rosrust::param(name).and_then(|p| p.get::<T>().ok())
+}

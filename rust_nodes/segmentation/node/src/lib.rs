@@ -1,10 +1,13 @@
 //! The message-level logic of the segmentation nodes, testable without a master: validate an
-//! incoming image, drop what is bad or out of order, run the segmenter, build the mask message
-//! with the input's header and size.
-use snow_msgs::convert::{mono_to_msg, rgb_from_msg, ImageError};
+//! incoming image, drop what is bad or out of order, run the segmenter (the U-Net or the Otsu
+//! baseline), build the mask message with the input's header and size, and the debug overlay.
+use snow_common::{MonoImage, RgbImage};
+use snow_msgs::convert::{mono_to_msg, rgb_from_msg, rgb_to_msg, ImageError};
 use snow_msgs::msg::sensor_msgs::Image;
 use snow_seg::otsu::{segment, Polarity};
+use snow_seg::unet::{Timing, UNet};
 use std::fmt;
+use std::time::Instant;
 
 #[derive(Debug, PartialEq)]
 pub enum Drop {
@@ -13,6 +16,8 @@ pub enum Drop {
     OutOfOrder { stamp_ns: u64, last_ns: u64 },
     /// A stamp of zero (unset) under sim time.
     ZeroStamp,
+    /// The segmenter failed on a valid image (an inference error).
+    Segmenter(String),
 }
 
 impl fmt::Display for Drop {
@@ -23,21 +28,63 @@ impl fmt::Display for Drop {
                 write!(f, "dropping image stamped {:.3} s: not newer than the last one ({:.3} s)", *stamp_ns as f64 * 1e-9, *last_ns as f64 * 1e-9)
             }
             Drop::ZeroStamp => write!(f, "dropping image with a zero stamp"),
+            Drop::Segmenter(e) => write!(f, "dropping image: segmentation failed: {e}"),
         }
     }
 }
 
-pub struct OtsuFilter {
-    pub polarity: Polarity,
+/// What turns an RGB image into a road mask (255 = road).
+pub trait Segmenter {
+    /// The mask and the time the model itself took (ms; 0 where there is no model).
+    fn segment(&mut self, rgb: &RgbImage) -> Result<(MonoImage, f64), String>;
+}
+
+impl Segmenter for UNet {
+    fn segment(&mut self, rgb: &RgbImage) -> Result<(MonoImage, f64), String> {
+        self.segment_timed(rgb).map(|(m, t)| (m, t.model_ms))
+    }
+}
+
+pub struct Otsu(pub Polarity);
+
+impl Segmenter for Otsu {
+    fn segment(&mut self, rgb: &RgbImage) -> Result<(MonoImage, f64), String> {
+        Ok((segment(rgb, self.0), 0.0))
+    }
+}
+
+/// One processed frame: the mask message, the decoded input (for the overlay) and the timing
+/// (model = inference only; total = decode + normalise + inference + threshold + message).
+pub struct Output {
+    pub mask: Image,
+    pub rgb: RgbImage,
+    pub timing: Timing,
+}
+
+pub struct SegFilter<S> {
+    pub segmenter: S,
     last_ns: Option<u64>,
 }
 
+pub type OtsuFilter = SegFilter<Otsu>;
+
 impl OtsuFilter {
-    pub fn new(polarity: Polarity) -> Self {
-        OtsuFilter { polarity, last_ns: None }
+    pub fn otsu(polarity: Polarity) -> Self {
+        SegFilter::new(Otsu(polarity))
+    }
+}
+
+impl<S: Segmenter> SegFilter<S> {
+    pub fn new(segmenter: S) -> Self {
+        SegFilter { segmenter, last_ns: None }
     }
 
     pub fn process(&mut self, msg: &Image) -> Result<Image, Drop> {
+        self.process_full(msg).map(|o| o.mask)
+    }
+
+    pub fn process_full(&mut self, msg: &Image) -> Result<Output, Drop> {
+        let t0 = Instant::now();
         let ns = msg.header.stamp.nanos() as u64;
         if ns == 0 {
             return Err(Drop::ZeroStamp);
@@ -48,9 +95,24 @@ impl OtsuFilter {
             }
         }
         let rgb = rgb_from_msg(msg).map_err(Drop::BadImage)?;
+        let (mask, model_ms) = self.segmenter.segment(&rgb).map_err(Drop::Segmenter)?;
         self.last_ns = Some(ns);
-        Ok(mono_to_msg(&segment(&rgb, self.polarity), msg.header.clone()))
+        let mask = mono_to_msg(&mask, msg.header.clone());
+        Ok(Output { mask, rgb, timing: Timing { model_ms, total_ms: t0.elapsed().as_secs_f64() * 1e3 } })
     }
+}
+
+/// The debug overlay: road pixels tinted magenta (half and half), the rest as the camera saw it.
+pub fn overlay(rgb: &RgbImage, mask: &Image) -> Image {
+    let mut out = rgb.clone();
+    for (px, &m) in out.data.chunks_exact_mut(3).zip(&mask.data) {
+        if m >= 128 {
+            px[0] = ((px[0] as u16 + 255) / 2) as u8;
+            px[1] /= 2;
+            px[2] = ((px[2] as u16 + 255) / 2) as u8;
+        }
+    }
+    rgb_to_msg(&out, mask.header.clone())
 }
 
 #[cfg(test)]
@@ -73,7 +135,7 @@ mod tests {
 
     #[test]
     fn mask_keeps_header_and_size() {
-        let mut f = OtsuFilter::new(Polarity::Dark);
+        let mut f = OtsuFilter::otsu(Polarity::Dark);
         let out = f.process(&img(5, "rgb8", 24)).unwrap();
         assert_eq!((out.width, out.height, out.encoding.as_str()), (4, 2, "mono8"));
         assert_eq!(out.header.stamp, Time { sec: 5, nsec: 0 });
@@ -84,7 +146,7 @@ mod tests {
 
     #[test]
     fn bad_input_is_dropped_and_the_filter_keeps_working() {
-        let mut f = OtsuFilter::new(Polarity::Dark);
+        let mut f = OtsuFilter::otsu(Polarity::Dark);
         assert!(matches!(f.process(&img(5, "mono16", 24)), Err(Drop::BadImage(ImageError::Encoding { .. }))));
         assert!(matches!(f.process(&img(5, "rgb8", 7)), Err(Drop::BadImage(ImageError::Size { .. }))));
         assert_eq!(f.process(&img(0, "rgb8", 24)), Err(Drop::ZeroStamp));
@@ -95,5 +157,31 @@ mod tests {
         let mut empty = img(10, "rgb8", 0);
         empty.width = 0;
         assert!(matches!(f.process(&empty), Err(Drop::BadImage(ImageError::Empty))));
+    }
+
+    #[test]
+    fn overlay_tints_the_road_only() {
+        let m = Image { data: vec![255, 0, 0, 0, 0, 0, 0, 255], encoding: "mono8".into(), step: 4, ..img(1, "mono8", 8) };
+        let rgb = RgbImage { width: 4, height: 2, data: vec![100; 24] };
+        let o = overlay(&rgb, &m);
+        assert_eq!((o.width, o.height, o.encoding.as_str()), (4, 2, "rgb8"));
+        assert_eq!(&o.data[0..3], &[177, 50, 177]);
+        assert_eq!(&o.data[3..6], &[100, 100, 100]);
+        assert_eq!(&o.data[21..24], &[177, 50, 177]);
+    }
+
+    struct Failing;
+    impl Segmenter for Failing {
+        fn segment(&mut self, _: &RgbImage) -> Result<(MonoImage, f64), String> {
+            Err("boom".into())
+        }
+    }
+
+    #[test]
+    fn a_segmenter_error_is_a_drop_not_a_panic() {
+        let mut f = SegFilter::new(Failing);
+        assert_eq!(f.process(&img(5, "rgb8", 24)).unwrap_err(), Drop::Segmenter("boom".into()));
+        // a failed frame does not advance the stamp: the same frame may be tried again
+        assert_eq!(f.process(&img(5, "rgb8", 24)).unwrap_err(), Drop::Segmenter("boom".into()));
     }
 }

@@ -10,7 +10,7 @@ use std::sync::Mutex;
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("otsu_segmentation");
-    let polarity = rosrust::param("~polarity").and_then(|p| p.get::<String>().ok()).unwrap_or_else(|| "dark".into());
+    let polarity = snow_msgs::param::<String>("~polarity").unwrap_or_else(|| "dark".into());
     let polarity = match polarity.parse() {
         Ok(p) => p,
         Err(e) => {
@@ -19,7 +19,7 @@ fn main() {
         }
     };
     let publisher = rosrust::publish::<Image>("road_mask_otsu", 2).unwrap();
-    let filter = Mutex::new(OtsuFilter::new(polarity));
+    let filter = Mutex::new(OtsuFilter::otsu(polarity));
     // queue of 1: when segmentation is slower than the camera, only the newest frame is kept
     let _sub = rosrust::subscribe("image", 1, move |msg: Image| {
         let r = filter.lock().unwrap().process(&msg);
@@ -40,6 +40,9 @@ fn main() {
                 ros_warn_throttle!(2.0, "{e}");
             }
             Err(e @ Drop::ZeroStamp) => {
+                ros_err_throttle!(2.0, "{e}");
+            }
+            Err(e @ Drop::Segmenter(_)) => {
                 ros_err_throttle!(2.0, "{e}");
             }
         }

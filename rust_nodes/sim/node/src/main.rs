@@ -14,14 +14,12 @@ use snow_sim_node::{point_ok, to_ros, topics, twist_ok, yaw_of, RosOut};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
+use snow_msgs::param;
+
 enum Cmd {
     Vel(f64, f64),
     Setpoint(Vector3<f64>, Option<f64>),
     Waypoints(Vec<(Vector3<f64>, Option<f64>)>),
-}
-
-fn param<T: serde::de::DeserializeOwned>(name: &str) -> Option<T> {
-    rosrust::param(name).and_then(|p| p.get::<T>().ok())
 }
 
 fn main() {

@@ -1,0 +1,89 @@
+//! segmentation_node: the road U-Net (ONNX Runtime). Subscribes `image` (rgb8 or bgr8; remap it
+//! to /uav/camera/rgb/image_raw), publishes `road_mask` (mono8, 255 = road, the input's size and
+//! header) and, with ~overlay, `road_mask/overlay` (rgb8: the road tinted over the camera image).
+//! When inference is slower than the camera only the newest frame is kept: the callback only
+//! stores the message, one worker segments the newest and counts the ones it skipped.
+//!
+//! Parameters (defaults in config/segmentation.yaml):
+//!   ~model      path of the ONNX model (default: models/road_unet.onnx of this checkout)
+//!   ~threads    ONNX Runtime intra-op threads (2)
+//!   ~threshold  road probability threshold (0.5)
+//!   ~overlay    publish the debug overlay (false)
+use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
+use snow_common::latest::Latest;
+use snow_msgs::convert::ImageError;
+use snow_msgs::msg::sensor_msgs::Image;
+use snow_msgs::param;
+use snow_seg::unet::{default_model, UNet};
+use snow_seg_node::{overlay, Drop, SegFilter};
+use std::sync::Arc;
+use std::time::Duration;
+
+fn main() {
+    snow_msgs::init_logging();
+    rosrust::init("segmentation");
+    let model = param::<String>("~model").filter(|m| !m.is_empty()).unwrap_or_else(|| default_model().display().to_string());
+    let threads = param::<i32>("~threads").unwrap_or(2).max(1) as usize;
+    let threshold = param::<f64>("~threshold").unwrap_or(0.5);
+    let want_overlay = param::<bool>("~overlay").unwrap_or(false);
+    if !(threshold > 0.0 && threshold < 1.0) {
+        rosrust::ros_fatal!("~threshold must be a probability in (0, 1), got {threshold}");
+        std::process::exit(2);
+    }
+    let mut unet = match UNet::load(std::path::Path::new(&model), threads) {
+        Ok(u) => u,
+        Err(e) => {
+            rosrust::ros_fatal!("cannot load the road model: {e}");
+            std::process::exit(2);
+        }
+    };
+    // logit of the probability threshold
+    unet.threshold = (threshold / (1.0 - threshold)).ln() as f32;
+    let mut filter = SegFilter::new(unet);
+    let mask_pub = rosrust::publish::<Image>("road_mask", 2).unwrap();
+    let overlay_pub = if want_overlay { Some(rosrust::publish::<Image>("road_mask/overlay", 2).unwrap()) } else { None };
+
+    let inbox = Arc::new(Latest::<Image>::new());
+    let cb_inbox = inbox.clone();
+    let _sub = rosrust::subscribe("image", 1, move |msg: Image| cb_inbox.put(msg)).unwrap();
+    ros_info!("segmentation: model {model}, {threads} threads, threshold {threshold}, overlay {want_overlay}; listening");
+
+    let (mut frames, mut skipped_total, mut ms_sum) = (0u64, 0u64, 0.0f64);
+    while rosrust::is_ok() {
+        let Some((msg, skipped)) = inbox.take(Duration::from_millis(200)) else { continue };
+        skipped_total += skipped;
+        match filter.process_full(&msg) {
+            Ok(out) => {
+                frames += 1;
+                ms_sum += out.timing.total_ms;
+                if let Some(p) = &overlay_pub {
+                    if p.subscriber_count() > 0 {
+                        if let Err(e) = p.send(overlay(&out.rgb, &out.mask)) {
+                            ros_err_throttle!(5.0, "overlay publish failed: {e}");
+                        }
+                    }
+                }
+                if let Err(e) = mask_pub.send(out.mask) {
+                    ros_err_throttle!(5.0, "publish failed: {e}");
+                }
+                ros_info_throttle!(30.0, "segmentation: {frames} frames, {:.1} ms mean end to end, {skipped_total} skipped (newest frame kept)", ms_sum / frames as f64);
+            }
+            // one rate-limited log site per kind of problem, so one kind cannot hide another
+            Err(e @ Drop::BadImage(ImageError::Encoding { .. })) => {
+                ros_err_throttle!(2.0, "{e}");
+            }
+            Err(e @ Drop::BadImage(_)) => {
+                ros_err_throttle!(2.0, "{e}");
+            }
+            Err(e @ Drop::OutOfOrder { .. }) => {
+                ros_warn_throttle!(2.0, "{e}");
+            }
+            Err(e @ Drop::ZeroStamp) => {
+                ros_err_throttle!(2.0, "{e}");
+            }
+            Err(e @ Drop::Segmenter(_)) => {
+                ros_err_throttle!(2.0, "{e}");
+            }
+        }
+    }
+}
