@@ -1,6 +1,7 @@
 <launch>
-  <!-- What scripts/mission.sh runs headless today: the simulator, static TF, the Otsu baseline
-       on the live camera, and rosbag record of everything; ends when the scenario does.
+  <!-- What scripts/mission.sh runs headless today: the simulator, static TF, the road U-Net
+       (segmentation_node, with its overlay) and the Otsu baseline on the live camera, the EKF,
+       and rosbag record of everything; ends when the scenario does.
        The stack's nodes are added here as their issues land (mission.launch, issue 8). -->
   <arg name="seed" default="1"/>
   <arg name="duration" default="60"/>
@@ -14,6 +15,9 @@
     <arg name="exit_at_end" value="true"/>
     <arg name="record" value="true"/>
     <arg name="bag" value="$(arg bag)"/>
+  </include>
+  <include file="$(find snow_nav)/launch/segmentation.launch">
+    <arg name="overlay" value="true"/>
   </include>
   <include file="$(find snow_nav)/launch/otsu.launch"/>
   <include file="$(find snow_nav)/launch/ekf.launch"/>

@@ -83,7 +83,7 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &SegEval, quiet: bool) -> R
         }
         if opt.examples.is_some() {
             let v = shown.entry(f.meta.weather.clone()).or_default();
-            if v.len() < 2 {
+            if v.is_empty() {
                 let otsu = best_otsu_mask(&f.rgb, &f.mask);
                 v.push(hstack(&[&f.rgb, &RgbImage::from(&f.mask), &RgbImage::from(&mask), &RgbImage::from(&otsu)], 4));
             }

@@ -158,7 +158,7 @@ enum EvalCmd {
         /// Boundary F1 match distance (pixels).
         #[arg(long, default_value_t = 3.0)]
         boundary_tol_px: f64,
-        /// Write a PNG of two frames per condition: RGB | truth | U-Net | Otsu.
+        /// Write a PNG of one frame per condition: RGB | truth | U-Net | Otsu.
         #[arg(long)]
         examples: Option<PathBuf>,
         #[arg(long)]

@@ -106,8 +106,8 @@ pub fn bench_render(seed: u64, weather: &str, frames: u32, w: u32, h: u32) -> Re
     }))
 }
 
-/// Topics, counts and rates of a bag, a picture of its first camera frame, and the Otsu
-/// baseline's IoU against /sim/road_mask on every frame.
+/// Topics, counts and rates of a bag, a picture of its first camera frame, the road IoU of
+/// segmentation_node's /uav/road_mask and of the Otsu baseline against /sim/road_mask.
 pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
     std::fs::create_dir_all(out)?;
     let msgs = read_messages(bag, None)?;
@@ -122,6 +122,19 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
     for m in msgs.iter().filter(|m| m.topic == "/sim/road_mask") {
         let im: Image = m.decode()?;
         masks.insert(im.header.stamp.nanos() as u64, im);
+    }
+    // segmentation_node's masks, where it ran (matched to the truth by stamp)
+    let mut unet = Confusion::default();
+    let mut n_unet = 0;
+    for m in msgs.iter().filter(|m| m.topic == "/uav/road_mask") {
+        let im: Image = m.decode()?;
+        if let Some(t) = masks.get(&(im.header.stamp.nanos() as u64)) {
+            let (p, t) = (mono_from_msg(&im)?, mono_from_msg(t)?);
+            if (p.width, p.height) == (t.width, t.height) {
+                unet.add(&Confusion::of(&p, &t));
+                n_unet += 1;
+            }
+        }
     }
     let mut otsu = Confusion::default();
     let mut n_frames = 0;
@@ -205,6 +218,9 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         "topics": topic_json,
         "camera_frames": n_frames,
         "otsu_road_iou": if n_frames > 0 { Some(otsu.iou()) } else { None },
+        "unet_frames": n_unet,
+        "unet_road_iou": if n_unet > 0 { Some(unet.iou()) } else { None },
+        "unet_pixel_accuracy": if n_unet > 0 { Some(unet.accuracy()) } else { None },
         "drifts_total": drifts.as_ref().map_or(0, |d| d.drifts.len()),
         "drifts_formed_during_run": forming,
         "ekf": ekf,
@@ -216,7 +232,9 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         md.push_str(&format!("| {} | {} | {} | {:.2} |\n", t, v["type"].as_str().unwrap(), v["count"], v["rate_hz"].as_f64().unwrap()));
     }
     md.push_str(&format!(
-        "\nCamera frames: {n_frames}. Otsu baseline road IoU on them (best polarity per frame): {}.\n\nDrifts: {} in the scenario, {} formed on the road during the run.\n\n",
+        "\nCamera frames: {n_frames}. Road U-Net (segmentation_node, /uav/road_mask) on {n_unet} of them: road IoU {}, pixel accuracy {}. Otsu baseline road IoU (best polarity per frame): {}.\n\nDrifts: {} in the scenario, {} formed on the road during the run.\n\n",
+        r["unet_road_iou"].as_f64().map_or("n/a".into(), |v| format!("{v:.3}")),
+        r["unet_pixel_accuracy"].as_f64().map_or("n/a".into(), |v| format!("{v:.4}")),
         r["otsu_road_iou"].as_f64().map_or("n/a".into(), |v| format!("{v:.3}")),
         r["drifts_total"], forming
     ));
