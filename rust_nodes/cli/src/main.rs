@@ -54,6 +54,20 @@ struct CameraArgs {
     height: u32,
 }
 
+/// A held-out image set: seeds, conditions, frames per seed, camera size.
+#[derive(Args, Clone)]
+struct HeldOutArgs {
+    #[arg(long, default_value = "10000..10075")]
+    seeds: String,
+    /// test (the held-out cycle of conditions), mixed, or a preset.
+    #[arg(long, default_value = "test")]
+    weather: String,
+    #[arg(long, default_value_t = 4)]
+    frames_per_seed: u32,
+    #[command(flatten)]
+    camera: CameraArgs,
+}
+
 #[derive(Subcommand)]
 enum SimCmd {
     /// Export a dataset: images/ (RGB PNG), depth/ (16-bit PNG, mm), masks/ (road = 255),
@@ -125,30 +139,16 @@ enum SimCmd {
 enum EvalCmd {
     /// Otsu thresholding of the grey image against the ground-truth road mask.
     Otsu {
-        #[arg(long, default_value = "10000..10075")]
-        seeds: String,
-        /// test (the held-out cycle of conditions), mixed, or a preset.
-        #[arg(long, default_value = "test")]
-        weather: String,
-        #[arg(long, default_value_t = 4)]
-        frames_per_seed: u32,
         #[command(flatten)]
-        camera: CameraArgs,
+        set: HeldOutArgs,
         #[arg(long)]
         json: bool,
     },
     /// The road U-Net (segmentation_node's library) against the ground-truth road masks, per
     /// condition, with the Otsu baseline on the same frames.
     Seg {
-        #[arg(long, default_value = "10000..10075")]
-        seeds: String,
-        /// test (the held-out cycle of conditions), mixed, or a preset.
-        #[arg(long, default_value = "test")]
-        weather: String,
-        #[arg(long, default_value_t = 4)]
-        frames_per_seed: u32,
         #[command(flatten)]
-        camera: CameraArgs,
+        set: HeldOutArgs,
         /// ONNX model (default: models/road_unet.onnx).
         #[arg(long)]
         model: Option<PathBuf>,
@@ -296,9 +296,9 @@ fn main() -> Result<()> {
         }
         Cmd::Sim(SimCmd::Config { scenario }) => print_config("sim", &scenario)?,
         Cmd::Sim(SimCmd::Report { bag, out, json }) => report::bag_report(&bag, &out, json)?,
-        Cmd::Eval(EvalCmd::Otsu { seeds: s, weather, frames_per_seed, camera, json }) => {
-            let seeds = seeds(&s)?;
-            let cfg = dataset_cfg(&weather, frames_per_seed, &camera)?;
+        Cmd::Eval(EvalCmd::Otsu { set, json }) => {
+            let seeds = seeds(&set.seeds)?;
+            let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let r = report::eval_otsu(&seeds, &cfg, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
@@ -306,9 +306,9 @@ fn main() -> Result<()> {
                 report::print_otsu_table(&r);
             }
         }
-        Cmd::Eval(EvalCmd::Seg { seeds: s, weather, frames_per_seed, camera, model, threads, boundary_tol_px, examples, json }) => {
-            let seeds = seeds(&s)?;
-            let cfg = dataset_cfg(&weather, frames_per_seed, &camera)?;
+        Cmd::Eval(EvalCmd::Seg { set, model, threads, boundary_tol_px, examples, json }) => {
+            let seeds = seeds(&set.seeds)?;
+            let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let model = model.unwrap_or_else(snow_seg::unet::default_model);
             let opt = eval_seg::SegEval { model: &model, threads, boundary_tol_px, examples: examples.as_deref() };
             let r = eval_seg::eval(&seeds, &cfg, &opt, json)?;

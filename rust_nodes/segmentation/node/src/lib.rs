@@ -102,6 +102,29 @@ impl<S: Segmenter> SegFilter<S> {
     }
 }
 
+/// Log why a frame was dropped: rate-limited, one log site per kind of problem, so that one
+/// kind cannot hide another.
+pub fn log_drop(e: &Drop) {
+    use rosrust::{ros_err_throttle, ros_warn_throttle};
+    match e {
+        Drop::BadImage(ImageError::Encoding { .. }) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::BadImage(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::OutOfOrder { .. } => {
+            ros_warn_throttle!(2.0, "{e}");
+        }
+        Drop::ZeroStamp => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::Segmenter(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+    }
+}
+
 /// The debug overlay: road pixels tinted magenta (half and half), the rest as the camera saw it.
 pub fn overlay(rgb: &RgbImage, mask: &Image) -> Image {
     let mut out = rgb.clone();

@@ -1,10 +1,9 @@
 //! otsu_node: the Otsu baseline road segmenter. Subscribes `image` (rgb8/bgr8; remap it to
 //! the camera), publishes `road_mask_otsu` (mono8, 255 = road, the input's header).
 //! Parameters: ~polarity "dark" (road is the darker class) or "bright".
-use rosrust::{ros_err_throttle, ros_info, ros_warn_throttle};
-use snow_msgs::convert::ImageError;
+use rosrust::{ros_err_throttle, ros_info};
 use snow_msgs::msg::sensor_msgs::Image;
-use snow_seg_node::{Drop, OtsuFilter};
+use snow_seg_node::{log_drop, OtsuFilter};
 use std::sync::Mutex;
 
 fn main() {
@@ -29,22 +28,7 @@ fn main() {
                     ros_err_throttle!(5.0, "publish failed: {e}");
                 }
             }
-            // one rate-limited log site per kind of problem, so one kind cannot hide another
-            Err(e @ Drop::BadImage(ImageError::Encoding { .. })) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::BadImage(_)) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::OutOfOrder { .. }) => {
-                ros_warn_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::ZeroStamp) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::Segmenter(_)) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
+            Err(e) => log_drop(&e),
         }
     })
     .unwrap();

@@ -9,13 +9,12 @@
 //!   ~threads    ONNX Runtime intra-op threads (2)
 //!   ~threshold  road probability threshold (0.5)
 //!   ~overlay    publish the debug overlay (false)
-use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
+use rosrust::{ros_err_throttle, ros_info, ros_info_throttle};
 use snow_common::latest::Latest;
-use snow_msgs::convert::ImageError;
 use snow_msgs::msg::sensor_msgs::Image;
 use snow_msgs::param;
 use snow_seg::unet::{default_model, UNet};
-use snow_seg_node::{overlay, Drop, SegFilter};
+use snow_seg_node::{log_drop, overlay, SegFilter};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -37,6 +36,8 @@ fn main() {
             std::process::exit(2);
         }
     };
+    // one warm-up run, so that the first camera frame does not pay ONNX Runtime's set-up
+    let _ = unet.segment(&snow_common::RgbImage { width: 320, height: 240, data: vec![128; 320 * 240 * 3] });
     // logit of the probability threshold
     unet.threshold = (threshold / (1.0 - threshold)).ln() as f32;
     let mut filter = SegFilter::new(unet);
@@ -68,22 +69,7 @@ fn main() {
                 }
                 ros_info_throttle!(30.0, "segmentation: {frames} frames, {:.1} ms mean end to end, {skipped_total} skipped (newest frame kept)", ms_sum / frames as f64);
             }
-            // one rate-limited log site per kind of problem, so one kind cannot hide another
-            Err(e @ Drop::BadImage(ImageError::Encoding { .. })) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::BadImage(_)) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::OutOfOrder { .. }) => {
-                ros_warn_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::ZeroStamp) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
-            Err(e @ Drop::Segmenter(_)) => {
-                ros_err_throttle!(2.0, "{e}");
-            }
+            Err(e) => log_drop(&e),
         }
     }
 }
