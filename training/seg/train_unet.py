@@ -54,14 +54,14 @@ class FallingSnow(A.ImageOnlyTransform):
         return np.clip(x * gain, 0, 255).astype(np.uint8)
 
     def get_params_dependent_on_data(self, params, data):
-        return {"seed": int(np.random.randint(0, 2**31 - 1))}
+        return {"seed": int(self.random_generator.integers(0, 2**31 - 1))}
 
     def get_transform_init_args_names(self):
         return ()
 
 
-def augmentation():
-    return A.Compose([
+def augmentation(seed):
+    return A.Compose(seed=seed, transforms=[
         A.Rotate(limit=60, p=0.6, border_mode=cv2.BORDER_REFLECT_101),
         A.HorizontalFlip(p=0.5),
         A.VerticalFlip(p=0.5),
@@ -121,7 +121,7 @@ def main():
     opt = torch.optim.Adam(model.parameters(), lr=a.lr)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, T_max=total, eta_min=a.lr_min)
     loss_fn = nn.BCEWithLogitsLoss()
-    aug = augmentation()
+    aug = augmentation(a.seed)
     print(f"U-Net width {a.width}: {n_params / 1e6:.2f} M parameters; {len(train)} training images {w}x{h}, "
           f"{len(val)} validation; {a.epochs} epochs x {steps_per_epoch} steps", flush=True)
     history, t0 = [], time.time()

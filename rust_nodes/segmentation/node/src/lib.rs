@@ -9,6 +9,25 @@ use snow_seg::unet::{Timing, UNet};
 use std::fmt;
 use std::time::Instant;
 
+/// segmentation_node's parameters and their defaults (config/segmentation.yaml documents them; a
+/// test keeps the two equal).
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SegParams {
+    /// ONNX model; empty = models/road_unet.onnx of this checkout.
+    pub model: String,
+    pub threads: i32,
+    /// Road probability threshold.
+    pub threshold: f64,
+    pub overlay: bool,
+}
+
+impl Default for SegParams {
+    fn default() -> Self {
+        SegParams { model: String::new(), threads: 2, threshold: 0.5, overlay: false }
+    }
+}
+
 #[derive(Debug, PartialEq)]
 pub enum Drop {
     BadImage(ImageError),
@@ -180,6 +199,13 @@ mod tests {
         let mut empty = img(10, "rgb8", 0);
         empty.width = 0;
         assert!(matches!(f.process(&empty), Err(Drop::BadImage(ImageError::Empty))));
+    }
+
+    #[test]
+    fn config_file_documents_the_defaults() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/segmentation.yaml");
+        let file: SegParams = snow_common::config::load_yaml(std::path::Path::new(path)).unwrap();
+        assert_eq!(file, SegParams::default(), "config/segmentation.yaml is out of date");
     }
 
     #[test]

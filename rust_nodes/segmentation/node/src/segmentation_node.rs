@@ -14,17 +14,19 @@ use snow_common::latest::Latest;
 use snow_msgs::msg::sensor_msgs::Image;
 use snow_msgs::param;
 use snow_seg::unet::{default_model, UNet};
-use snow_seg_node::{log_drop, overlay, SegFilter};
+use snow_seg_node::{log_drop, overlay, SegFilter, SegParams};
 use std::sync::Arc;
 use std::time::Duration;
 
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("segmentation");
-    let model = param::<String>("~model").filter(|m| !m.is_empty()).unwrap_or_else(|| default_model().display().to_string());
-    let threads = param::<i32>("~threads").unwrap_or(2).max(1) as usize;
-    let threshold = param::<f64>("~threshold").unwrap_or(0.5);
-    let want_overlay = param::<bool>("~overlay").unwrap_or(false);
+    let d = SegParams::default();
+    let model = param::<String>("~model").unwrap_or(d.model);
+    let model = if model.is_empty() { default_model().display().to_string() } else { model };
+    let threads = param::<i32>("~threads").unwrap_or(d.threads).max(1) as usize;
+    let threshold = param::<f64>("~threshold").unwrap_or(d.threshold);
+    let want_overlay = param::<bool>("~overlay").unwrap_or(d.overlay);
     if !(threshold > 0.0 && threshold < 1.0) {
         rosrust::ros_fatal!("~threshold must be a probability in (0, 1), got {threshold}");
         std::process::exit(2);
