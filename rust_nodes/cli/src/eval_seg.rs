@@ -48,12 +48,18 @@ pub struct SegEval<'a> {
     pub model: &'a Path,
     pub threads: usize,
     pub boundary_tol_px: f64,
+    /// Road probability threshold.
+    pub threshold: f64,
     /// Write a picture of the first few frames of each condition (RGB | truth | U-Net | Otsu).
     pub examples: Option<&'a Path>,
 }
 
 pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &SegEval, quiet: bool) -> Result<Value> {
-    let unet = UNet::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
+    if !(opt.threshold > 0.0 && opt.threshold < 1.0) {
+        bail!("--threshold must be a probability in (0, 1)");
+    }
+    let mut unet = UNet::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
+    unet.set_probability_threshold(opt.threshold);
     let mut filter = SegFilter::new(unet);
     // render first (all cores), then segment one frame at a time, so the timings are clean
     let pb = crate::progress(seeds.len() as u64, "rendering held-out frames", quiet);
@@ -101,6 +107,7 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &SegEval, quiet: bool) -> R
     r["threads"] = json!(opt.threads);
     r["model"] = json!(opt.model.display().to_string());
     r["boundary_tol_px"] = json!(opt.boundary_tol_px);
+    r["threshold"] = json!(opt.threshold);
     r["seeds"] = json!(format!("{}..{}", seeds.first().unwrap_or(&0), seeds.last().map(|s| s + 1).unwrap_or(0)));
     r["weather"] = json!(cfg.weather);
     r["per_condition"] = Value::Object(per.iter().map(|(k, a)| (k.clone(), a.json())).collect());

@@ -158,6 +158,9 @@ enum EvalCmd {
         /// Boundary F1 match distance (pixels).
         #[arg(long, default_value_t = 3.0)]
         boundary_tol_px: f64,
+        /// Road probability threshold (default: the shipped model's, as segmentation_node's).
+        #[arg(long)]
+        threshold: Option<f64>,
         /// Write a PNG of one frame per condition: RGB | truth | U-Net | Otsu.
         #[arg(long)]
         examples: Option<PathBuf>,
@@ -306,11 +309,12 @@ fn main() -> Result<()> {
                 report::print_otsu_table(&r);
             }
         }
-        Cmd::Eval(EvalCmd::Seg { set, model, threads, boundary_tol_px, examples, json }) => {
+        Cmd::Eval(EvalCmd::Seg { set, model, threads, boundary_tol_px, threshold, examples, json }) => {
             let seeds = seeds(&set.seeds)?;
             let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let model = model.unwrap_or_else(snow_seg::unet::default_model);
-            let opt = eval_seg::SegEval { model: &model, threads, boundary_tol_px, examples: examples.as_deref() };
+            let threshold = threshold.unwrap_or(snow_seg::unet::DEFAULT_MODEL_THRESHOLD);
+            let opt = eval_seg::SegEval { model: &model, threads, boundary_tol_px, threshold, examples: examples.as_deref() };
             let r = eval_seg::eval(&seeds, &cfg, &opt, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);

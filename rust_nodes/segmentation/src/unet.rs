@@ -12,6 +12,10 @@ pub fn default_model() -> PathBuf {
     snow_onnx::repo_root().join("models/road_unet.onnx")
 }
 
+/// The shipped model's road probability threshold, chosen on the monitoring set (seeds
+/// 20000..20011, never the test seeds) as the one of 0.1, 0.15, ..., 0.5 with the best road IoU.
+pub const DEFAULT_MODEL_THRESHOLD: f64 = 0.15;
+
 pub struct UNet {
     session: Session,
     input: String,
@@ -71,6 +75,11 @@ impl UNet {
             return Err(format!("{}: input '{input}' has shape {shape:?}, expected [1, 3, H, W] (an RGB segmentation model)", model.display()));
         }
         Ok(UNet { session, input, threshold: 0.0, buf: Vec::new() })
+    }
+
+    /// Road where the probability exceeds `p` (0 < p < 1).
+    pub fn set_probability_threshold(&mut self, p: f64) {
+        self.threshold = (p / (1.0 - p)).ln() as f32;
     }
 
     /// Road mask (255 = road) of the image's size.

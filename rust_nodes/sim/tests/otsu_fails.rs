@@ -26,6 +26,7 @@ fn otsu_road_iou_below_0_6_on_default_held_out_set() {
     assert!(iou > 0.02, "IoU {iou} suspiciously low: masks or images broken?");
 
     let mut unet = snow_seg::unet::UNet::load(&snow_seg::unet::default_model(), 2).unwrap();
+    unet.set_probability_threshold(snow_seg::unet::DEFAULT_MODEL_THRESHOLD);
     let mut u = Confusion::default();
     for f in &frames {
         u.add(&Confusion::of(&unet.segment(&f.rgb).unwrap(), &f.mask));

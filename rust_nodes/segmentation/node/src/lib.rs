@@ -24,7 +24,7 @@ pub struct SegParams {
 
 impl Default for SegParams {
     fn default() -> Self {
-        SegParams { model: String::new(), threads: 2, threshold: 0.5, overlay: false }
+        SegParams { model: String::new(), threads: 2, threshold: snow_seg::unet::DEFAULT_MODEL_THRESHOLD, overlay: false }
     }
 }
 

@@ -7,7 +7,7 @@
 //! Parameters (defaults in config/segmentation.yaml):
 //!   ~model      path of the ONNX model (default: models/road_unet.onnx of this checkout)
 //!   ~threads    ONNX Runtime intra-op threads (2)
-//!   ~threshold  road probability threshold (0.5)
+//!   ~threshold  road probability threshold (0.15, chosen for the shipped model)
 //!   ~overlay    publish the debug overlay (false)
 use rosrust::{ros_err_throttle, ros_info, ros_info_throttle};
 use snow_common::latest::Latest;
@@ -40,8 +40,7 @@ fn main() {
     };
     // one warm-up run, so that the first camera frame does not pay ONNX Runtime's set-up
     let _ = unet.segment(&snow_common::RgbImage { width: 320, height: 240, data: vec![128; 320 * 240 * 3] });
-    // logit of the probability threshold
-    unet.threshold = (threshold / (1.0 - threshold)).ln() as f32;
+    unet.set_probability_threshold(threshold);
     let mut filter = SegFilter::new(unet);
     let mask_pub = rosrust::publish::<Image>("road_mask", 2).unwrap();
     let overlay_pub = if want_overlay { Some(rosrust::publish::<Image>("road_mask/overlay", 2).unwrap()) } else { None };
