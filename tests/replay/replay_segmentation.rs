@@ -9,8 +9,8 @@ use snow_seg::metrics::Confusion;
 use std::time::Duration;
 
 /// Road IoU the shipped model must reach on the fixture bag (160x120 frames in falling snow,
-/// half the training resolution); measured 0.782 with the shipped model (docs/segmentation.md).
-const MIN_IOU: f64 = 0.7;
+/// half the training resolution); measured 0.866 with the shipped model and its threshold.
+const MIN_IOU: f64 = 0.8;
 
 #[test]
 fn camera_bag_through_segmentation_node() {
