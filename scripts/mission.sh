@@ -3,10 +3,10 @@
 # report (out/mission/report.md, report.json, frame.png).
 #
 # What runs today: the snow_sim simulator through `roslaunch snow_nav sim.launch` (UAV flying
-# its scripted pattern, UGV waiting, drifts forming on the road) with the Otsu baseline node
-# segmenting the camera live and ekf_node localising the UAV (its error against ground truth is
-# in the report). The segmentation, tracking, mapping, planning and control nodes join this
-# launch as their issues land (the full mission is issue 8).
+# its scripted pattern, UGV waiting, drifts forming on the road) with segmentation_node (the road
+# U-Net) and the Otsu baseline segmenting the camera live, and ekf_node localising the UAV (both
+# segmenters' road IoU and the EKF's error against ground truth are in the report). The tracking,
+# mapping, planning and control nodes join this launch as their issues land (issue 8).
 #
 #   scripts/mission.sh [--seed N] [--duration S] [--weather W] [--out DIR]
 set -euo pipefail
