@@ -87,6 +87,9 @@ pub struct SegFilter<S> {
 
 pub type OtsuFilter = SegFilter<Otsu>;
 
+/// Stamps further back than this (2 s) from the last frame restart the filter's clock.
+pub const TIME_JUMP_BACK_NS: u64 = 2_000_000_000;
+
 impl OtsuFilter {
     pub fn otsu(polarity: Polarity) -> Self {
         SegFilter::new(Otsu(polarity))
@@ -109,7 +112,9 @@ impl<S: Segmenter> SegFilter<S> {
             return Err(Drop::ZeroStamp);
         }
         if let Some(last) = self.last_ns {
-            if ns <= last {
+            // a jump back of more than TIME_JUMP_BACK_NS is a restart of time (a bag played
+            // again, a simulator reset), not a late frame: start over from it
+            if ns <= last && last - ns <= TIME_JUMP_BACK_NS {
                 return Err(Drop::OutOfOrder { stamp_ns: ns, last_ns: last });
             }
         }
@@ -196,6 +201,9 @@ mod tests {
         assert!(matches!(f.process(&img(4, "rgb8", 24)), Err(Drop::OutOfOrder { .. })), "older stamp");
         assert!(matches!(f.process(&img(5, "rgb8", 24)), Err(Drop::OutOfOrder { .. })), "repeated stamp");
         assert!(f.process(&img(9, "rgb8", 24)).is_ok(), "a jump forward is accepted");
+        assert!(matches!(f.process(&img(8, "rgb8", 24)), Err(Drop::OutOfOrder { .. })), "1 s late: out of order");
+        assert!(f.process(&img(6, "rgb8", 24)).is_ok(), "3 s back: time restarted, accepted");
+        assert!(f.process(&img(7, "rgb8", 24)).is_ok(), "and it goes on from there");
         let mut empty = img(10, "rgb8", 0);
         empty.width = 0;
         assert!(matches!(f.process(&empty), Err(Drop::BadImage(ImageError::Empty))));
