@@ -3,10 +3,10 @@
 //! with the Otsu baseline on the same frames.
 use anyhow::{bail, Result};
 use serde_json::{json, Value};
-use snow_common::{image::hstack, stamp::Stamp, MonoImage, RgbImage};
+use snow_common::{image::{hstack, vstack}, stamp::Stamp, RgbImage};
 use snow_msgs::convert::{mono_from_msg, rgb_to_msg};
 use snow_seg::metrics::{BoundaryCounts, Confusion};
-use snow_seg::otsu::best_polarity_confusion;
+use snow_seg::otsu::best_polarity;
 use snow_seg::unet::UNet;
 use snow_seg_node::SegFilter;
 use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
@@ -80,7 +80,7 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &SegEval, quiet: bool) -> R
         let mask = mono_from_msg(&out.mask).map_err(|e| anyhow::anyhow!("{e}"))?;
         let c = Confusion::of(&mask, &f.mask);
         let b = BoundaryCounts::of(&mask, &f.mask, opt.boundary_tol_px);
-        let o = best_polarity_confusion(&f.rgb, &f.mask);
+        let (otsu, o) = best_polarity(&f.rgb, &f.mask);
         for a in [&mut all, per.entry(f.meta.weather.clone()).or_default()] {
             a.unet.add(&c);
             a.boundary.add(&b);
@@ -90,7 +90,6 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &SegEval, quiet: bool) -> R
         if opt.examples.is_some() {
             let v = shown.entry(f.meta.weather.clone()).or_default();
             if v.is_empty() {
-                let otsu = best_otsu_mask(&f.rgb, &f.mask);
                 v.push(hstack(&[&f.rgb, &RgbImage::from(&f.mask), &RgbImage::from(&mask), &RgbImage::from(&otsu)], 4));
             }
         }
@@ -112,28 +111,6 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &SegEval, quiet: bool) -> R
     r["weather"] = json!(cfg.weather);
     r["per_condition"] = Value::Object(per.iter().map(|(k, a)| (k.clone(), a.json())).collect());
     Ok(r)
-}
-
-fn best_otsu_mask(rgb: &RgbImage, truth: &MonoImage) -> MonoImage {
-    use snow_seg::otsu::{segment, Polarity};
-    let (d, b) = (segment(rgb, Polarity::Dark), segment(rgb, Polarity::Bright));
-    if Confusion::of(&d, truth).iou() >= Confusion::of(&b, truth).iou() { d } else { b }
-}
-
-fn vstack(rows: &[&RgbImage], gap: u32) -> RgbImage {
-    let w = rows.iter().map(|r| r.width).max().unwrap_or(1);
-    let h = rows.iter().map(|r| r.height + gap).sum::<u32>().max(1);
-    let mut out = RgbImage { width: w, height: h, data: vec![255; (w * h * 3) as usize] };
-    let mut y0 = 0;
-    for r in rows {
-        for y in 0..r.height {
-            let src = &r.data[(y * r.width * 3) as usize..((y + 1) * r.width * 3) as usize];
-            let d0 = (((y0 + y) * w) * 3) as usize;
-            out.data[d0..d0 + src.len()].copy_from_slice(src);
-        }
-        y0 += r.height + gap;
-    }
-    out
 }
 
 pub fn print_table(r: &Value) {

@@ -126,6 +126,24 @@ pub fn hstack(images: &[&RgbImage], gap: u32) -> RgbImage {
     out
 }
 
+/// Place images one above the other (left-aligned) into one RGB picture.
+pub fn vstack(images: &[&RgbImage], gap: u32) -> RgbImage {
+    let w = images.iter().map(|i| i.width).max().unwrap_or(0);
+    let h: u32 = images.iter().map(|i| i.height).sum::<u32>() + gap * images.len().saturating_sub(1) as u32;
+    let mut out = RgbImage::new(w, h);
+    out.data.iter_mut().for_each(|b| *b = 255);
+    let mut y0 = 0;
+    for im in images {
+        for y in 0..im.height {
+            let src = &im.data[(y * im.width * 3) as usize..((y + 1) * im.width * 3) as usize];
+            let o = (((y0 + y) * w) * 3) as usize;
+            out.data[o..o + src.len()].copy_from_slice(src);
+        }
+        y0 += im.height + gap;
+    }
+    out
+}
+
 impl From<&MonoImage> for RgbImage {
     fn from(m: &MonoImage) -> Self {
         RgbImage { width: m.width, height: m.height, data: m.data.iter().flat_map(|&v| [v, v, v]).collect() }

@@ -19,8 +19,7 @@ pub fn runtime_path() -> Result<PathBuf, String> {
         let p = PathBuf::from(p);
         return if p.is_file() { Ok(p) } else { Err(format!("ORT_DYLIB_PATH={} is not a file", p.display())) };
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let lib = root.join(".venv/lib");
+    let lib = repo_root().join(".venv/lib");
     let found = std::fs::read_dir(&lib).ok().into_iter().flatten().flatten().find_map(|py| {
         let capi = py.path().join("site-packages/onnxruntime/capi");
         std::fs::read_dir(capi).ok()?.flatten().map(|e| e.path()).find(|p| {

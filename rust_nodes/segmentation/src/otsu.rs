@@ -85,8 +85,13 @@ mod tests {
 /// The baseline as evaluated: Otsu with whichever polarity scores the higher road IoU against
 /// `truth` on this image (a generous baseline: a real method cannot peek at the truth).
 pub fn best_polarity_confusion(rgb: &RgbImage, truth: &MonoImage) -> crate::metrics::Confusion {
+    best_polarity(rgb, truth).1
+}
+
+/// The mask of the better polarity (dark on a tie) and its confusion against `truth`.
+pub fn best_polarity(rgb: &RgbImage, truth: &MonoImage) -> (MonoImage, crate::metrics::Confusion) {
     use crate::metrics::Confusion;
-    let a = Confusion::of(&segment(rgb, Polarity::Dark), truth);
-    let b = Confusion::of(&segment(rgb, Polarity::Bright), truth);
-    if b.iou() > a.iou() { b } else { a }
+    let (dark, bright) = (segment(rgb, Polarity::Dark), segment(rgb, Polarity::Bright));
+    let (a, b) = (Confusion::of(&dark, truth), Confusion::of(&bright, truth));
+    if b.iou() > a.iou() { (bright, b) } else { (dark, a) }
 }
