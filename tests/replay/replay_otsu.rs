@@ -3,7 +3,7 @@
 //! the input and the bag's ground truth; bad input on the image topic must not stop the node.
 use snow_msgs::convert::mono_from_msg;
 use snow_msgs::msg::sensor_msgs::Image;
-use snow_nav_tests::{fixture, read_topic, Ros};
+use snow_nav_tests::{fixture, read_topic, Ros, BAD_IMAGE_ENCODING, BAD_IMAGE_SIZE};
 use snow_seg::metrics::Confusion;
 use std::time::Duration;
 
@@ -19,10 +19,9 @@ fn camera_bag_through_otsu_node() {
     std::thread::sleep(Duration::from_secs(2)); // rosbag record subscribes after discovering the topic
 
     // bad input first: wrong encoding, and a data length that does not match the size
-    ros.run("rostopic", &["pub", "-1", "/uav/camera/rgb/image_raw", "sensor_msgs/Image",
-        "{header: {stamp: {secs: 1, nsecs: 0}}, height: 2, width: 2, encoding: 'mono16', step: 4, data: [0,0,0,0,0,0,0,0]}"], Duration::from_secs(30)).unwrap();
-    ros.run("rostopic", &["pub", "-1", "/uav/camera/rgb/image_raw", "sensor_msgs/Image",
-        "{header: {stamp: {secs: 1, nsecs: 0}}, height: 2, width: 2, encoding: 'rgb8', step: 6, data: [1,2,3]}"], Duration::from_secs(30)).unwrap();
+    for bad in [BAD_IMAGE_ENCODING, BAD_IMAGE_SIZE] {
+        ros.publish_once("/uav/camera/rgb/image_raw", "sensor_msgs/Image", bad).unwrap();
+    }
     assert!(ros.is_running(node), "otsu_node died on bad input: {}", ros.log_tail("otsu"));
 
     let bag = fixture("camera_10s.bag");

@@ -4,7 +4,7 @@
 //! ground truth (/sim/road_mask, read by this test only); bad input must not stop the node.
 use snow_msgs::convert::mono_from_msg;
 use snow_msgs::msg::sensor_msgs::Image;
-use snow_nav_tests::{fixture, read_topic, Ros};
+use snow_nav_tests::{fixture, read_topic, Ros, BAD_IMAGE_ENCODING, BAD_IMAGE_SIZE, BAD_IMAGE_ZERO_STAMP};
 use snow_seg::metrics::Confusion;
 use std::time::Duration;
 
@@ -24,12 +24,8 @@ fn camera_bag_through_segmentation_node() {
     std::thread::sleep(Duration::from_secs(2)); // rosbag record subscribes after discovering the topic
 
     // bad input first: a wrong encoding, a data length that does not match the size, a zero stamp
-    for bad in [
-        "{header: {stamp: {secs: 1, nsecs: 0}}, height: 2, width: 2, encoding: 'mono16', step: 4, data: [0,0,0,0,0,0,0,0]}",
-        "{header: {stamp: {secs: 1, nsecs: 0}}, height: 2, width: 2, encoding: 'rgb8', step: 6, data: [1,2,3]}",
-        "{header: {stamp: {secs: 0, nsecs: 0}}, height: 16, width: 1, encoding: 'rgb8', step: 3, data: [1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3]}",
-    ] {
-        ros.run("rostopic", &["pub", "-1", "/uav/camera/rgb/image_raw", "sensor_msgs/Image", bad], Duration::from_secs(30)).unwrap();
+    for bad in [BAD_IMAGE_ENCODING, BAD_IMAGE_SIZE, BAD_IMAGE_ZERO_STAMP] {
+        ros.publish_once("/uav/camera/rgb/image_raw", "sensor_msgs/Image", bad).unwrap();
     }
     std::thread::sleep(Duration::from_millis(500));
     assert!(ros.is_running(node), "segmentation_node died on bad input: {}", ros.log_tail("segmentation"));

@@ -18,7 +18,7 @@ fn sim_launch_rates_and_cmd_vel() {
     ros.record(&out, &["/uav/imu/data", "/uav/gps/fix", "/uav/camera/rgb/image_raw", "/uav/camera/rgb/camera_info", "/sim/ugv/odometry", "/tf_static"]).unwrap();
     std::thread::sleep(Duration::from_secs(2));
     // a NaN command must be dropped, then real commands drive the UGV forward
-    ros.run("rostopic", &["pub", "-1", "/ugv/cmd_vel", "geometry_msgs/Twist", "{linear: {x: .nan}, angular: {z: 0.0}}"], Duration::from_secs(30)).unwrap();
+    ros.publish_once("/ugv/cmd_vel", "geometry_msgs/Twist", "{linear: {x: .nan}, angular: {z: 0.0}}").unwrap();
     let drive = ros.spawn("drive", "rostopic", &["pub", "-r", "10", "/ugv/cmd_vel", "geometry_msgs/Twist", "{linear: {x: 1.0}, angular: {z: 0.0}}"]).unwrap();
     std::thread::sleep(Duration::from_secs(6));
     ros.stop(drive);

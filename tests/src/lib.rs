@@ -25,6 +25,12 @@ pub fn fixture(name: &str) -> PathBuf {
 }
 
 /// A free TCP port on loopback other than 11311.
+/// Bad sensor_msgs/Image messages (rostopic YAML) that every image node must log and drop:
+/// a wrong encoding, a data length that does not match the size, a zero stamp.
+pub const BAD_IMAGE_ENCODING: &str = "{header: {stamp: {secs: 1, nsecs: 0}}, height: 2, width: 2, encoding: 'mono16', step: 4, data: [0,0,0,0,0,0,0,0]}";
+pub const BAD_IMAGE_SIZE: &str = "{header: {stamp: {secs: 1, nsecs: 0}}, height: 2, width: 2, encoding: 'rgb8', step: 6, data: [1,2,3]}";
+pub const BAD_IMAGE_ZERO_STAMP: &str = "{header: {stamp: {secs: 0, nsecs: 0}}, height: 16, width: 1, encoding: 'rgb8', step: 3, data: [1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3,1,2,3]}";
+
 pub fn free_port() -> u16 {
     loop {
         let l = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
@@ -142,6 +148,11 @@ impl Ros {
         let mut a = vec![pkg, file];
         a.extend_from_slice(args);
         self.spawn(name, "roslaunch", &a)
+    }
+
+    /// Publish one message with `rostopic pub -1` (waits until it is sent).
+    pub fn publish_once(&self, topic: &str, ty: &str, yaml: &str) -> Result<String> {
+        self.run("rostopic", &["pub", "-1", topic, ty, yaml], Duration::from_secs(30))
     }
 
     pub fn set_param(&self, name: &str, value: &str) -> Result<()> {
