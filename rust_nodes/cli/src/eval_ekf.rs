@@ -56,6 +56,24 @@ pub fn fly(seed: u64, scenario: &str, duration: f64, warmup: f64, cfg: &EkfConfi
     Ok(Flight { err, gps_err, outage, rejected: fuser.stats.rejected })
 }
 
+/// Per-axis RMS position error of the optimal causal filter for the simulator's noise model
+/// (snow_ekf::bound): what no IMU+GPS filter beats, GPS bias included.
+pub fn optimal_bound(sc: &ScenarioConfig) -> Value {
+    use snow_ekf::bound::{steady_state_position_sigma, with_gps_bias, AxisNoise};
+    let axis = |gps_sigma: f64, bias: f64| {
+        let n = AxisNoise {
+            accel_noise: sc.imu.accel_noise,
+            imu_rate_hz: sc.imu.rate_hz,
+            accel_bias_walk: sc.imu.accel_bias_walk,
+            gps_sigma,
+            gps_rate_hz: sc.gps.rate_hz,
+        };
+        with_gps_bias(steady_state_position_sigma(&n), bias)
+    };
+    let h = axis(sc.gps.sigma_h, sc.gps.bias_sigma_h);
+    json!({"x": h, "y": h, "z": axis(sc.gps.sigma_v, sc.gps.bias_sigma_v)})
+}
+
 fn rms(v: impl Iterator<Item = f64>) -> f64 {
     let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
     if n == 0 { f64::NAN } else { (s / n as f64).sqrt() }
@@ -87,7 +105,9 @@ pub fn eval(seeds: &[u64], duration: f64, warmup: f64, cfg: &EkfConfig, quiet: b
         out_max = out_max.max(m);
         out_growth = out_growth.max(m - at_start);
     }
+    let bound = optimal_bound(&ScenarioConfig::default());
     Ok(json!({
+        "optimal_rms_bound_m": bound,
         "max_abs_error_m": {"x": max_axis(&all, 0), "y": max_axis(&all, 1), "z": max_axis(&all, 2)},
         "rms_error_m": {"x": rms_axis(&all, 0), "y": rms_axis(&all, 1), "z": rms_axis(&all, 2)},
         "rms_horizontal_m": horiz(&all),

@@ -346,7 +346,7 @@ fn main() -> Result<()> {
             } else {
                 println!("EKF vs ground truth over {} flights of {} s (after {} s warm-up)", r["n_flights"], duration, warmup);
                 println!("{:<22} {:>8} {:>8} {:>8}", "", "x", "y", "z");
-                for (name, key) in [("EKF max |error| (m)", "max_abs_error_m"), ("EKF RMS error (m)", "rms_error_m"), ("GPS max |error| (m)", "gps_max_abs_error_m"), ("GPS RMS error (m)", "gps_rms_error_m")] {
+                for (name, key) in [("EKF max |error| (m)", "max_abs_error_m"), ("EKF RMS error (m)", "rms_error_m"), ("GPS max |error| (m)", "gps_max_abs_error_m"), ("GPS RMS error (m)", "gps_rms_error_m"), ("optimal RMS bound (m)", "optimal_rms_bound_m")] {
                     let v = &r[key];
                     println!("{:<22} {:>8.3} {:>8.3} {:>8.3}", name, v["x"].as_f64().unwrap(), v["y"].as_f64().unwrap(), v["z"].as_f64().unwrap());
                 }

@@ -5,6 +5,7 @@
 //! State: x y z (odom), roll pitch yaw, vx vy vz (body), vroll vpitch vyaw (body), ax ay az
 //! (body). Each sensor fuses the subset of the state its `*_config` vector selects. Three
 //! accelerometer-bias states follow internally (`estimate_accel_bias`); they are not published.
+pub mod bound;
 pub mod config;
 pub mod filter;
 pub mod fuser;
