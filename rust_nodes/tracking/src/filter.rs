@@ -1,0 +1,277 @@
+//! The UGV's track over time, in odom: a constant-velocity Kalman filter on (x, y, vx, vy) and
+//! a constant-rate filter on (yaw, yaw rate).
+//!
+//! Yaw from one frame is only known modulo pi (the PCA axis). The filter takes, of the two
+//! candidates, the one nearest its predicted yaw; before it has a heading it waits until the UGV
+//! has moved (speed above `init_speed`) and takes the candidate nearest the direction of motion
+//! (a car-like UGV starts forward; afterwards reversing at a cusp keeps the heading and turns the
+//! velocity round, which continuity follows). Position fixes beyond a Mahalanobis gate are
+//! rejected (a false detection). Without fixes it predicts for `lost_after` seconds, then the
+//! track is lost and is started afresh by the next fix.
+use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
+use snow_common::frames::wrap_angle;
+use std::f64::consts::PI;
+
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct TrackConfig {
+    /// Acceleration noise (m/s^2, white) and yaw acceleration noise (rad/s^2).
+    pub accel_noise: f64,
+    pub yaw_accel_noise: f64,
+    /// Measurement standard deviations: position (m) and yaw (rad).
+    pub position_sigma: f64,
+    pub yaw_sigma: f64,
+    /// Position gate (standard deviations).
+    pub gate: f64,
+    /// Speed (m/s) above which the direction of motion fixes the heading.
+    pub init_speed: f64,
+    /// Seconds without a fix after which the track is lost.
+    pub lost_after: f64,
+}
+
+impl Default for TrackConfig {
+    fn default() -> Self {
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 1.0, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, init_speed: 0.3, lost_after: 1.0 }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackState {
+    pub t: f64,
+    pub position: Vector2<f64>,
+    pub velocity: Vector2<f64>,
+    /// None until the heading is resolved.
+    pub yaw: Option<f64>,
+    pub yaw_rate: f64,
+    /// Position covariance (2x2) and yaw variance.
+    pub position_cov: Matrix2<f64>,
+    pub yaw_var: f64,
+    /// Seconds since the last accepted position fix.
+    pub since_fix: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum FixOutcome {
+    Started,
+    Accepted,
+    /// Beyond the gate (standard deviations).
+    Gated(f64),
+    /// Stamp before the filter's time, or not finite.
+    Rejected(&'static str),
+}
+
+#[derive(Clone, Debug)]
+pub struct Track {
+    pub cfg: TrackConfig,
+    t: f64,
+    x: Vector4<f64>,
+    p: Matrix4<f64>,
+    yaw: Option<(f64, f64)>,
+    yaw_p: Matrix2<f64>,
+    last_fix: f64,
+    pending_axis: Option<f64>,
+    active: bool,
+}
+
+impl Track {
+    pub fn new(cfg: TrackConfig) -> Track {
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false }
+    }
+
+    pub fn is_active(&self) -> bool {
+        self.active
+    }
+
+    fn predict_to(&mut self, t: f64) {
+        let dt = t - self.t;
+        if dt <= 0.0 {
+            return;
+        }
+        let f = Matrix4::new(1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, dt, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0);
+        let q = self.cfg.accel_noise.powi(2);
+        let (a, b, c) = (dt.powi(4) / 4.0 * q, dt.powi(3) / 2.0 * q, dt * dt * q);
+        let qm = Matrix4::new(a, 0.0, b, 0.0, 0.0, a, 0.0, b, b, 0.0, c, 0.0, 0.0, b, 0.0, c);
+        self.x = f * self.x;
+        self.p = f * self.p * f.transpose() + qm;
+        if let Some((y, r)) = self.yaw {
+            let fy = Matrix2::new(1.0, dt, 0.0, 1.0);
+            let qy = self.cfg.yaw_accel_noise.powi(2);
+            let qym = Matrix2::new(dt.powi(4) / 4.0 * qy, dt.powi(3) / 2.0 * qy, dt.powi(3) / 2.0 * qy, dt * dt * qy);
+            self.yaw = Some((wrap_angle(y + r * dt), r));
+            self.yaw_p = fy * self.yaw_p * fy.transpose() + qym;
+        }
+        self.t = t;
+    }
+
+    /// Fuse a position fix (odom, m) and optionally a yaw modulo pi, at time `t` (s).
+    pub fn fix(&mut self, t: f64, pos: Vector2<f64>, yaw_mod_pi: Option<f64>, position_sigma: f64) -> FixOutcome {
+        if !t.is_finite() || !pos.iter().all(|v| v.is_finite()) || !(position_sigma > 0.0) {
+            return FixOutcome::Rejected("not finite");
+        }
+        let yaw_mod_pi = yaw_mod_pi.filter(|y| y.is_finite());
+        if self.active && t - self.last_fix > self.cfg.lost_after {
+            self.active = false;
+        }
+        let r = Matrix2::identity() * position_sigma.powi(2);
+        if !self.active {
+            self.t = t;
+            self.x = Vector4::new(pos.x, pos.y, 0.0, 0.0);
+            self.p = Matrix4::from_diagonal(&Vector4::new(r[(0, 0)], r[(1, 1)], 4.0, 4.0));
+            self.yaw = None;
+            self.pending_axis = yaw_mod_pi;
+            self.last_fix = t;
+            self.active = true;
+            return FixOutcome::Started;
+        }
+        if t < self.t {
+            return FixOutcome::Rejected("older than the track");
+        }
+        self.predict_to(t);
+        let h = nalgebra::Matrix2x4::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0);
+        let y = pos - h * self.x;
+        let s = h * self.p * h.transpose() + r;
+        let Some(si) = s.try_inverse() else { return FixOutcome::Rejected("singular") };
+        let d = (y.transpose() * si * y)[(0, 0)].sqrt();
+        if d > self.cfg.gate {
+            return FixOutcome::Gated(d);
+        }
+        let k = self.p * h.transpose() * si;
+        self.x += k * y;
+        let ikh = Matrix4::identity() - k * h;
+        self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
+        self.last_fix = t;
+        if let Some(axis) = yaw_mod_pi {
+            self.fuse_yaw(axis);
+        }
+        FixOutcome::Accepted
+    }
+
+    fn fuse_yaw(&mut self, axis: f64) {
+        let rv = self.cfg.yaw_sigma.powi(2);
+        match self.yaw {
+            Some((yaw, rate)) => {
+                // the candidate nearest the prediction
+                let z = if wrap_angle(axis - yaw).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
+                let innov = wrap_angle(z - yaw);
+                let s = self.yaw_p[(0, 0)] + rv;
+                let k = self.yaw_p.column(0) / s;
+                self.yaw = Some((wrap_angle(yaw + k[0] * innov), rate + k[1] * innov));
+                let kh = Matrix2::new(k[0], 0.0, k[1], 0.0);
+                let ikh = Matrix2::identity() - kh;
+                self.yaw_p = ikh * self.yaw_p * ikh.transpose() + k * k.transpose() * rv;
+            }
+            None => {
+                self.pending_axis = Some(axis);
+                let v = Vector2::new(self.x[2], self.x[3]);
+                if v.norm() > self.cfg.init_speed && self.p[(2, 2)].max(self.p[(3, 3)]).sqrt() < 0.5 * v.norm() {
+                    let motion = v.y.atan2(v.x);
+                    let z = if wrap_angle(axis - motion).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
+                    self.yaw = Some((z, 0.0));
+                    self.yaw_p = Matrix2::new(rv, 0.0, 0.0, 0.25);
+                }
+            }
+        }
+    }
+
+    /// The state predicted to `t` (not changing the filter), None when no track is active or
+    /// it was lost (more than `lost_after` without a fix).
+    pub fn state_at(&self, t: f64) -> Option<TrackState> {
+        if !self.active || t - self.last_fix > self.cfg.lost_after {
+            return None;
+        }
+        let mut c = self.clone();
+        c.predict_to(t);
+        Some(TrackState {
+            t: c.t.max(t),
+            position: Vector2::new(c.x[0], c.x[1]),
+            velocity: Vector2::new(c.x[2], c.x[3]),
+            yaw: c.yaw.map(|y| y.0),
+            yaw_rate: c.yaw.map(|y| y.1).unwrap_or(0.0),
+            position_cov: c.p.fixed_view::<2, 2>(0, 0).into_owned(),
+            yaw_var: if c.yaw.is_some() { c.yaw_p[(0, 0)] } else { PI * PI },
+            since_fix: t - self.last_fix,
+        })
+    }
+
+    /// The last axis seen before the heading was resolved.
+    pub fn pending_axis(&self) -> Option<f64> {
+        self.pending_axis
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn drive(track: &mut Track, t0: f64, t1: f64, start: Vector2<f64>, speed: f64, heading: f64, flip_every: bool) -> Vector2<f64> {
+        let mut t = t0;
+        let mut k = 0;
+        let mut p = start;
+        while t < t1 {
+            p = start + Vector2::new(heading.cos(), heading.sin()) * speed * (t - t0);
+            // the axis comes with its sign lost: alternate the two candidates
+            let axis = if flip_every && k % 2 == 1 { wrap_angle(heading + PI) } else { heading };
+            let n = Vector2::new(((k * 37) % 11) as f64 / 11.0 - 0.5, ((k * 53) % 13) as f64 / 13.0 - 0.5) * 0.2;
+            track.fix(t, p + n, Some(axis), 0.15);
+            t += 0.1;
+            k += 1;
+        }
+        p
+    }
+
+    #[test]
+    fn follows_a_straight_drive_and_resolves_the_heading_from_motion() {
+        let mut tr = Track::new(TrackConfig::default());
+        let heading = 2.5;
+        let end = drive(&mut tr, 0.0, 10.0, Vector2::new(1.0, 2.0), 1.5, heading, true);
+        let s = tr.state_at(9.95).unwrap();
+        assert!((s.position - end).norm() < 0.15, "{:?} vs {end:?}", s.position);
+        assert!((s.velocity.norm() - 1.5).abs() < 0.1, "{:?}", s.velocity);
+        let yaw = s.yaw.expect("heading resolved");
+        assert!(wrap_angle(yaw - heading).abs() < 0.05, "{yaw} vs {heading}");
+    }
+
+    #[test]
+    fn reversing_keeps_the_heading() {
+        let mut tr = Track::new(TrackConfig::default());
+        let end = drive(&mut tr, 0.0, 6.0, Vector2::zeros(), 1.0, 0.4, true);
+        // back up along the same axis (heading stays 0.4, motion is 0.4 + pi)
+        let mut t = 6.0;
+        let mut k = 0;
+        while t < 12.0 {
+            let p = end - Vector2::new(0.4f64.cos(), 0.4f64.sin()) * 0.8 * (t - 6.0);
+            tr.fix(t, p, Some(if k % 2 == 0 { 0.4 } else { 0.4 - PI }), 0.15);
+            t += 0.1;
+            k += 1;
+        }
+        let s = tr.state_at(11.95).unwrap();
+        assert!(wrap_angle(s.yaw.unwrap() - 0.4).abs() < 0.05, "{:?}", s.yaw);
+        assert!(s.velocity.dot(&Vector2::new(0.4f64.cos(), 0.4f64.sin())) < -0.6);
+    }
+
+    #[test]
+    fn standing_still_leaves_the_heading_unresolved() {
+        let mut tr = Track::new(TrackConfig::default());
+        drive(&mut tr, 0.0, 5.0, Vector2::new(3.0, 3.0), 0.0, 1.0, true);
+        let s = tr.state_at(5.0).unwrap();
+        assert!(s.yaw.is_none() && s.yaw_var > 9.0);
+        assert!(tr.pending_axis().is_some());
+    }
+
+    #[test]
+    fn outliers_are_gated_bad_fixes_rejected_and_the_track_is_lost_then_restarted() {
+        let mut tr = Track::new(TrackConfig::default());
+        drive(&mut tr, 0.0, 3.0, Vector2::zeros(), 1.0, 0.0, false);
+        assert!(matches!(tr.fix(3.05, Vector2::new(20.0, 0.0), None, 0.15), FixOutcome::Gated(_)));
+        assert_eq!(tr.fix(f64::NAN, Vector2::zeros(), None, 0.15), FixOutcome::Rejected("not finite"));
+        assert_eq!(tr.fix(3.1, Vector2::new(f64::INFINITY, 0.0), None, 0.15), FixOutcome::Rejected("not finite"));
+        assert_eq!(tr.fix(1.0, Vector2::new(1.0, 0.0), None, 0.15), FixOutcome::Rejected("older than the track"));
+        // predicted for up to lost_after, then lost
+        let p = tr.state_at(3.5).expect("still predicting");
+        assert!((p.position.x - 3.4).abs() < 0.2, "{:?}", p.position);
+        assert!(tr.state_at(4.2).is_none());
+        // a fix after the loss starts a new track there
+        assert_eq!(tr.fix(5.0, Vector2::new(-7.0, 2.0), None, 0.15), FixOutcome::Started);
+        assert!((tr.state_at(5.0).unwrap().position - Vector2::new(-7.0, 2.0)).norm() < 1e-9);
+    }
+}
