@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod eval_ekf;
 mod eval_seg;
+mod eval_track;
 mod report;
 
 #[derive(Parser)]
@@ -167,6 +168,30 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The UGV detector (mAP@0.5, mAP@0.5:0.95 as YOLOv5's val.py) and the depth pose
+    /// (Algorithm 1: robust and as the paper) on held-out frames against ground truth.
+    Track {
+        #[command(flatten)]
+        set: HeldOutArgs,
+        /// ONNX model in YOLOv5's export layout (default: models/ugv_yolov5n.onnx).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        /// Confidence and NMS IoU of the detections the pose uses (YOLOv5's detect defaults).
+        #[arg(long, default_value_t = 0.25)]
+        conf: f64,
+        #[arg(long, default_value_t = 0.45)]
+        iou: f64,
+        /// Confidence floor of the detections scored for mAP (YOLOv5's val.py: 0.001).
+        #[arg(long, default_value_t = 0.001)]
+        map_conf: f64,
+        /// Take the pose from the ground-truth boxes (the pose alone, without the detector).
+        #[arg(long)]
+        truth_boxes: bool,
+        #[arg(long)]
+        json: bool,
+    },
     /// The EKF on simulated flights (IMU 100 Hz + GPS 5 Hz, default noise) against ground truth;
     /// each seed also flies the gps_outage scenario (10 s without GPS at 40 s).
     Ekf {
@@ -320,6 +345,18 @@ fn main() -> Result<()> {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
                 eval_seg::print_table(&r);
+            }
+        }
+        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, json }) => {
+            let seeds = seeds(&set.seeds)?;
+            let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
+            let model = model.unwrap_or_else(snow_track::yolo::default_model);
+            let opt = eval_track::TrackEval { model: &model, threads, map_conf, nms: snow_track::NmsParams { conf, iou, ..Default::default() }, truth_boxes };
+            let r = eval_track::eval(&seeds, &cfg, &opt, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                eval_track::print_table(&r);
             }
         }
         Cmd::Bench(BenchCmd::Seg { model, threads, frames, warmup, camera, json }) => {

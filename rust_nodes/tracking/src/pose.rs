@@ -30,7 +30,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use opencv::core::{self as cv, Mat, Point, Size, Vector, CV_64F, CV_8UC1};
 use opencv::imgproc;
 use opencv::prelude::*;
-use snow_common::{DepthImage, PinholeCamera};
+use snow_common::{DepthImage, PinholeCamera, RgbImage};
 
 use crate::yolo::Detection;
 
@@ -54,11 +54,16 @@ pub struct PoseConfig {
     pub target_height_m: f64,
     /// Fewer mask pixels than this: no orientation.
     pub min_mask_px: usize,
+    /// Robust method with an RGB image: a pixel whose colour differs from the snow around the
+    /// box (median of the ROI's margin) by more than this (sum over R, G, B of 0..255) is the
+    /// vehicle too, whatever its depth says (depth noise is 0.1-0.25 m at 25-40 m, the vehicle
+    /// 0.65-1.0 m high).
+    pub colour_threshold: f64,
 }
 
 impl Default for PoseConfig {
     fn default() -> Self {
-        PoseConfig { method: Method::Robust, kernel_px: 3, target_height_m: 0.575, min_mask_px: 6 }
+        PoseConfig { method: Method::Robust, kernel_px: 3, target_height_m: 0.575, min_mask_px: 6, colour_threshold: 60.0 }
     }
 }
 
@@ -83,6 +88,8 @@ pub struct ImagePose {
     /// Median depth of the ROI's pixels outside the mask (the ground around the vehicle).
     pub ground_depth: Option<f64>,
     pub touches_edge: bool,
+    /// The mask's pixel centres (image coordinates).
+    pub mask_points: Vec<(f64, f64)>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -129,7 +136,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// largest contour's blob; also returns each mask pixel's ROI coordinates.
 /// The paper's test is 0 < p <= 0.5, which also drops the nearest pixels (p = 0); the robust
 /// method keeps every valid depth with p <= 0.5 (`include_nearest`).
-fn vehicle_mask(roi: &[f64], rw: usize, rh: usize, lo: f64, hi: f64, kernel: i32, include_nearest: bool) -> Result<Vec<(usize, usize)>, PoseError> {
+fn vehicle_mask(roi: &[f64], rw: usize, rh: usize, lo: f64, hi: f64, kernel: i32, include_nearest: bool, colour: Option<&[bool]>) -> Result<Vec<(usize, usize)>, PoseError> {
     let mut m = Mat::new_rows_cols_with_default(rh as i32, rw as i32, CV_8UC1, cv::Scalar::all(0.0))?;
     {
         let data = m.data_bytes_mut()?;
@@ -138,7 +145,8 @@ fn vehicle_mask(roi: &[f64], rw: usize, rh: usize, lo: f64, hi: f64, kernel: i32
             let valid = d.is_finite() && d > 0.0 && span > 0.0;
             let p = if valid { ((d - lo) / span).clamp(0.0, 1.0) } else { 0.0 };
             let near = if include_nearest { valid && p <= 0.5 } else { p > 0.0 && p <= 0.5 };
-            data[k] = if near { 255 } else { 0 };
+            let distinct = colour.is_some_and(|c| c[k]);
+            data[k] = if near || distinct { 255 } else { 0 };
         }
     }
     let k = imgproc::get_structuring_element(imgproc::MORPH_RECT, Size::new(kernel, kernel), Point::new(-1, -1))?;
@@ -187,8 +195,14 @@ fn pca_axis(points: &[(f64, f64)]) -> Result<Option<(f64, f64)>, PoseError> {
     Ok(Some((ex / n, ey / n)))
 }
 
-/// Algorithm 1 (or its robust version) on one box.
+/// Algorithm 1 (or its robust version) on one box, from depth alone.
 pub fn image_pose(depth: &DepthImage, cam: &PinholeCamera, det: &Detection, cfg: &PoseConfig) -> Result<ImagePose, PoseError> {
+    image_pose_rgbd(depth, None, cam, det, cfg)
+}
+
+/// As `image_pose`; the robust method also uses the RGB image (same size as the depth) for the
+/// vehicle's mask.
+pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &PinholeCamera, det: &Detection, cfg: &PoseConfig) -> Result<ImagePose, PoseError> {
     let (w, h) = (depth.width as usize, depth.height as usize);
     let (u, v) = det.centre();
     let (lx, ly) = (det.x1 - det.x0, det.y1 - det.y0);
@@ -218,7 +232,24 @@ pub fn image_pose(depth: &DepthImage, cam: &PinholeCamera, det: &Detection, cfg:
         Method::Paper => (valid[0], valid[valid.len() - 1]),
         Method::Robust => (percentile(&valid, 0.02), percentile(&valid, 0.98)),
     };
-    let mask = vehicle_mask(&roi, rw, rh, lo, hi, cfg.kernel_px, cfg.method == Method::Robust)?;
+    let colour = match (cfg.method, rgb) {
+        (Method::Robust, Some(img)) if img.width == depth.width && img.height == depth.height && img.data.len() == w * h * 3 => {
+            let px = |x: usize, y: usize| &img.data[(y * w + x) * 3..(y * w + x) * 3 + 3];
+            let inside = |x: usize, y: usize| (x as f64 + 0.5) >= det.x0 && (x as f64 + 0.5) < det.x1 && (y as f64 + 0.5) >= det.y0 && (y as f64 + 0.5) < det.y1;
+            let ring: Vec<(usize, usize)> = (y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).filter(|&(x, y)| !inside(x, y)).collect();
+            if ring.len() >= 8 {
+                let bg: Vec<f64> = (0..3).map(|c| median(&mut ring.iter().map(|&(x, y)| px(x, y)[c] as f64).collect::<Vec<_>>()).unwrap_or(0.0)).collect();
+                Some((y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).map(|(x, y)| {
+                    let p = px(x, y);
+                    inside(x, y) && (0..3).map(|c| (p[c] as f64 - bg[c]).abs()).sum::<f64>() > cfg.colour_threshold
+                }).collect::<Vec<bool>>())
+            } else {
+                None
+            }
+        }
+        _ => None,
+    };
+    let mask = vehicle_mask(&roi, rw, rh, lo, hi, cfg.kernel_px, cfg.method == Method::Robust, colour.as_deref())?;
     let in_mask: std::collections::HashSet<usize> = mask.iter().map(|&(x, y)| y * rw + x).collect();
     let mut ground: Vec<f64> = roi.iter().enumerate().filter(|(k, d)| !in_mask.contains(k) && d.is_finite() && **d > 0.0).map(|(_, d)| *d).collect();
     let ground_depth = median(&mut ground);
@@ -269,6 +300,7 @@ pub fn image_pose(depth: &DepthImage, cam: &PinholeCamera, det: &Detection, cfg:
         mask_px: mask.len(),
         ground_depth,
         touches_edge,
+        mask_points: pts.iter().map(|p| (x0 as f64 + p.0, y0 as f64 + p.1)).collect(),
     })
 }
 
@@ -323,16 +355,38 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
         // the paper: the point seen at the centroid is the vehicle's position
         _ => (p_obs.coords, p_obs.z),
     };
-    let yaw_mod_pi = ip.axis.and_then(|(ex, ey)| {
-        let a = ray_to_height(&o, &ray(ip.u - 3.0 * ex, ip.v - 3.0 * ey), plane)?;
-        let b = ray_to_height(&o, &ray(ip.u + 3.0 * ex, ip.v + 3.0 * ey), plane)?;
-        let mut y = (b.y - a.y).atan2(b.x - a.x);
+    let fold = |mut y: f64| {
         if y > std::f64::consts::FRAC_PI_2 {
             y -= std::f64::consts::PI;
         } else if y <= -std::f64::consts::FRAC_PI_2 {
             y += std::f64::consts::PI;
         }
-        Some(y)
+        y
+    };
+    if cfg.method == Method::Robust && ip.mask_points.len() >= cfg.min_mask_px {
+        // the mask's pixels on the plane, PCA there (metric, free of perspective)
+        let g: Vec<Vector3<f64>> = ip.mask_points.iter().filter_map(|&(u, v)| ray_to_height(&o, &ray(u, v), plane)).collect();
+        if g.len() >= cfg.min_mask_px {
+            let n = g.len() as f64;
+            let m = g.iter().fold(Vector3::zeros(), |a, p| a + p) / n;
+            let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
+            for p in &g {
+                let (dx, dy) = (p.x - m.x, p.y - m.y);
+                sxx += dx * dx;
+                sxy += dx * dy;
+                syy += dy * dy;
+            }
+            let tr = sxx + syy;
+            let disc = ((sxx - syy).powi(2) + 4.0 * sxy * sxy).sqrt();
+            let (l0, l1) = ((tr + disc) / 2.0, (tr - disc) / 2.0);
+            let yaw = (l0 > 0.0 && l1 / l0 < 0.8).then(|| fold(0.5 * (2.0 * sxy).atan2(sxx - syy)));
+            return GroundPose { position, yaw_mod_pi: yaw };
+        }
+    }
+    let yaw_mod_pi = ip.axis.and_then(|(ex, ey)| {
+        let a = ray_to_height(&o, &ray(ip.u - 3.0 * ex, ip.v - 3.0 * ey), plane)?;
+        let b = ray_to_height(&o, &ray(ip.u + 3.0 * ex, ip.v + 3.0 * ey), plane)?;
+        Some(fold((b.y - a.y).atan2(b.x - a.x)))
     });
     GroundPose { position, yaw_mod_pi }
 }

@@ -1,0 +1,163 @@
+//! `snow_nav eval track`: the UGV detector (mAP as YOLOv5's val.py) and the depth pose
+//! (Algorithm 1 as the paper and the robust version) on held-out simulator frames, against the
+//! frames' ground truth; and `snow_nav bench track`.
+use anyhow::{bail, Result};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector2};
+use serde_json::{json, Value};
+use snow_common::frames::wrap_angle;
+use snow_common::PinholeCamera;
+use snow_sim::dataset::{frames_for_seeds, DatasetConfig, DatasetFrame};
+use snow_track::metrics::ApAccumulator;
+use snow_track::pose::{Method, PoseConfig};
+use snow_track::{best_detection, observe, Detection, Detector, NmsParams};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::time::Instant;
+
+use crate::eval_seg::median;
+
+/// Boxes less than this fraction inside the image are not labelled (as the exported labels).
+const MIN_VISIBLE: f64 = 0.4;
+
+pub struct TrackEval<'a> {
+    pub model: &'a Path,
+    pub threads: usize,
+    /// For mAP: the confidence floor of the detections scored (YOLOv5's val uses 0.001).
+    pub map_conf: f64,
+    pub nms: NmsParams,
+    /// Take the pose from the ground-truth box instead of the detector's (the pose alone).
+    pub truth_boxes: bool,
+}
+
+#[derive(Default)]
+struct Acc {
+    ap: ApAccumulator,
+    n: usize,
+}
+
+#[derive(Default)]
+struct PoseErr {
+    pos: Vec<f64>,
+    yaw: Vec<f64>,
+    failed: usize,
+}
+
+impl PoseErr {
+    fn json(&self) -> Value {
+        let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
+        let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+        json!({"pos_rms_m": rms(&self.pos), "pos_max_m": max(&self.pos), "yaw_rms_deg": rms(&self.yaw).to_degrees(), "yaw_max_deg": max(&self.yaw).to_degrees(),
+               "n_pose": self.pos.len(), "n_yaw": self.yaw.len(), "failed": self.failed})
+    }
+}
+
+fn truth_box(f: &DatasetFrame) -> (Vec<Detection>, Option<Detection>) {
+    match &f.meta.ugv_box {
+        Some(b) => {
+            let d = Detection { x0: b.x0, y0: b.y0, x1: b.x1, y1: b.y1, score: 1.0, class: 0 };
+            if b.visible >= MIN_VISIBLE { (vec![d], None) } else { (vec![], Some(d)) }
+        }
+        None => (vec![], None),
+    }
+}
+
+fn camera_pose(f: &DatasetFrame) -> Isometry3<f64> {
+    let [x, y, z] = f.meta.camera_position;
+    let [qx, qy, qz, qw] = f.meta.camera_orientation;
+    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_quaternion(Quaternion::new(qw, qx, qy, qz)))
+}
+
+pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &TrackEval, quiet: bool) -> Result<Value> {
+    let mut det = Detector::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
+    det.nms = NmsParams { conf: opt.map_conf, ..opt.nms };
+    let pb = crate::progress(seeds.len() as u64, "rendering held-out frames", quiet);
+    let frames = frames_for_seeds(seeds, cfg, &|| pb.inc(1)).map_err(anyhow::Error::msg)?;
+    pb.finish_and_clear();
+    if frames.is_empty() {
+        bail!("no frames");
+    }
+    let cam = PinholeCamera::from_k(cfg.camera.width, cfg.camera.height, &frames[0].meta.k).ok_or_else(|| anyhow::anyhow!("bad K"))?;
+    let methods = [("robust", PoseConfig::default()), ("paper", PoseConfig { method: Method::Paper, ..Default::default() })];
+    let pb = crate::progress(frames.len() as u64, "detecting", quiet);
+    let (mut all, mut per) = (Acc::default(), BTreeMap::<String, Acc>::new());
+    let mut pose_err: BTreeMap<&str, PoseErr> = BTreeMap::new();
+    let (mut model_ms, mut e2e_ms) = (Vec::new(), Vec::new());
+    for f in &frames {
+        let t0 = Instant::now();
+        let (dets, timing) = det.detect_timed(&f.rgb).map_err(anyhow::Error::msg)?;
+        // what the node does: boxes above the operating confidence, the best one, its pose
+        let kept: Vec<Detection> = dets.iter().filter(|d| d.score >= opt.nms.conf).copied().collect();
+        let (truth, ignore) = truth_box(f);
+        let best = if opt.truth_boxes { truth.first().copied() } else { best_detection(&kept) };
+        let odom_from_optical = camera_pose(f);
+        let obs = best.map(|b| observe(&b, &f.depth, Some(&f.rgb), &cam, &odom_from_optical, &methods[0].1));
+        e2e_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+        model_ms.push(timing.model_ms);
+        // detections on a sliver of the UGV at the edge (not labelled) are neither right nor wrong
+        let scored: Vec<Detection> = dets.iter().filter(|d| ignore.is_none_or(|g| snow_track::yolo::iou(d, &g) < 0.3)).copied().collect();
+        for a in [&mut all, per.entry(f.meta.weather.clone()).or_default()] {
+            a.ap.add_image(&scored, &truth);
+            a.n += 1;
+        }
+        // pose of a correct detection against the truth
+        if let (Some(b), Some(g), Some(u)) = (best, truth.first(), f.meta.ugv) {
+            if snow_track::yolo::iou(&b, g) >= 0.5 {
+                for (i, (name, pc)) in methods.iter().enumerate() {
+                    let o = if i == 0 { obs.clone().unwrap() } else { observe(&b, &f.depth, Some(&f.rgb), &cam, &odom_from_optical, pc) };
+                    let e = pose_err.entry(name).or_default();
+                    match o {
+                        Ok(o) => {
+                            e.pos.push((o.ground.position.xy() - Vector2::new(u[0], u[1])).norm());
+                            if let Some(y) = o.ground.yaw_mod_pi {
+                                let d = wrap_angle(y - u[3]).abs();
+                                e.yaw.push(d.min(std::f64::consts::PI - d));
+                            }
+                        }
+                        Err(_) => e.failed += 1,
+                    }
+                }
+            }
+        }
+        pb.inc(1);
+    }
+    pb.finish_and_clear();
+    let robust = pose_err.get("robust").map(|p| p.json()).unwrap_or(json!({}));
+    let (p, r) = all.ap.precision_recall(opt.nms.conf);
+    Ok(json!({
+        "map50": all.ap.map50(),
+        "map50_95": all.ap.map50_95(),
+        "precision": p,
+        "recall": r,
+        "pos_rms_m": robust["pos_rms_m"],
+        "yaw_rms_deg": robust["yaw_rms_deg"],
+        "pose": Value::Object(pose_err.iter().map(|(k, v)| (k.to_string(), v.json())).collect()),
+        "ms_per_frame": median(&mut e2e_ms),
+        "ms_per_frame_model": median(&mut model_ms),
+        "n_images": all.n,
+        "pose_from_truth_boxes": opt.truth_boxes,
+        "n_truth": all.ap.n_truth,
+        "threads": opt.threads,
+        "model": opt.model.display().to_string(),
+        "conf": opt.nms.conf, "iou": opt.nms.iou,
+        "seeds": format!("{}..{}", seeds.first().unwrap_or(&0), seeds.last().map(|s| s + 1).unwrap_or(0)),
+        "weather": cfg.weather,
+        "per_condition": Value::Object(per.iter().map(|(k, a)| (k.clone(), json!({"map50": a.ap.map50(), "map50_95": a.ap.map50_95(), "n_images": a.n, "n_truth": a.ap.n_truth}))).collect()),
+    }))
+}
+
+pub fn print_table(r: &Value) {
+    println!("UGV detector ({}) on held-out frames", r["model"].as_str().unwrap_or(""));
+    println!("{:<13} {:>6} {:>6} {:>8} {:>12}", "condition", "images", "UGVs", "mAP@0.5", "mAP@0.5:0.95");
+    let row = |k: &str, v: &Value| println!("{:<13} {:>6} {:>6} {:>8.3} {:>12.3}", k, v["n_images"].as_u64().unwrap_or(0), v["n_truth"].as_u64().unwrap_or(0), v["map50"].as_f64().unwrap_or(f64::NAN), v["map50_95"].as_f64().unwrap_or(f64::NAN));
+    for (k, v) in r["per_condition"].as_object().unwrap() {
+        row(k, v);
+    }
+    row("all", r);
+    println!("at confidence {}: precision {:.3}, recall {:.3}", r["conf"], r["precision"].as_f64().unwrap_or(f64::NAN), r["recall"].as_f64().unwrap_or(f64::NAN));
+    for (k, v) in r["pose"].as_object().unwrap() {
+        println!("pose ({k}): position RMS {:.3} m (max {:.3}), yaw mod 180 RMS {:.1} deg (max {:.1}), {} poses, {} failed",
+            v["pos_rms_m"].as_f64().unwrap_or(f64::NAN), v["pos_max_m"].as_f64().unwrap_or(f64::NAN), v["yaw_rms_deg"].as_f64().unwrap_or(f64::NAN),
+            v["yaw_max_deg"].as_f64().unwrap_or(f64::NAN), v["n_pose"], v["failed"]);
+    }
+    println!("median ms per frame on {} threads: detection + pose {:.1}, model {:.1}", r["threads"], r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_model"].as_f64().unwrap());
+}
