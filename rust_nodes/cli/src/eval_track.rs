@@ -40,6 +40,9 @@ struct PoseErr {
     pos: Vec<f64>,
     yaw: Vec<f64>,
     failed: usize,
+    /// Poses with a full heading (front told from back), and how many of them were right.
+    front_told: usize,
+    front_right: usize,
 }
 
 impl PoseErr {
@@ -47,7 +50,8 @@ impl PoseErr {
         let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
         let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
         json!({"pos_rms_m": rms(&self.pos), "pos_max_m": max(&self.pos), "yaw_rms_deg": rms(&self.yaw).to_degrees(), "yaw_max_deg": max(&self.yaw).to_degrees(),
-               "n_pose": self.pos.len(), "n_yaw": self.yaw.len(), "failed": self.failed})
+               "n_pose": self.pos.len(), "n_yaw": self.yaw.len(), "failed": self.failed,
+               "front_told": self.front_told, "front_right": self.front_right})
     }
 }
 
@@ -112,6 +116,10 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &TrackEval, quiet: bool) ->
                                 let d = wrap_angle(y - u[3]).abs();
                                 e.yaw.push(d.min(std::f64::consts::PI - d));
                             }
+                            if let Some(y) = o.ground.yaw {
+                                e.front_right += (wrap_angle(y - u[3]).abs() < std::f64::consts::FRAC_PI_2) as usize;
+                                e.front_told += 1;
+                            }
                         }
                         Err(_) => e.failed += 1,
                     }
@@ -154,10 +162,172 @@ pub fn print_table(r: &Value) {
     }
     row("all", r);
     println!("at confidence {}: precision {:.3}, recall {:.3}", r["conf"], r["precision"].as_f64().unwrap_or(f64::NAN), r["recall"].as_f64().unwrap_or(f64::NAN));
-    for (k, v) in r["pose"].as_object().unwrap() {
-        println!("pose ({k}): position RMS {:.3} m (max {:.3}), yaw mod 180 RMS {:.1} deg (max {:.1}), {} poses, {} failed",
+    for (k, v) in r["still_pose"].as_object().unwrap() {
+        println!("still frames, pose ({k}): position RMS {:.3} m (max {:.3}), yaw mod 180 RMS {:.1} deg (max {:.1}), {} poses, {} failed, front told in {} ({} right)",
             v["pos_rms_m"].as_f64().unwrap_or(f64::NAN), v["pos_max_m"].as_f64().unwrap_or(f64::NAN), v["yaw_rms_deg"].as_f64().unwrap_or(f64::NAN),
-            v["yaw_max_deg"].as_f64().unwrap_or(f64::NAN), v["n_pose"], v["failed"]);
+            v["yaw_max_deg"].as_f64().unwrap_or(f64::NAN), v["n_pose"], v["failed"], v["front_told"], v["front_right"]);
     }
     println!("median ms per frame on {} threads: detection + pose {:.1}, model {:.1}", r["threads"], r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_model"].as_f64().unwrap());
+    if let Some(d) = r.get("drive") {
+        println!("tracking runs ({} x {} s, camera pose from {}): position RMS {:.3} m (max {:.3}), yaw RMS {:.1} deg (max {:.1}); {} frames, {} detected, {} tracked, {} with heading",
+            d["n_runs"], d["duration_s"], d["camera_pose"].as_str().unwrap_or(""), d["pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_max_m"].as_f64().unwrap_or(f64::NAN),
+            d["yaw_rms_deg"].as_f64().unwrap_or(f64::NAN), d["yaw_max_deg"].as_f64().unwrap_or(f64::NAN), d["frames"], d["detected"], d["tracked"], d["with_heading"]);
+    }
+}
+
+/// Closed-loop tracking runs: the simulator's UGV drives a scripted course (forward with
+/// changing curvature, a reverse stretch, a stop), the UAV is held above it (setpoints from the
+/// truth: the evaluation's stand-in for the escort behaviour of the mission issue), and
+/// tracker_node's library gets the camera frames and the TF odom <- uav/base_link from the EKF
+/// on the simulated IMU/GPS (`ekf = true`, the whole chain) or from the truth (the tracker alone).
+pub struct DriveEval<'a> {
+    pub model: &'a Path,
+    pub threads: usize,
+    pub duration: f64,
+    pub ekf: bool,
+    pub weather: &'a str,
+}
+
+pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
+    use snow_common::frames;
+    use snow_msgs::tf::transform_msg;
+    use snow_sim::scenario::{Output, ScenarioConfig, Sim};
+    use snow_sim_node::{to_ros, RosOut};
+    use snow_track_node::{Tracker, TrackerParams};
+    let pb = crate::progress((seeds.len() as f64 * opt.duration) as u64, "tracking", quiet);
+    let (mut pos, mut yaw, mut ms) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
+    for &seed in seeds {
+        let mut sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("static").map_err(anyhow::Error::msg)? };
+        sc.forming_drifts = 0;
+        let datum = sc.gps.datum;
+        let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
+        let det = Detector::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
+        let mut tr = Tracker::new(det, TrackerParams::default());
+        let mut fuser = snow_ekf::Fuser::new(snow_ekf::EkfConfig { datum: vec![datum.lat_deg, datum.lon_deg, datum.alt_m], ..Default::default() });
+        tr.tf.add(&transform_msg("uav/base_link", frames::UAV_CAMERA_OPTICAL, 0, &frames::base_to_optical()), true).map_err(|e| anyhow::anyhow!("{e}"))?;
+        // start above the UGV (the escort would have brought it there)
+        {
+            let u = sim.ugv.state;
+            sim.uav.state.p = nalgebra::Vector3::new(u.x, u.y, sim.world.ground_height(u.x, u.y) + 25.0);
+        }
+        let mut last_sp = -10.0;
+        while sim.time() < opt.duration {
+            let t = sim.time();
+            // the course: along the main road (a pure-pursuit on the truth, the scenario's
+            // driver, not the stack), reversing 20-26 s, stopped 40-44 s
+            let (v, w) = if (20.0..26.0).contains(&t) {
+                (-0.8, 0.0)
+            } else if (40.0..44.0).contains(&t) {
+                (0.0, 0.0)
+            } else {
+                let u = sim.ugv.state;
+                let road = &sim.world.roads[0];
+                let (mut best, mut bd) = (0.0, f64::MAX);
+                let mut q = 0.0;
+                while q < road.length() {
+                    let (p, _) = road.at(q);
+                    let d = (p[0] - u.x).hypot(p[1] - u.y);
+                    if d < bd {
+                        bd = d;
+                        best = q;
+                    }
+                    q += 1.0;
+                }
+                let (p, _) = road.at((best + 5.0).min(road.length()));
+                let alpha = wrap_angle((p[1] - u.y).atan2(p[0] - u.x) - u.yaw);
+                (1.5, (2.0 * 1.5 * alpha.sin() / 5.0).clamp(-0.8, 0.8))
+            };
+            sim.ugv.command(v, w, t);
+            if t - last_sp >= 1.0 {
+                let u = &sim.ugv.state;
+                let g = sim.world.ground_height(u.x, u.y);
+                sim.uav_setpoint(nalgebra::Vector3::new(u.x, u.y, g + 25.0), None);
+                last_sp = t;
+            }
+            let steps = sim.step();
+            for s in &steps {
+                for m in to_ros(&sim, s, false) {
+                    match m {
+                        RosOut::Imu(msg) => {
+                            let _ = fuser.push_imu(snow_ekf_node::imu_from_msg(&msg));
+                        }
+                        RosOut::Fix(msg) => {
+                            let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(&msg));
+                        }
+                        RosOut::CameraInfo(_, msg) => {
+                            let _ = tr.on_camera_info(&msg);
+                        }
+                        _ => {}
+                    }
+                }
+            }
+            fuser.process();
+            for s in &steps {
+                if let Output::Camera(_) = &s.out {
+                    let ns = (s.t * 1e9).round() as u64;
+                    let base = if opt.ekf {
+                        match fuser.estimate_at(s.t) {
+                            Some(e) => Isometry3::from_parts(Translation3::from(e.position), e.orientation),
+                            None => continue,
+                        }
+                    } else {
+                        let u = &sim.uav.state;
+                        frames::pose(u.p, u.roll, u.pitch, u.yaw)
+                    };
+                    tr.tf.add(&transform_msg("odom", "uav/base_link", ns, &base), false).map_err(|e| anyhow::anyhow!("{e}"))?;
+                    if std::env::var("TRACK_DEBUG").is_ok() {
+                        let u = &sim.uav.state;
+                        let tru = frames::pose(u.p, u.roll, u.pitch, u.yaw);
+                        let d = tru.inverse() * base;
+                        let vis = sim.renderer.ugv_box(&(tru * frames::base_to_optical()).inverse(), &sim.ugv_shape()).map(|b| b.visible).unwrap_or(0.0);
+                        eprintln!("t {:.1} ekf pos err {:.3} rot err {:.4} rad ugv visible {:.2}", s.t, d.translation.vector.norm(), d.rotation.angle(), vis);
+                    }
+                    let msgs = to_ros(&sim, s, false);
+                    let mut pair = None;
+                    for m in msgs {
+                        if let RosOut::Image(topic, img) = m {
+                            pair = tr.push(img, topic.contains("depth")).or(pair);
+                        }
+                    }
+                    let Some((rgb, depth)) = pair else { continue };
+                    let r = tr.process(&rgb, &depth).map_err(|e| anyhow::anyhow!("{e}"))?;
+                    if std::env::var("TRACK_DEBUG").is_ok() && frames_n % 50 == 0 {
+                        r.rgb.save_png(std::path::Path::new(&format!("/tmp/drive_{frames_n}.png")))?;
+                        eprintln!("frame {frames_n}: det {:?}", r.detection);
+                    }
+                    frames_n += 1;
+                    ms.push(r.ms);
+                    detected += r.detection.is_some() as usize;
+                    if let Some(st) = r.state {
+                        // skip the first seconds of a track (it starts at the first fix)
+                        tracked += 1;
+                        let u = &sim.ugv.state;
+                        pos.push((st.position - Vector2::new(u.x, u.y)).norm());
+                        if let Some(y) = st.yaw {
+                            yaw.push(wrap_angle(y - u.yaw).abs());
+                            if std::env::var("TRACK_DEBUG").is_ok() && wrap_angle(y - u.yaw).abs() > 0.3 {
+                                let g = r.observation.as_ref().and_then(|o| o.as_ref().ok()).map(|o| (o.ground.yaw_mod_pi, o.ground.yaw));
+                                eprintln!("yaw err t {:.1}: track {y:.2} truth {:.2} obs {g:?} v {:?}", s.t, u.yaw, st.velocity);
+                            }
+                        }
+                    }
+                }
+            }
+            if sim.steps % 100 == 0 {
+                pb.inc(1);
+            }
+        }
+    }
+    pb.finish_and_clear();
+    let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
+    let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+    Ok(json!({
+        "pos_rms_m": rms(&pos), "pos_max_m": max(&pos),
+        "yaw_rms_deg": rms(&yaw).to_degrees(), "yaw_max_deg": max(&yaw).to_degrees(),
+        "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(),
+        "ms_per_frame": median(&mut ms),
+        "camera_pose": if opt.ekf { "ekf" } else { "truth" },
+        "n_runs": seeds.len(), "duration_s": opt.duration, "weather": opt.weather,
+    }))
 }

@@ -189,6 +189,18 @@ enum EvalCmd {
         /// Take the pose from the ground-truth boxes (the pose alone, without the detector).
         #[arg(long)]
         truth_boxes: bool,
+        /// Closed-loop tracking runs (one per seed; "" = none): pos_rms_m and yaw_rms_deg come
+        /// from them, the still frames' pose errors are under "still_pose".
+        #[arg(long, default_value = "1..4")]
+        drive_seeds: String,
+        #[arg(long, default_value_t = 60.0)]
+        drive_duration: f64,
+        /// Where the tracker's TF odom <- uav/base_link comes from in the runs: ekf (the whole
+        /// chain, as in the mission) or truth (the tracker alone).
+        #[arg(long, default_value = "ekf")]
+        camera_pose: String,
+        #[arg(long, default_value = "mixed")]
+        drive_weather: String,
         #[arg(long)]
         json: bool,
     },
@@ -347,12 +359,28 @@ fn main() -> Result<()> {
                 eval_seg::print_table(&r);
             }
         }
-        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, json }) => {
+        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, drive_seeds, drive_duration, camera_pose, drive_weather, json }) => {
             let seeds = seeds(&set.seeds)?;
             let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let model = model.unwrap_or_else(snow_track::yolo::default_model);
             let opt = eval_track::TrackEval { model: &model, threads, map_conf, nms: snow_track::NmsParams { conf, iou, ..Default::default() }, truth_boxes };
-            let r = eval_track::eval(&seeds, &cfg, &opt, json)?;
+            let mut r = eval_track::eval(&seeds, &cfg, &opt, json)?;
+            r["still_pose"] = r["pose"].take();
+            r.as_object_mut().unwrap().remove("pose");
+            if !drive_seeds.is_empty() {
+                let ekf = match camera_pose.as_str() {
+                    "ekf" => true,
+                    "truth" => false,
+                    other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
+                };
+                let d = eval_track::drive(&self::seeds(&drive_seeds)?, &eval_track::DriveEval { model: &model, threads, duration: drive_duration, ekf, weather: &drive_weather }, json)?;
+                r["pos_rms_m"] = d["pos_rms_m"].clone();
+                r["yaw_rms_deg"] = d["yaw_rms_deg"].clone();
+                r["drive"] = d;
+            } else {
+                r["pos_rms_m"] = serde_json::Value::Null;
+                r["yaw_rms_deg"] = serde_json::Value::Null;
+            }
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {

@@ -3,11 +3,13 @@
 //! I/O (a rosbag v2.0 writer; reading through the `rosbag` crate with truncation checks).
 pub mod bag;
 pub mod convert;
+pub mod tf;
 
 /// Generated message types, one module per ROS package (`msg::sensor_msgs::Image`, ...).
 pub mod msg {
 rosrust::rosmsg_include!(
     std_msgs / Header,
+    std_msgs / Bool,
     sensor_msgs / Image,
     sensor_msgs / CameraInfo,
     sensor_msgs / Imu,

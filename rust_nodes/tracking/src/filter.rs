@@ -21,17 +21,21 @@ pub struct TrackConfig {
     /// Measurement standard deviations: position (m) and yaw (rad).
     pub position_sigma: f64,
     pub yaw_sigma: f64,
-    /// Position gate (standard deviations).
+    /// Position and yaw gates (standard deviations).
     pub gate: f64,
+    pub yaw_gate: f64,
     /// Speed (m/s) above which the direction of motion fixes the heading.
     pub init_speed: f64,
     /// Seconds without a fix after which the track is lost.
     pub lost_after: f64,
+    /// Consecutive full-heading measurements (front told from back) that disagree with the
+    /// track's heading by more than 90 degrees before the heading is turned round.
+    pub flip_after: u32,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 1.0, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, init_speed: 0.3, lost_after: 1.0 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5 }
     }
 }
 
@@ -71,11 +75,12 @@ pub struct Track {
     last_fix: f64,
     pending_axis: Option<f64>,
     active: bool,
+    disagree: u32,
 }
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0 }
     }
 
     pub fn is_active(&self) -> bool {
@@ -105,6 +110,14 @@ impl Track {
 
     /// Fuse a position fix (odom, m) and optionally a yaw modulo pi, at time `t` (s).
     pub fn fix(&mut self, t: f64, pos: Vector2<f64>, yaw_mod_pi: Option<f64>, position_sigma: f64) -> FixOutcome {
+        self.fix_full(t, pos, yaw_mod_pi, None, position_sigma)
+    }
+
+    /// As `fix`, with the full heading where the measurement could tell front from back: it
+    /// starts the heading without waiting for motion, and `flip_after` of them in a row against
+    /// the track's heading turn it round.
+    pub fn fix_full(&mut self, t: f64, pos: Vector2<f64>, yaw_mod_pi: Option<f64>, yaw_full: Option<f64>, position_sigma: f64) -> FixOutcome {
+        let yaw_full = yaw_full.filter(|y| y.is_finite());
         if !t.is_finite() || !pos.iter().all(|v| v.is_finite()) || !(position_sigma > 0.0) {
             return FixOutcome::Rejected("not finite");
         }
@@ -121,6 +134,11 @@ impl Track {
             self.pending_axis = yaw_mod_pi;
             self.last_fix = t;
             self.active = true;
+            self.disagree = 0;
+            if let Some(y) = yaw_full {
+                self.yaw = Some((y, 0.0));
+                self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
+            }
             return FixOutcome::Started;
         }
         if t < self.t {
@@ -140,6 +158,24 @@ impl Track {
         let ikh = Matrix4::identity() - k * h;
         self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
         self.last_fix = t;
+        if let (Some(full), Some((yaw, rate))) = (yaw_full, self.yaw) {
+            if wrap_angle(full - yaw).abs() > PI / 2.0 {
+                self.disagree += 1;
+                // turn round only while the UGV drives the way the cue points: a stuck or
+                // half-buried vehicle's cue can be steadily wrong
+                let v = Vector2::new(self.x[2], self.x[3]);
+                let moving_with_cue = v.norm() >= self.cfg.init_speed && wrap_angle(v.y.atan2(v.x) - full).abs() < PI / 4.0;
+                if self.disagree >= self.cfg.flip_after && moving_with_cue {
+                    self.yaw = Some((wrap_angle(yaw + PI), rate));
+                    self.disagree = 0;
+                }
+            } else {
+                self.disagree = 0;
+            }
+        } else if let (Some(full), None) = (yaw_full, self.yaw) {
+            self.yaw = Some((full, 0.0));
+            self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
+        }
         if let Some(axis) = yaw_mod_pi {
             self.fuse_yaw(axis);
         }
@@ -154,6 +190,11 @@ impl Track {
                 let z = if wrap_angle(axis - yaw).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
                 let innov = wrap_angle(z - yaw);
                 let s = self.yaw_p[(0, 0)] + rv;
+                // a wrong axis (clutter next to the vehicle, a tree over it) must not spin the
+                // heading: gated like the position
+                if innov * innov / s > self.cfg.yaw_gate * self.cfg.yaw_gate {
+                    return;
+                }
                 let k = self.yaw_p.column(0) / s;
                 self.yaw = Some((wrap_angle(yaw + k[0] * innov), rate + k[1] * innov));
                 let kh = Matrix2::new(k[0], 0.0, k[1], 0.0);
@@ -247,6 +288,53 @@ mod tests {
         let s = tr.state_at(11.95).unwrap();
         assert!(wrap_angle(s.yaw.unwrap() - 0.4).abs() < 0.05, "{:?}", s.yaw);
         assert!(s.velocity.dot(&Vector2::new(0.4f64.cos(), 0.4f64.sin())) < -0.6);
+    }
+
+    #[test]
+    fn a_front_cue_starts_the_heading_at_once_and_persistent_cues_turn_it_round() {
+        let mut tr = Track::new(TrackConfig::default());
+        // reversing from the start: motion alone would take the heading backwards
+        let mut k = 0;
+        let mut t = 0.0;
+        while t < 3.0 {
+            let p = Vector2::new(-0.8 * t, 0.0);
+            tr.fix_full(t, p, Some(0.0), Some(0.0), 0.15);
+            t += 0.1;
+            k += 1;
+        }
+        assert!(k > 0);
+        let s = tr.state_at(2.95).unwrap();
+        assert!(wrap_angle(s.yaw.unwrap()).abs() < 0.05, "{:?}", s.yaw);
+        assert!(s.velocity.x < -0.6);
+        // one wrong cue does nothing; five in a row turn it round while the UGV moves the way
+        // they point (here: on, towards -x)
+        tr.fix_full(3.0, Vector2::new(-2.4, 0.0), Some(0.0), Some(PI), 0.15);
+        assert!(wrap_angle(tr.state_at(3.0).unwrap().yaw.unwrap()).abs() < 0.05);
+        for i in 1..=5 {
+            tr.fix_full(3.0 + 0.1 * i as f64, Vector2::new(-2.4 - 0.08 * i as f64, 0.0), Some(0.0), Some(PI), 0.15);
+        }
+        assert!((wrap_angle(tr.state_at(3.5).unwrap().yaw.unwrap()).abs() - PI).abs() < 0.05);
+        // a standing vehicle's steady wrong cue does not turn it
+        let mut st = Track::new(TrackConfig::default());
+        for i in 0..30 {
+            st.fix_full(0.1 * i as f64, Vector2::new(1.0, 1.0), Some(0.5), Some(if i < 3 { 0.5 } else { 0.5 - PI }), 0.15);
+        }
+        assert!(wrap_angle(st.state_at(2.9).unwrap().yaw.unwrap() - 0.5).abs() < 0.05);
+    }
+
+    #[test]
+    fn a_wrong_axis_is_gated_not_followed() {
+        let mut tr = Track::new(TrackConfig::default());
+        drive(&mut tr, 0.0, 5.0, Vector2::zeros(), 1.5, 0.2, true);
+        let before = tr.state_at(4.95).unwrap().yaw.unwrap();
+        // a few frames of a wrong axis, 60 degrees off
+        for i in 0..4 {
+            let t = 5.0 + 0.1 * i as f64;
+            tr.fix(t, Vector2::new(1.5 * t * 0.2f64.cos(), 1.5 * t * 0.2f64.sin()), Some(0.2 + 1.05), 0.15);
+        }
+        let after = tr.state_at(5.3).unwrap();
+        assert!(wrap_angle(after.yaw.unwrap() - before).abs() < 0.05, "{before} -> {:?}", after.yaw);
+        assert!(after.yaw_rate.abs() < 0.1);
     }
 
     #[test]

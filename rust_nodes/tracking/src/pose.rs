@@ -30,6 +30,7 @@ use nalgebra::{Isometry3, Point3, Vector3};
 use opencv::core::{self as cv, Mat, Point, Size, Vector, CV_64F, CV_8UC1};
 use opencv::imgproc;
 use opencv::prelude::*;
+use snow_common::frames::wrap_angle;
 use snow_common::{DepthImage, PinholeCamera, RgbImage};
 
 use crate::yolo::Detection;
@@ -59,11 +60,17 @@ pub struct PoseConfig {
     /// vehicle too, whatever its depth says (depth noise is 0.1-0.25 m at 25-40 m, the vehicle
     /// 0.65-1.0 m high).
     pub colour_threshold: f64,
+    /// Robust method: the UGV's taller end is its front (the simulator's UGV has its cabin
+    /// there). The mean height along the major axis then gives the full heading, not only the
+    /// axis; off (false) leaves the front to the track filter (direction of motion).
+    pub front_is_higher: bool,
+    /// The two ends' mean heights must differ by this much for a full heading (m).
+    pub front_min_height_diff_m: f64,
 }
 
 impl Default for PoseConfig {
     fn default() -> Self {
-        PoseConfig { method: Method::Robust, kernel_px: 3, target_height_m: 0.575, min_mask_px: 6, colour_threshold: 60.0 }
+        PoseConfig { method: Method::Robust, kernel_px: 3, target_height_m: 0.575, min_mask_px: 6, colour_threshold: 60.0, front_is_higher: true, front_min_height_diff_m: 0.08 }
     }
 }
 
@@ -88,8 +95,9 @@ pub struct ImagePose {
     /// Median depth of the ROI's pixels outside the mask (the ground around the vehicle).
     pub ground_depth: Option<f64>,
     pub touches_edge: bool,
-    /// The mask's pixel centres (image coordinates).
+    /// The mask's pixel centres (image coordinates) and their depths (NaN where none).
     pub mask_points: Vec<(f64, f64)>,
+    pub mask_depths: Vec<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -301,6 +309,7 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
         ground_depth,
         touches_edge,
         mask_points: pts.iter().map(|p| (x0 as f64 + p.0, y0 as f64 + p.1)).collect(),
+        mask_depths: mask.iter().map(|&(x, y)| roi[y * rw + x]).collect(),
     })
 }
 
@@ -327,6 +336,8 @@ pub struct GroundPose {
     pub position: Vector3<f64>,
     /// Heading of the major axis, only defined modulo pi (in (-pi/2, pi/2]).
     pub yaw_mod_pi: Option<f64>,
+    /// The full heading, where the front could be told from the back (`front_is_higher`).
+    pub yaw: Option<f64>,
 }
 
 fn ray_to_height(o: &Vector3<f64>, d: &Vector3<f64>, height: f64) -> Option<Vector3<f64>> {
@@ -380,7 +391,34 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
             let disc = ((sxx - syy).powi(2) + 4.0 * sxy * sxy).sqrt();
             let (l0, l1) = ((tr + disc) / 2.0, (tr - disc) / 2.0);
             let yaw = (l0 > 0.0 && l1 / l0 < 0.8).then(|| fold(0.5 * (2.0 * sxy).atan2(sxx - syy)));
-            return GroundPose { position, yaw_mod_pi: yaw };
+            let full = yaw.filter(|_| cfg.front_is_higher).and_then(|y| {
+                // heights of the mask's pixels above the ground (from their depth), split by the
+                // side of the centre along the axis
+                let gz = position.z;
+                let (c, s) = (y.cos(), y.sin());
+                let (mut hp, mut np, mut hn, mut nn) = (0.0, 0usize, 0.0, 0usize);
+                for (&(u, v), &d) in ip.mask_points.iter().zip(&ip.mask_depths) {
+                    if !(d.is_finite() && d > 0.0) {
+                        continue;
+                    }
+                    let p = odom_from_optical * cam.back_project(u, v, d);
+                    let Some(q) = ray_to_height(&o, &ray(u, v), plane) else { continue };
+                    let along = (q.x - m.x) * c + (q.y - m.y) * s;
+                    if along > 0.0 {
+                        hp += p.z - gz;
+                        np += 1;
+                    } else {
+                        hn += p.z - gz;
+                        nn += 1;
+                    }
+                }
+                if np < 3 || nn < 3 {
+                    return None;
+                }
+                let diff = hp / np as f64 - hn / nn as f64;
+                (diff.abs() >= cfg.front_min_height_diff_m).then(|| if diff > 0.0 { y } else { wrap_angle(y + std::f64::consts::PI) })
+            });
+            return GroundPose { position, yaw_mod_pi: yaw, yaw: full };
         }
     }
     let yaw_mod_pi = ip.axis.and_then(|(ex, ey)| {
@@ -388,7 +426,7 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
         let b = ray_to_height(&o, &ray(ip.u + 3.0 * ex, ip.v + 3.0 * ey), plane)?;
         Some(fold((b.y - a.y).atan2(b.x - a.x)))
     });
-    GroundPose { position, yaw_mod_pi }
+    GroundPose { position, yaw_mod_pi, yaw: None }
 }
 
 #[cfg(test)]

@@ -1,0 +1,298 @@
+//! The message-level logic of tracker_node, testable without a master: pair RGB and depth by
+//! stamp, check them against camera_info, look the camera up in TF (odom <- uav/camera_optical,
+//! through the EKF's odom -> uav/base_link), detect, take the depth pose, feed the track filter,
+//! and build /ugv/odometry, the TF odom -> ugv/base_link and the debug image.
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use snow_common::{PinholeCamera, RgbImage};
+use snow_msgs::convert::{depth_from_msg, geom, rgb_from_msg, rgb_to_msg, ImageError};
+use snow_msgs::msg::geometry_msgs::{Pose, PoseWithCovariance, Transform, TransformStamped, Twist, TwistWithCovariance, Vector3 as V3};
+use snow_msgs::msg::nav_msgs::Odometry;
+use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
+use snow_msgs::msg::std_msgs::Header;
+use snow_msgs::tf::{TfBuffer, TfError};
+use snow_track::filter::{FixOutcome, Track, TrackConfig, TrackState};
+use snow_track::pose::{PoseConfig, PoseError};
+use snow_track::{best_detection, observe, Detection, Detector, Observation};
+use std::collections::VecDeque;
+use std::fmt;
+use std::time::Instant;
+
+/// tracker_node's parameters (config/tracker.yaml documents them; a test keeps both equal).
+#[derive(Clone, Debug, PartialEq, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrackerParams {
+    /// ONNX model in YOLOv5's export layout; empty = models/ugv_yolov5n.onnx of this checkout.
+    pub model: String,
+    pub threads: i32,
+    /// Detection confidence and NMS IoU (YOLOv5's defaults).
+    pub conf: f64,
+    pub iou: f64,
+    pub odom_frame: String,
+    pub base_link_frame: String,
+    /// RGB and depth whose stamps differ by at most this pair up (s).
+    pub sync_slop: f64,
+    /// Rate of /ugv/odometry between camera frames (prediction), Hz.
+    pub frequency: f64,
+    pub debug_image: bool,
+    pub pose: PoseConfig,
+    pub track: TrackConfig,
+}
+
+impl Default for TrackerParams {
+    fn default() -> Self {
+        TrackerParams {
+            model: String::new(),
+            threads: 2,
+            conf: 0.25,
+            iou: 0.45,
+            odom_frame: "odom".into(),
+            base_link_frame: "ugv/base_link".into(),
+            sync_slop: 0.005,
+            frequency: 10.0,
+            debug_image: true,
+            pose: PoseConfig::default(),
+            track: TrackConfig::default(),
+        }
+    }
+}
+
+#[derive(Debug, PartialEq)]
+pub enum Drop {
+    BadImage(&'static str, ImageError),
+    /// RGB and depth (or camera_info) of different sizes.
+    SizeMismatch(String),
+    NoCameraInfo,
+    BadCameraInfo(String),
+    ZeroStamp,
+    OutOfOrder { stamp_ns: u64, last_ns: u64 },
+    Tf(TfError),
+    Detector(String),
+}
+
+impl fmt::Display for Drop {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Drop::BadImage(which, e) => write!(f, "dropping frame: {which} image: {e}"),
+            Drop::SizeMismatch(s) => write!(f, "dropping frame: {s}"),
+            Drop::NoCameraInfo => write!(f, "dropping frame: no camera_info yet"),
+            Drop::BadCameraInfo(s) => write!(f, "ignoring camera_info: {s}"),
+            Drop::ZeroStamp => write!(f, "dropping frame with a zero stamp"),
+            Drop::OutOfOrder { stamp_ns, last_ns } => {
+                write!(f, "dropping frame stamped {:.3} s: not newer than the last one ({:.3} s)", *stamp_ns as f64 * 1e-9, *last_ns as f64 * 1e-9)
+            }
+            Drop::Tf(e) => write!(f, "dropping frame: {e}"),
+            Drop::Detector(e) => write!(f, "dropping frame: detector failed: {e}"),
+        }
+    }
+}
+
+/// What one frame gave.
+#[derive(Debug)]
+pub struct FrameResult {
+    pub stamp_ns: u64,
+    pub detection: Option<Detection>,
+    pub observation: Option<Result<Observation, PoseError>>,
+    pub fix: Option<FixOutcome>,
+    /// The track at the frame's stamp (None: no track, or lost).
+    pub state: Option<TrackState>,
+    pub rgb: RgbImage,
+    pub ms: f64,
+}
+
+/// Frames further back than this restart the tracker (a bag played again).
+pub const TIME_JUMP_BACK_NS: u64 = 2_000_000_000;
+
+pub struct Tracker {
+    pub params: TrackerParams,
+    pub detector: Detector,
+    pub tf: TfBuffer,
+    pub track: Track,
+    cam: Option<(PinholeCamera, String)>,
+    rgb: VecDeque<Image>,
+    depth: VecDeque<Image>,
+    last_ns: Option<u64>,
+    /// Ground height under the UGV at the last fix (odom z).
+    ground_z: f64,
+}
+
+fn stamp_ns(h: &Header) -> u64 {
+    h.stamp.nanos() as u64
+}
+
+impl Tracker {
+    pub fn new(detector: Detector, params: TrackerParams) -> Tracker {
+        let mut detector = detector;
+        detector.nms.conf = params.conf;
+        detector.nms.iou = params.iou;
+        Tracker { track: Track::new(params.track), params, detector, tf: TfBuffer::new(), cam: None, rgb: VecDeque::new(), depth: VecDeque::new(), last_ns: None, ground_z: 0.0 }
+    }
+
+    pub fn camera(&self) -> Option<PinholeCamera> {
+        self.cam.as_ref().map(|c| c.0.clone())
+    }
+
+    pub fn on_camera_info(&mut self, m: &CameraInfo) -> Result<(), Drop> {
+        let cam = PinholeCamera::from_k(m.width, m.height, &m.K).ok_or_else(|| Drop::BadCameraInfo(format!("K {:?} with {}x{} is not a pinhole camera", m.K, m.width, m.height)))?;
+        self.cam = Some((cam, m.header.frame_id.clone()));
+        Ok(())
+    }
+
+    /// Queue an image; returns the newest RGB-depth pair whose stamps match (older unmatched
+    /// ones are discarded: only the newest frame is worth processing).
+    pub fn push(&mut self, msg: Image, is_depth: bool) -> Option<(Image, Image)> {
+        let q = if is_depth { &mut self.depth } else { &mut self.rgb };
+        q.push_back(msg);
+        while q.len() > 8 {
+            q.pop_front();
+        }
+        let slop = (self.params.sync_slop * 1e9) as i64;
+        let mut best: Option<(usize, usize)> = None;
+        for (i, r) in self.rgb.iter().enumerate() {
+            for (j, d) in self.depth.iter().enumerate() {
+                if (stamp_ns(&r.header) as i64 - stamp_ns(&d.header) as i64).abs() <= slop {
+                    best = Some((i, j));
+                }
+            }
+        }
+        let (i, j) = best?;
+        let r = self.rgb.drain(..=i).last().unwrap();
+        let d = self.depth.drain(..=j).last().unwrap();
+        Some((r, d))
+    }
+
+    pub fn process(&mut self, rgb_msg: &Image, depth_msg: &Image) -> Result<FrameResult, Drop> {
+        let t0 = Instant::now();
+        let ns = stamp_ns(&rgb_msg.header);
+        if ns == 0 {
+            return Err(Drop::ZeroStamp);
+        }
+        if let Some(last) = self.last_ns {
+            if ns <= last {
+                if last - ns <= TIME_JUMP_BACK_NS {
+                    return Err(Drop::OutOfOrder { stamp_ns: ns, last_ns: last });
+                }
+                // time restarted: forget the track and TF history
+                self.track = Track::new(self.params.track);
+                self.tf.clear_dynamic();
+            }
+        }
+        let (cam, cam_frame) = self.cam.clone().ok_or(Drop::NoCameraInfo)?;
+        let rgb = rgb_from_msg(rgb_msg).map_err(|e| Drop::BadImage("rgb", e))?;
+        let depth = depth_from_msg(depth_msg).map_err(|e| Drop::BadImage("depth", e))?;
+        if (rgb.width, rgb.height) != (depth.width, depth.height) || (rgb.width, rgb.height) != (cam.width, cam.height) {
+            return Err(Drop::SizeMismatch(format!("rgb {}x{}, depth {}x{}, camera_info {}x{}", rgb.width, rgb.height, depth.width, depth.height, cam.width, cam.height)));
+        }
+        let frame = if rgb_msg.header.frame_id.is_empty() { cam_frame } else { rgb_msg.header.frame_id.clone() };
+        let odom_from_optical = self.tf.lookup(&self.params.odom_frame, &frame, ns).map_err(Drop::Tf)?;
+        let dets = self.detector.detect(&rgb).map_err(Drop::Detector)?;
+        self.last_ns = Some(ns);
+        let t = ns as f64 * 1e-9;
+        let detection = best_detection(&dets);
+        let observation = detection.map(|d| observe(&d, &depth, Some(&rgb), &cam, &odom_from_optical, &self.params.pose));
+        let fix = match &observation {
+            Some(Ok(o)) => {
+                // a box cut by the image edge locates the vehicle less well
+                let sigma = self.params.track.position_sigma * if o.image.touches_edge { 3.0 } else { 1.0 };
+                let (yaw, full) = if o.image.touches_edge { (None, None) } else { (o.ground.yaw_mod_pi, o.ground.yaw) };
+                let f = self.track.fix_full(t, o.ground.position.xy(), yaw, full, sigma);
+                if matches!(f, FixOutcome::Accepted | FixOutcome::Started) {
+                    self.ground_z = o.ground.position.z;
+                }
+                Some(f)
+            }
+            _ => None,
+        };
+        let state = self.track.state_at(t);
+        Ok(FrameResult { stamp_ns: ns, detection, observation, fix, state, rgb, ms: t0.elapsed().as_secs_f64() * 1e3 })
+    }
+
+    /// The track predicted to `t_ns` (for the output timer); None when lost.
+    pub fn predict(&self, t_ns: u64) -> Option<TrackState> {
+        self.track.state_at(t_ns as f64 * 1e-9)
+    }
+
+    pub fn odometry(&self, s: &TrackState, stamp: rosrust::Time) -> Odometry {
+        let yaw = s.yaw.or(self.track.pending_axis()).unwrap_or(0.0);
+        let q = UnitQuaternion::from_euler_angles(0.0, 0.0, yaw);
+        let mut pc = [0.0; 36];
+        pc[0] = s.position_cov[(0, 0)];
+        pc[1] = s.position_cov[(0, 1)];
+        pc[6] = s.position_cov[(1, 0)];
+        pc[7] = s.position_cov[(1, 1)];
+        pc[14] = 0.1; // z: the ground under it, not tracked
+        pc[21] = 1e3; // roll, pitch: not observed
+        pc[28] = 1e3;
+        pc[35] = s.yaw_var;
+        // twist in the child frame (REP-105): velocity rotated into the UGV's heading
+        let v_body = q.inverse() * Vector3::new(s.velocity.x, s.velocity.y, 0.0);
+        let mut tc = [0.0; 36];
+        tc[0] = 0.05;
+        tc[7] = 0.05;
+        tc[35] = 0.05;
+        Odometry {
+            header: Header { seq: 0, stamp, frame_id: self.params.odom_frame.clone() },
+            child_frame_id: self.params.base_link_frame.clone(),
+            pose: PoseWithCovariance { pose: Pose { position: geom::point(&Vector3::new(s.position.x, s.position.y, self.ground_z())), orientation: geom::quat(&q) }, covariance: pc },
+            twist: TwistWithCovariance { twist: Twist { linear: geom::vec3(&v_body), angular: V3 { x: 0.0, y: 0.0, z: s.yaw_rate } }, covariance: tc },
+        }
+    }
+
+    fn ground_z(&self) -> f64 {
+        self.ground_z
+    }
+
+    pub fn transform(&self, odom: &Odometry) -> TransformStamped {
+        let p = &odom.pose.pose.position;
+        TransformStamped {
+            header: odom.header.clone(),
+            child_frame_id: odom.child_frame_id.clone(),
+            transform: Transform { translation: V3 { x: p.x, y: p.y, z: p.z }, rotation: odom.pose.pose.orientation.clone() },
+        }
+    }
+}
+
+/// The debug image: the detection box (green: tracked, yellow: heading not resolved yet, red:
+/// the box gave no pose) and the heading as a line from the box centre.
+pub fn debug_image(r: &FrameResult, header: Header, odom_from_optical: Option<(&Isometry3<f64>, &PinholeCamera)>) -> Image {
+    let mut img = r.rgb.clone();
+    let (w, h) = (img.width as i64, img.height as i64);
+    let mut put = |x: i64, y: i64, c: [u8; 3]| {
+        if x >= 0 && y >= 0 && x < w && y < h {
+            let k = ((y * w + x) * 3) as usize;
+            img.data[k..k + 3].copy_from_slice(&c);
+        }
+    };
+    if let Some(d) = &r.detection {
+        let ok = matches!(r.observation, Some(Ok(_)));
+        let colour = match (ok, r.state.and_then(|s| s.yaw)) {
+            (false, _) => [255, 0, 0],
+            (true, None) => [255, 220, 0],
+            (true, Some(_)) => [0, 230, 0],
+        };
+        let (x0, y0, x1, y1) = (d.x0.floor() as i64, d.y0.floor() as i64, d.x1.ceil() as i64 - 1, d.y1.ceil() as i64 - 1);
+        for x in x0..=x1 {
+            put(x, y0, colour);
+            put(x, y1, colour);
+        }
+        for y in y0..=y1 {
+            put(x0, y, colour);
+            put(x1, y, colour);
+        }
+        if let (Some(s), Some((m, cam))) = (r.state, odom_from_optical) {
+            if let Some(yaw) = s.yaw {
+                // heading: project a point 2 m ahead of the tracked position
+                let inv = m.inverse();
+                let a = inv * nalgebra::Point3::new(s.position.x, s.position.y, 0.5);
+                let b = inv * nalgebra::Point3::new(s.position.x + 2.0 * yaw.cos(), s.position.y + 2.0 * yaw.sin(), 0.5);
+                if let (Some(pa), Some(pb)) = (cam.project(&a), cam.project(&b)) {
+                    let n = ((pb.0 - pa.0).hypot(pb.1 - pa.1).ceil() as usize).clamp(1, 400);
+                    for i in 0..=n {
+                        let f = i as f64 / n as f64;
+                        put((pa.0 + f * (pb.0 - pa.0)) as i64, (pa.1 + f * (pb.1 - pa.1)) as i64, [0, 120, 255]);
+                    }
+                }
+            }
+        }
+    }
+    rgb_to_msg(&img, header)
+}

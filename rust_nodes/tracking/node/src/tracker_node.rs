@@ -1,0 +1,217 @@
+//! tracker_node: the UGV seen from the UAV. Subscribes `rgb` (rgb8/bgr8), `depth` (32FC1 m or
+//! 16UC1 mm) and `camera_info` (remap them to /uav/camera/...), /tf and /tf_static; pairs RGB
+//! and depth by stamp, detects the UGV (YOLOv5-format ONNX model), takes its pose from the depth
+//! (Algorithm 1, robust version), puts it in odom through TF and filters it over time.
+//! Publishes `/ugv/odometry` (nav_msgs/Odometry in odom, child ugv/base_link; after each frame
+//! and, predicted, at ~frequency), the TF odom -> ugv/base_link, `/ugv/tracking`
+//! (std_msgs/Bool, latched: false when the track is lost, for the controller to stop the UGV)
+//! and, with ~debug_image, `/ugv/tracker/debug` (the box and heading over the camera image).
+//! Only the newest frame pair is processed when detection is slower than the camera.
+//!
+//! Parameters: config/tracker.yaml (every field with its default).
+use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
+use snow_common::latest::Latest;
+use snow_msgs::msg::nav_msgs::Odometry;
+use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
+use snow_msgs::msg::std_msgs::Bool;
+use snow_msgs::msg::tf2_msgs::TFMessage;
+use snow_track::yolo::default_model;
+use snow_track::Detector;
+use snow_track_node::{debug_image, Drop, Tracker, TrackerParams};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+fn log_drop(e: &Drop) {
+    match e {
+        Drop::BadImage(..) | Drop::SizeMismatch(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::NoCameraInfo => {
+            ros_warn_throttle!(5.0, "{e}");
+        }
+        Drop::BadCameraInfo(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::ZeroStamp => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::OutOfOrder { .. } => {
+            ros_warn_throttle!(2.0, "{e}");
+        }
+        Drop::Tf(_) => {
+            ros_warn_throttle!(2.0, "{e}");
+        }
+        Drop::Detector(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+    }
+}
+
+fn params() -> Result<TrackerParams, String> {
+    use snow_msgs::param;
+    let d = TrackerParams::default();
+    let get = |name: &str| rosrust::param(&format!("~{name}")).is_some_and(|p| p.exists().unwrap_or(false));
+    let strict = |name: &str| -> Result<(), String> {
+        if get(name) { Err(format!("parameter ~{name} has the wrong type (see config/tracker.yaml)")) } else { Ok(()) }
+    };
+    macro_rules! field {
+        ($name:ident, $t:ty) => {
+            match param::<$t>(concat!("~", stringify!($name))) {
+                Some(v) => v,
+                None => {
+                    strict(stringify!($name))?;
+                    d.$name.clone()
+                }
+            }
+        };
+    }
+    Ok(TrackerParams {
+        model: field!(model, String),
+        threads: field!(threads, i32),
+        conf: field!(conf, f64),
+        iou: field!(iou, f64),
+        odom_frame: field!(odom_frame, String),
+        base_link_frame: field!(base_link_frame, String),
+        sync_slop: field!(sync_slop, f64),
+        frequency: field!(frequency, f64),
+        debug_image: field!(debug_image, bool),
+        pose: field!(pose, snow_track::pose::PoseConfig),
+        track: field!(track, snow_track::filter::TrackConfig),
+    })
+}
+
+fn main() {
+    snow_msgs::init_logging();
+    rosrust::init("tracker");
+    let p = match params() {
+        Ok(p) => p,
+        Err(e) => {
+            rosrust::ros_fatal!("{e}");
+            std::process::exit(2);
+        }
+    };
+    let model = if p.model.is_empty() { default_model() } else { p.model.clone().into() };
+    let mut det = match Detector::load(&model, p.threads.max(1) as usize) {
+        Ok(d) => d,
+        Err(e) => {
+            rosrust::ros_fatal!("cannot load the UGV detector: {e}");
+            std::process::exit(2);
+        }
+    };
+    let _ = det.detect(&snow_common::RgbImage { width: 320, height: 240, data: vec![128; 320 * 240 * 3] });
+    let tracker = Arc::new(Mutex::new(Tracker::new(det, p.clone())));
+    let odom_pub = rosrust::publish::<Odometry>("/ugv/odometry", 10).unwrap();
+    let tf_pub = rosrust::publish::<TFMessage>("/tf", 10).unwrap();
+    let mut status_pub = rosrust::publish::<Bool>("/ugv/tracking", 1).unwrap();
+    status_pub.set_latching(true);
+    let debug_pub = if p.debug_image { Some(rosrust::publish::<Image>("/ugv/tracker/debug", 2).unwrap()) } else { None };
+
+    let inbox = Arc::new(Latest::<(Image, Image)>::new());
+    let t1 = tracker.clone();
+    let i1 = inbox.clone();
+    let _rgb = rosrust::subscribe("rgb", 2, move |m: Image| {
+        if let Some(pair) = t1.lock().unwrap().push(m, false) {
+            i1.put(pair);
+        }
+    })
+    .unwrap();
+    let t2 = tracker.clone();
+    let i2 = inbox.clone();
+    let _depth = rosrust::subscribe("depth", 2, move |m: Image| {
+        if let Some(pair) = t2.lock().unwrap().push(m, true) {
+            i2.put(pair);
+        }
+    })
+    .unwrap();
+    let t3 = tracker.clone();
+    let _info = rosrust::subscribe("camera_info", 1, move |m: CameraInfo| {
+        if let Err(e) = t3.lock().unwrap().on_camera_info(&m) {
+            log_drop(&e);
+        }
+    })
+    .unwrap();
+    let t4 = tracker.clone();
+    let _tf = rosrust::subscribe("/tf", 100, move |m: TFMessage| {
+        for e in t4.lock().unwrap().tf.add_message(&m, false) {
+            ros_warn_throttle!(5.0, "{e}");
+        }
+    })
+    .unwrap();
+    let t5 = tracker.clone();
+    let _tfs = rosrust::subscribe("/tf_static", 100, move |m: TFMessage| {
+        for e in t5.lock().unwrap().tf.add_message(&m, true) {
+            ros_warn_throttle!(5.0, "{e}");
+        }
+    })
+    .unwrap();
+    ros_info!("tracker: model {}, {} threads, conf {}, listening", model.display(), p.threads, p.conf);
+
+    let period = Duration::from_secs_f64(1.0 / p.frequency.max(0.5));
+    let mut tracking = None::<bool>;
+    let (mut frames, mut fixes, mut ms_sum, mut last_out) = (0u64, 0u64, 0.0, 0u64);
+    while rosrust::is_ok() {
+        let got = inbox.take(period);
+        let mut tr = tracker.lock().unwrap();
+        let now = rosrust::now();
+        let now_ns = now.nanos() as u64;
+        match got {
+            Some(((rgb, depth), _skipped)) => {
+                // TF of the EKF may come a little after the image: wait for it briefly
+                let mut res = tr.process(&rgb, &depth);
+                for _ in 0..10 {
+                    if !matches!(res, Err(Drop::Tf(_))) {
+                        break;
+                    }
+                    drop(tr);
+                    std::thread::sleep(Duration::from_millis(10));
+                    tr = tracker.lock().unwrap();
+                    res = tr.process(&rgb, &depth);
+                }
+                match res {
+                    Ok(r) => {
+                        frames += 1;
+                        ms_sum += r.ms;
+                        if matches!(r.fix, Some(snow_track::filter::FixOutcome::Accepted | snow_track::filter::FixOutcome::Started)) {
+                            fixes += 1;
+                        }
+                        if let Some(s) = r.state {
+                            let o = tr.odometry(&s, rgb.header.stamp);
+                            let _ = tf_pub.send(TFMessage { transforms: vec![tr.transform(&o)] });
+                            let _ = odom_pub.send(o);
+                            last_out = r.stamp_ns;
+                        }
+                        if let Some(dp) = &debug_pub {
+                            if dp.subscriber_count() > 0 {
+                                let frame = rgb.header.frame_id.clone();
+                                let m = tr.tf.lookup(&p.odom_frame, &frame, r.stamp_ns).ok();
+                                let cam = tr.camera();
+                                let _ = dp.send(debug_image(&r, rgb.header.clone(), m.as_ref().zip(cam.as_ref())));
+                            }
+                        }
+                        ros_info_throttle!(30.0, "tracker: {frames} frames, {fixes} fixes, {:.1} ms mean per frame", ms_sum / frames as f64);
+                    }
+                    Err(e) => log_drop(&e),
+                }
+            }
+            None => {}
+        }
+        // between frames: the prediction, while the track holds
+        let state = tr.predict(now_ns);
+        if let Some(s) = state {
+            if now_ns > last_out + period.as_nanos() as u64 / 2 {
+                let o = tr.odometry(&s, now);
+                let _ = tf_pub.send(TFMessage { transforms: vec![tr.transform(&o)] });
+                let _ = odom_pub.send(o);
+                last_out = now_ns;
+            }
+        }
+        let is_tracking = state.is_some();
+        if tracking != Some(is_tracking) {
+            if !is_tracking && tracking.is_some() {
+                ros_warn_throttle!(1.0, "tracker: UGV track lost");
+            }
+            let _ = status_pub.send(Bool { data: is_tracking });
+            tracking = Some(is_tracking);
+        }
+    }
+}
