@@ -1,7 +1,8 @@
 # snow_sim scenario configuration: every field with its default (`snow_nav sim config` prints
 # this). Pass a copy with your changes as sim.launch's config:=FILE (fields left out keep
 # their defaults). Units: metres, seconds, radians unless a name says _deg or _hz.
-# Named scenarios (scenario:=static | gps_outage) change forming_drifts / gps.outages.
+# Named scenarios (scenario:=static | gps_outage | track) change forming_drifts / gps.outages /
+# track_course.
 name: default
 weather: clear
 duration_s: 120.0
@@ -95,3 +96,4 @@ truth_rate_hz: 50.0
 ugv_route:
 - 0.15
 - 0.75
+track_course: false

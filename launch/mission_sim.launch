@@ -1,6 +1,7 @@
 <launch>
   <!-- What scripts/mission.sh runs headless today: the simulator, static TF, the road U-Net
-       (segmentation_node, with its overlay) and the Otsu baseline on the live camera, the EKF,
+       (segmentation_node, with its overlay) and the Otsu baseline on the live camera, the EKF, the
+       UGV tracker (tracker_node),
        and rosbag record of everything; ends when the scenario does.
        The stack's nodes are added here as their issues land (mission.launch, issue 8). -->
   <arg name="seed" default="1"/>
@@ -21,4 +22,5 @@
   </include>
   <include file="$(find snow_nav)/launch/otsu.launch"/>
   <include file="$(find snow_nav)/launch/ekf.launch"/>
+  <include file="$(find snow_nav)/launch/tracker.launch"/>
 </launch>

@@ -175,9 +175,9 @@ pub fn print_table(r: &Value) {
     }
 }
 
-/// Closed-loop tracking runs: the simulator's UGV drives a scripted course (forward with
-/// changing curvature, a reverse stretch, a stop), the UAV is held above it (setpoints from the
-/// truth: the evaluation's stand-in for the escort behaviour of the mission issue), and
+/// Tracking runs in the simulator's "track" scenario: the UGV drives the main road (forward, a
+/// reverse stretch, a stop), the UAV is held above it (setpoints from the truth: the scenario's
+/// stand-in for the escort behaviour of the mission issue), and
 /// tracker_node's library gets the camera frames and the TF odom <- uav/base_link from the EKF
 /// on the simulated IMU/GPS (`ekf = true`, the whole chain) or from the truth (the tracker alone).
 pub struct DriveEval<'a> {
@@ -198,53 +198,14 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     let (mut pos, mut yaw, mut ms) = (Vec::new(), Vec::new(), Vec::new());
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
     for &seed in seeds {
-        let mut sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("static").map_err(anyhow::Error::msg)? };
-        sc.forming_drifts = 0;
+        let sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("track").map_err(anyhow::Error::msg)? };
         let datum = sc.gps.datum;
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
         let det = Detector::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
         let mut tr = Tracker::new(det, TrackerParams::default());
         let mut fuser = snow_ekf::Fuser::new(snow_ekf::EkfConfig { datum: vec![datum.lat_deg, datum.lon_deg, datum.alt_m], ..Default::default() });
         tr.tf.add(&transform_msg("uav/base_link", frames::UAV_CAMERA_OPTICAL, 0, &frames::base_to_optical()), true).map_err(|e| anyhow::anyhow!("{e}"))?;
-        // start above the UGV (the escort would have brought it there)
-        {
-            let u = sim.ugv.state;
-            sim.uav.state.p = nalgebra::Vector3::new(u.x, u.y, sim.world.ground_height(u.x, u.y) + 25.0);
-        }
-        let mut last_sp = -10.0;
         while sim.time() < opt.duration {
-            let t = sim.time();
-            // the course: along the main road (a pure-pursuit on the truth, the scenario's
-            // driver, not the stack), reversing 20-26 s, stopped 40-44 s
-            let (v, w) = if (20.0..26.0).contains(&t) {
-                (-0.8, 0.0)
-            } else if (40.0..44.0).contains(&t) {
-                (0.0, 0.0)
-            } else {
-                let u = sim.ugv.state;
-                let road = &sim.world.roads[0];
-                let (mut best, mut bd) = (0.0, f64::MAX);
-                let mut q = 0.0;
-                while q < road.length() {
-                    let (p, _) = road.at(q);
-                    let d = (p[0] - u.x).hypot(p[1] - u.y);
-                    if d < bd {
-                        bd = d;
-                        best = q;
-                    }
-                    q += 1.0;
-                }
-                let (p, _) = road.at((best + 5.0).min(road.length()));
-                let alpha = wrap_angle((p[1] - u.y).atan2(p[0] - u.x) - u.yaw);
-                (1.5, (2.0 * 1.5 * alpha.sin() / 5.0).clamp(-0.8, 0.8))
-            };
-            sim.ugv.command(v, w, t);
-            if t - last_sp >= 1.0 {
-                let u = &sim.ugv.state;
-                let g = sim.world.ground_height(u.x, u.y);
-                sim.uav_setpoint(nalgebra::Vector3::new(u.x, u.y, g + 25.0), None);
-                last_sp = t;
-            }
             let steps = sim.step();
             for s in &steps {
                 for m in to_ros(&sim, s, false) {

@@ -46,6 +46,36 @@ pub fn init_logging() {
     let _ = env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).format_timestamp_millis().try_init();
 }
 
+/// A parameter (or a whole namespace of them, as a struct) of the parameter server as type `T`,
+/// through serde_json, so that nested structs, enums as strings and `#[serde(default)]` work as
+/// they do from YAML (rosrust's own deserializer does not take enums). None when not set;
+/// Err with serde's message when it does not fit `T`.
+pub fn param_tree<T: serde::de::DeserializeOwned>(name: &str) -> Option<Result<T, String>> {
+    let p = rosrust::param(name)?;
+    if !p.exists().unwrap_or(false) {
+        return None;
+    }
+    let raw = match p.get_raw() {
+        Ok(v) => v,
+        Err(e) => return Some(Err(format!("{name}: {e}"))),
+    };
+    Some(serde_json::from_value(xml_to_json(&raw)).map_err(|e| format!("{name}: {e}")))
+}
+
+/// An XML-RPC value as JSON (integers and doubles as numbers, structs as objects).
+pub fn xml_to_json(v: &xml_rpc::Value) -> serde_json::Value {
+    use xml_rpc::Value as X;
+    match v {
+        X::Int(i) => (*i).into(),
+        X::Bool(b) => (*b).into(),
+        X::String(s) | X::DateTime(s) => s.clone().into(),
+        X::Double(d) => serde_json::Number::from_f64(*d).map(serde_json::Value::Number).unwrap_or(serde_json::Value::Null),
+        X::Base64(b) => b.iter().map(|&x| serde_json::Value::from(x)).collect(),
+        X::Array(a) => a.iter().map(xml_to_json).collect(),
+        X::Struct(m) => m.iter().map(|(k, v)| (k.clone(), xml_to_json(v))).collect::<serde_json::Map<_, _>>().into(),
+    }
+}
+
 /// A parameter of the parameter server as type `T` (`~name` for a private one); None when it is
 /// not set or has another type.
 pub fn param<T: serde::de::DeserializeOwned>(name: &str) -> Option<T> {

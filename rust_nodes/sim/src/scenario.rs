@@ -62,6 +62,11 @@ pub struct ScenarioConfig {
     pub truth_rate_hz: f64,
     /// UGV start and goal as fractions of the main road's length.
     pub ugv_route: (f64, f64),
+    /// The "track" scenario's script (for tracking tests without the rest of the stack): the
+    /// UGV drives the main road on its own (a pure-pursuit on the truth at 1.5 m/s, reversing
+    /// 0.8 m/s from 20 to 26 s, standing from 40 to 44 s; commands on /ugv/cmd_vel are
+    /// overridden) and the UAV holds 25 m above it (a setpoint every second).
+    pub track_course: bool,
 }
 
 impl Default for ScenarioConfig {
@@ -83,6 +88,7 @@ impl Default for ScenarioConfig {
             drift_growth_s: (8.0, 20.0),
             truth_rate_hz: 50.0,
             ugv_route: (0.15, 0.75),
+            track_course: false,
         }
     }
 }
@@ -93,8 +99,12 @@ impl ScenarioConfig {
         match name {
             "default" => {}
             "static" => c.forming_drifts = 0,
+            "track" => {
+                c.forming_drifts = 0;
+                c.track_course = true;
+            }
             "gps_outage" => c.gps.outages.push((40.0, 10.0)),
-            _ => return Err(format!("unknown scenario '{name}' (default, static, gps_outage)")),
+            _ => return Err(format!("unknown scenario '{name}' (default, static, gps_outage, track)")),
         }
         Ok(c)
     }
@@ -251,6 +261,9 @@ impl Sim {
         let stamp = t + self.cfg.time_offset_s;
         let forming_before = self.world.drifts.iter().any(|d| !d.is_initial() && d.height_at(t_prev) != d.height_at(t));
         self.world.set_time(t);
+        if self.cfg.track_course {
+            self.drive_course(t_prev);
+        }
         self.uav.step(DT);
         self.ugv.step(&self.world, t, DT);
         if self.every(self.cfg.imu.rate_hz) {
@@ -274,6 +287,37 @@ impl Sim {
             out.push(Stamped { t: stamp, out: Output::Camera(Box::new(c)) });
         }
         out
+    }
+
+    /// The "track" scenario's script (see `ScenarioConfig::track_course`).
+    fn drive_course(&mut self, t: f64) {
+        let u = self.ugv.state;
+        let (v, w) = if (20.0..26.0).contains(&t) {
+            (-0.8, 0.0)
+        } else if (40.0..44.0).contains(&t) {
+            (0.0, 0.0)
+        } else {
+            let road = &self.world.roads[0];
+            let (mut best, mut bd) = (0.0, f64::MAX);
+            let mut q = 0.0;
+            while q < road.length() {
+                let (p, _) = road.at(q);
+                let d = (p[0] - u.x).hypot(p[1] - u.y);
+                if d < bd {
+                    bd = d;
+                    best = q;
+                }
+                q += 1.0;
+            }
+            let (p, _) = road.at((best + 5.0).min(road.length()));
+            let alpha = frames::wrap_angle((p[1] - u.y).atan2(p[0] - u.x) - u.yaw);
+            (1.5, (2.0 * 1.5 * alpha.sin() / 5.0).clamp(-0.8, 0.8))
+        };
+        self.ugv.command(v, w, t);
+        if self.steps % 100 == 1 {
+            let g = self.world.ground_height(u.x, u.y);
+            self.uav_setpoint(Vector3::new(u.x, u.y, g + self.cfg.uav.altitude_m), None);
+        }
     }
 
     /// UAV commands from outside (the node's /uav/setpoint and /uav/waypoints).

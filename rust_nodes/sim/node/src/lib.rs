@@ -283,6 +283,16 @@ pub const FIXTURES: &[FixtureSpec] = &[
         truth_rate_hz: 10.0,
         what: "10 s with RGB-D at 160x120, 2 Hz, in falling snow, plus IMU, GPS and truth: for perception",
     },
+    FixtureSpec {
+        file: "track_3s.bag",
+        seed: 23,
+        scenario: "track",
+        weather: "clear",
+        duration_s: 3.0,
+        camera: Some((320, 240, 2.0)),
+        truth_rate_hz: 10.0,
+        what: "3 s of the track scenario (UGV on the road, UAV above it), RGB-D 320x240 at 2 Hz, IMU, GPS, truth: for the tracker",
+    },
 ];
 
 impl FixtureSpec {

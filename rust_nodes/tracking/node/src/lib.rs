@@ -296,3 +296,16 @@ pub fn debug_image(r: &FrameResult, header: Header, odom_from_optical: Option<(&
     }
     rgb_to_msg(&img, header)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn config_file_documents_the_defaults() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/tracker.yaml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let p: TrackerParams = serde_yaml::from_str(&text).unwrap();
+        assert_eq!(p, TrackerParams::default(), "config/tracker.yaml is out of date");
+    }
+}

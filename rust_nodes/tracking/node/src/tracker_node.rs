@@ -23,7 +23,11 @@ use std::time::Duration;
 
 fn log_drop(e: &Drop) {
     match e {
-        Drop::BadImage(..) | Drop::SizeMismatch(_) => {
+        // one log site per kind, so that one kind cannot throttle another away
+        Drop::BadImage(..) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::SizeMismatch(_) => {
             ros_err_throttle!(2.0, "{e}");
         }
         Drop::NoCameraInfo => {
@@ -48,36 +52,12 @@ fn log_drop(e: &Drop) {
 }
 
 fn params() -> Result<TrackerParams, String> {
-    use snow_msgs::param;
-    let d = TrackerParams::default();
-    let get = |name: &str| rosrust::param(&format!("~{name}")).is_some_and(|p| p.exists().unwrap_or(false));
-    let strict = |name: &str| -> Result<(), String> {
-        if get(name) { Err(format!("parameter ~{name} has the wrong type (see config/tracker.yaml)")) } else { Ok(()) }
-    };
-    macro_rules! field {
-        ($name:ident, $t:ty) => {
-            match param::<$t>(concat!("~", stringify!($name))) {
-                Some(v) => v,
-                None => {
-                    strict(stringify!($name))?;
-                    d.$name.clone()
-                }
-            }
-        };
+    // the whole private namespace as one struct: the same serde definition as config/tracker.yaml
+    // (unknown keys are errors, missing ones keep their defaults)
+    match snow_msgs::param_tree::<TrackerParams>("~") {
+        Some(r) => r.map_err(|e| format!("parameters ({e}); see config/tracker.yaml")),
+        None => Ok(TrackerParams::default()),
     }
-    Ok(TrackerParams {
-        model: field!(model, String),
-        threads: field!(threads, i32),
-        conf: field!(conf, f64),
-        iou: field!(iou, f64),
-        odom_frame: field!(odom_frame, String),
-        base_link_frame: field!(base_link_frame, String),
-        sync_slop: field!(sync_slop, f64),
-        frequency: field!(frequency, f64),
-        debug_image: field!(debug_image, bool),
-        pose: field!(pose, snow_track::pose::PoseConfig),
-        track: field!(track, snow_track::filter::TrackConfig),
-    })
 }
 
 fn main() {

@@ -1,0 +1,52 @@
+# tracker_node parameters, with their defaults (launch/tracker.launch loads this file into the
+# node's private namespace; a test keeps it equal to the code's defaults).
+#   model            ONNX detector in YOLOv5's export layout (input images [1,3,S,S], output
+#                    [1,N,5+nc]); empty = models/ugv_yolov5n.onnx of this checkout (models/README.md)
+#   threads          ONNX Runtime intra-op threads
+#   conf, iou        detection confidence and NMS IoU (YOLOv5's detect.py defaults)
+#   odom_frame, base_link_frame   frames of /ugv/odometry and of the TF it publishes
+#   sync_slop        RGB and depth whose stamps differ by at most this (s) are one frame
+#   frequency        rate of /ugv/odometry between camera frames (the track's prediction), Hz
+#   debug_image      publish /ugv/tracker/debug (box: green tracked, yellow heading unresolved,
+#                    red no pose; blue line: the heading)
+#   pose.method      robust (default) or paper (Algorithm 1 exactly; rust_nodes/tracking/README.md)
+#   pose.kernel_px   erosion/dilation kernel side (px)
+#   pose.target_height_m  height above the ground of the point the box centre sees (UGV mid-body)
+#   pose.min_mask_px      fewer vehicle pixels: no heading from this frame
+#   pose.colour_threshold pixels whose RGB differs from the snow around the box by more (sum of
+#                    |dR|+|dG|+|dB|) count as vehicle too
+#   pose.front_is_higher  the UGV's taller end (cabin) is its front: full heading per frame
+#   pose.front_min_height_diff_m  the ends' mean heights must differ by this much (m)
+#   track.accel_noise, track.yaw_accel_noise  process noise (m/s^2, rad/s^2)
+#   track.position_sigma, track.yaw_sigma     measurement noise (m, rad); x3 for boxes at the edge
+#   track.gate, track.yaw_gate                Mahalanobis gates (standard deviations)
+#   track.init_speed   speed (m/s) above which motion fixes the heading when the front is unknown
+#   track.lost_after   seconds without a fix before the track is lost (/ugv/tracking false)
+#   track.flip_after   front cues in a row against the heading (while moving their way) to turn it
+model: ""
+threads: 2
+conf: 0.25
+iou: 0.45
+odom_frame: odom
+base_link_frame: ugv/base_link
+sync_slop: 0.005
+frequency: 10.0
+debug_image: true
+pose:
+  method: robust
+  kernel_px: 3
+  target_height_m: 0.575
+  min_mask_px: 6
+  colour_threshold: 60.0
+  front_is_higher: true
+  front_min_height_diff_m: 0.08
+track:
+  accel_noise: 1.0
+  yaw_accel_noise: 0.5
+  position_sigma: 0.15
+  yaw_sigma: 0.08
+  gate: 5.0
+  yaw_gate: 3.0
+  init_speed: 0.3
+  lost_after: 1.0
+  flip_after: 5
