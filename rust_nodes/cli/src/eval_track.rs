@@ -237,13 +237,6 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                         frames::pose(u.p, u.roll, u.pitch, u.yaw)
                     };
                     tr.tf.add(&transform_msg("odom", "uav/base_link", ns, &base), false).map_err(|e| anyhow::anyhow!("{e}"))?;
-                    if std::env::var("TRACK_DEBUG").is_ok() {
-                        let u = &sim.uav.state;
-                        let tru = frames::pose(u.p, u.roll, u.pitch, u.yaw);
-                        let d = tru.inverse() * base;
-                        let vis = sim.renderer.ugv_box(&(tru * frames::base_to_optical()).inverse(), &sim.ugv_shape()).map(|b| b.visible).unwrap_or(0.0);
-                        eprintln!("t {:.1} ekf pos err {:.3} rot err {:.4} rad ugv visible {:.2}", s.t, d.translation.vector.norm(), d.rotation.angle(), vis);
-                    }
                     let msgs = to_ros(&sim, s, false);
                     let mut pair = None;
                     for m in msgs {
@@ -253,10 +246,6 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                     }
                     let Some((rgb, depth)) = pair else { continue };
                     let r = tr.process(&rgb, &depth).map_err(|e| anyhow::anyhow!("{e}"))?;
-                    if std::env::var("TRACK_DEBUG").is_ok() && frames_n % 50 == 0 {
-                        r.rgb.save_png(std::path::Path::new(&format!("/tmp/drive_{frames_n}.png")))?;
-                        eprintln!("frame {frames_n}: det {:?}", r.detection);
-                    }
                     frames_n += 1;
                     ms.push(r.ms);
                     detected += r.detection.is_some() as usize;
@@ -267,10 +256,6 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                         pos.push((st.position - Vector2::new(u.x, u.y)).norm());
                         if let Some(y) = st.yaw {
                             yaw.push(wrap_angle(y - u.yaw).abs());
-                            if std::env::var("TRACK_DEBUG").is_ok() && wrap_angle(y - u.yaw).abs() > 0.3 {
-                                let g = r.observation.as_ref().and_then(|o| o.as_ref().ok()).map(|o| (o.ground.yaw_mod_pi, o.ground.yaw));
-                                eprintln!("yaw err t {:.1}: track {y:.2} truth {:.2} obs {g:?} v {:?}", s.t, u.yaw, st.velocity);
-                            }
                         }
                     }
                 }
@@ -290,5 +275,40 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         "ms_per_frame": median(&mut ms),
         "camera_pose": if opt.ekf { "ekf" } else { "truth" },
         "n_runs": seeds.len(), "duration_s": opt.duration, "weather": opt.weather,
+    }))
+}
+
+/// Time detection + pose per frame (tracker_node's per-frame work without the filter and
+/// messages) on `frames` simulator frames with the UGV in view, after `warmup` untimed ones.
+pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &DatasetConfig) -> Result<Value> {
+    let mut det = Detector::load(model, threads).map_err(anyhow::Error::msg)?;
+    let seeds: Vec<u64> = (0..12).map(|s| 30_000 + s).collect();
+    let cfg = DatasetConfig { frames_per_seed: 2, p_ugv: 1.0, ..cfg.clone() };
+    let imgs = frames_for_seeds(&seeds, &cfg, &|| {}).map_err(anyhow::Error::msg)?;
+    let cam = PinholeCamera::from_k(cfg.camera.width, cfg.camera.height, &imgs[0].meta.k).ok_or_else(|| anyhow::anyhow!("bad K"))?;
+    let pc = PoseConfig::default();
+    let (mut m, mut e) = (Vec::new(), Vec::new());
+    for i in 0..(frames + warmup) {
+        let f = &imgs[i as usize % imgs.len()];
+        let t0 = Instant::now();
+        let (dets, timing) = det.detect_timed(&f.rgb).map_err(anyhow::Error::msg)?;
+        if let Some(b) = best_detection(&dets) {
+            let _ = observe(&b, &f.depth, Some(&f.rgb), &cam, &camera_pose(f), &pc);
+        }
+        if i >= warmup {
+            m.push(timing.model_ms);
+            e.push(t0.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    let p90 = |v: &mut Vec<f64>| {
+        v.sort_by(|a, b| a.total_cmp(b));
+        v[((v.len() as f64 * 0.9) as usize).min(v.len() - 1)]
+    };
+    let (mm, me) = (median(&mut m), median(&mut e));
+    Ok(json!({
+        "model": model.display().to_string(), "threads": threads,
+        "width": cfg.camera.width, "height": cfg.camera.height, "frames": frames,
+        "ms_per_frame_model": mm, "ms_per_frame_model_p90": p90(&mut m),
+        "ms_per_frame": me, "ms_per_frame_p90": p90(&mut e),
     }))
 }

@@ -248,6 +248,23 @@ enum BenchCmd {
         #[arg(long)]
         json: bool,
     },
+    /// UGV detection + depth pose per frame (tracker_node's per-frame work): median and p90 ms,
+    /// model only and end to end.
+    Track {
+        /// ONNX model (default: models/ugv_yolov5n.onnx).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        #[arg(long, default_value_t = 2)]
+        threads: usize,
+        #[arg(long, default_value_t = 200)]
+        frames: u32,
+        #[arg(long, default_value_t = 10)]
+        warmup: u32,
+        #[command(flatten)]
+        camera: CameraArgs,
+        #[arg(long)]
+        json: bool,
+    },
     /// RGB-D rendering speed on one core (frames per second).
     Render {
         #[arg(long, default_value_t = 1)]
@@ -385,6 +402,18 @@ fn main() -> Result<()> {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
                 eval_track::print_table(&r);
+            }
+        }
+        Cmd::Bench(BenchCmd::Track { model, threads, frames, warmup, camera, json }) => {
+            let cfg = dataset_cfg("mixed", 1, &camera)?;
+            let model = model.unwrap_or_else(snow_track::yolo::default_model);
+            let r = eval_track::bench(&model, threads, frames, warmup, &cfg)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("tracking {}x{} on {} threads ({}): median {:.1} ms detection + pose (p90 {:.1}), model {:.1} ms (p90 {:.1}), {} frames",
+                    camera.width, camera.height, threads, model.display(), r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_p90"].as_f64().unwrap(),
+                    r["ms_per_frame_model"].as_f64().unwrap(), r["ms_per_frame_model_p90"].as_f64().unwrap(), frames);
             }
         }
         Cmd::Bench(BenchCmd::Seg { model, threads, frames, warmup, camera, json }) => {
