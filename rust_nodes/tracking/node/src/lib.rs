@@ -174,6 +174,7 @@ impl Tracker {
                 // time restarted: forget the track and TF history
                 self.track = Track::new(self.params.track);
                 self.tf.clear_dynamic();
+                self.last_ns = None;
             }
         }
         let (cam, cam_frame) = self.cam.clone().ok_or(Drop::NoCameraInfo)?;
@@ -300,6 +301,101 @@ pub fn debug_image(r: &FrameResult, header: Header, odom_from_optical: Option<(&
 #[cfg(test)]
 mod tests {
     use super::*;
+    use snow_msgs::convert::{camera_info, depth_to_msg};
+    use snow_msgs::tf::transform_msg;
+
+    fn header(ns: u64) -> Header {
+        Header { seq: 0, stamp: rosrust::Time { sec: (ns / 1_000_000_000) as u32, nsec: (ns % 1_000_000_000) as u32 }, frame_id: "uav/camera_optical".into() }
+    }
+
+    fn tracker() -> Tracker {
+        let det = Detector::load(&snow_track::yolo::default_model(), 1).unwrap();
+        Tracker::new(det, TrackerParams::default())
+    }
+
+    fn frame(ns: u64, w: u32, h: u32) -> (Image, Image) {
+        let rgb = RgbImage { width: w, height: h, data: vec![235; (w * h * 3) as usize] };
+        let depth = snow_common::DepthImage { width: w, height: h, data: vec![25.0; (w * h) as usize] };
+        (rgb_to_msg(&rgb, header(ns)), depth_to_msg(&depth, header(ns)))
+    }
+
+    fn with_camera_and_tf(t: &mut Tracker) {
+        let cam = PinholeCamera::from_hfov(32, 24, 70.0);
+        t.on_camera_info(&camera_info(&cam, header(1))).unwrap();
+        let down = Isometry3::from_parts(nalgebra::Translation3::new(0.0, 0.0, 25.0), UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, 0.0));
+        t.tf.add(&transform_msg("uav/base_link", "uav/camera_optical", 0, &Isometry3::identity()), true).unwrap();
+        for k in 0..=40 {
+            t.tf.add(&transform_msg("odom", "uav/base_link", k * 250_000_000, &down), false).unwrap();
+        }
+    }
+
+    #[test]
+    fn rgb_and_depth_pair_by_stamp_newest_first() {
+        let mut t = tracker();
+        let (r1, d1) = frame(1_000_000_000, 32, 24);
+        let (r2, d2) = frame(1_100_000_000, 32, 24);
+        assert!(t.push(r1, false).is_none());
+        assert!(t.push(r2, false).is_none());
+        // depth of the first frame: that pair comes out
+        let (r, d) = t.push(d1, true).unwrap();
+        assert_eq!((r.header.stamp, d.header.stamp), (header(1_000_000_000).stamp, header(1_000_000_000).stamp));
+        let (r, _) = t.push(d2, true).unwrap();
+        assert_eq!(r.header.stamp, header(1_100_000_000).stamp);
+        // a depth image 3 ms off still pairs (sync_slop 5 ms), 20 ms off does not
+        let (r3, _) = frame(2_000_000_000, 32, 24);
+        let (_, d3) = frame(2_003_000_000, 32, 24);
+        assert!(t.push(r3, false).is_none());
+        assert!(t.push(d3, true).is_some());
+        let (r4, _) = frame(3_000_000_000, 32, 24);
+        let (_, d4) = frame(3_020_000_000, 32, 24);
+        t.push(r4, false);
+        assert!(t.push(d4, true).is_none());
+    }
+
+    #[test]
+    fn bad_frames_are_dropped_with_the_reason_and_the_tracker_keeps_working() {
+        let mut t = tracker();
+        let (r, d) = frame(1_000_000_000, 32, 24);
+        assert_eq!(t.process(&r, &d).unwrap_err(), Drop::NoCameraInfo);
+        let mut info = camera_info(&PinholeCamera::from_hfov(32, 24, 70.0), header(1));
+        info.K = [0.0; 9];
+        assert!(matches!(t.on_camera_info(&info), Err(Drop::BadCameraInfo(_))));
+        with_camera_and_tf(&mut t);
+        // wrong depth encoding, wrong sizes, zero stamp
+        let mut bad = d.clone();
+        bad.encoding = "mono16".into();
+        assert!(matches!(t.process(&r, &bad), Err(Drop::BadImage("depth", ImageError::Encoding { .. }))));
+        let mut short = r.clone();
+        short.data.truncate(10);
+        assert!(matches!(t.process(&short, &d), Err(Drop::BadImage("rgb", _))));
+        let (r_big, d_big) = frame(1_000_000_000, 64, 48);
+        assert!(matches!(t.process(&r_big, &d_big), Err(Drop::SizeMismatch(_))));
+        let (r0, d0) = frame(0, 32, 24);
+        assert_eq!(t.process(&r0, &d0).unwrap_err(), Drop::ZeroStamp);
+        // TF: far outside the EKF's history
+        let (r_late, d_late) = frame(60_000_000_000, 32, 24);
+        assert!(matches!(t.process(&r_late, &d_late), Err(Drop::Tf(_))));
+        // a good frame (snow only: nothing detected), then one older: out of order
+        let res = t.process(&r, &d).unwrap();
+        assert!(res.detection.is_none() && res.state.is_none());
+        let (r_old, d_old) = frame(900_000_000, 32, 24);
+        assert!(matches!(t.process(&r_old, &d_old), Err(Drop::OutOfOrder { .. })));
+        let (r_next, d_next) = frame(1_500_000_000, 32, 24);
+        assert!(t.process(&r_next, &d_next).is_ok());
+    }
+
+    #[test]
+    fn a_jump_back_restarts_the_tracker() {
+        let mut t = tracker();
+        with_camera_and_tf(&mut t);
+        let (r, d) = frame(9_000_000_000, 32, 24);
+        assert!(t.process(&r, &d).is_ok());
+        // a bag played again: 8 s back; the TF history is gone with the restart
+        let (r0, d0) = frame(1_000_000_000, 32, 24);
+        assert!(matches!(t.process(&r0, &d0), Err(Drop::Tf(_))));
+        with_camera_and_tf(&mut t);
+        assert!(t.process(&r0, &d0).is_ok());
+    }
 
     #[test]
     fn config_file_documents_the_defaults() {
