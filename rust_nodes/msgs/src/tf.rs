@@ -64,10 +64,10 @@ pub fn iso_from_msg(t: &TransformStamped) -> Option<Isometry3<f64>> {
     ok.then(|| Isometry3::from_parts(Translation3::new(tr.x, tr.y, tr.z), UnitQuaternion::from_quaternion(q)))
 }
 
-/// A TransformStamped of `parent_from_child` at `stamp_ns`.
+/// A TransformStamped of `parent_from_child` at `stamp_ns` (the one place that builds them).
 pub fn transform_msg(parent: &str, child: &str, stamp_ns: u64, m: &Isometry3<f64>) -> TransformStamped {
-    use crate::msg::geometry_msgs::{Quaternion as Q, Transform, Vector3 as V};
-    let (t, q) = (m.translation.vector, m.rotation);
+    use crate::convert::geom::{quat, vec3};
+    use crate::msg::geometry_msgs::Transform;
     TransformStamped {
         header: crate::msg::std_msgs::Header {
             seq: 0,
@@ -75,7 +75,7 @@ pub fn transform_msg(parent: &str, child: &str, stamp_ns: u64, m: &Isometry3<f64
             frame_id: parent.into(),
         },
         child_frame_id: child.into(),
-        transform: Transform { translation: V { x: t.x, y: t.y, z: t.z }, rotation: Q { x: q.i, y: q.j, z: q.k, w: q.w } },
+        transform: Transform { translation: vec3(&m.translation.vector), rotation: quat(&m.rotation) },
     }
 }
 

@@ -60,15 +60,9 @@ pub fn odometry(e: &Estimate, odom_frame: &str, base_frame: &str) -> nav_msgs::O
 }
 
 pub fn transform(e: &Estimate, odom_frame: &str, base_frame: &str) -> geometry_msgs::TransformStamped {
-    let st = snow_common::stamp::Stamp::from_secs(e.stamp);
-    geometry_msgs::TransformStamped {
-        header: header(st, odom_frame),
-        child_frame_id: base_frame.into(),
-        transform: geometry_msgs::Transform {
-            translation: vec3(&e.position),
-            rotation: quat(&e.orientation),
-        },
-    }
+    let ns = snow_common::stamp::Stamp::from_secs(e.stamp).nanos() as u64;
+    let m = nalgebra::Isometry3::from_parts(nalgebra::Translation3::from(e.position), e.orientation);
+    snow_msgs::tf::transform_msg(odom_frame, base_frame, ns, &m)
 }
 
 #[cfg(test)]

@@ -5,7 +5,7 @@
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use snow_common::{PinholeCamera, RgbImage};
 use snow_msgs::convert::{depth_from_msg, geom, rgb_from_msg, rgb_to_msg, ImageError};
-use snow_msgs::msg::geometry_msgs::{Pose, PoseWithCovariance, Transform, TransformStamped, Twist, TwistWithCovariance, Vector3 as V3};
+use snow_msgs::msg::geometry_msgs::{Pose, PoseWithCovariance, TransformStamped, Twist, TwistWithCovariance, Vector3 as V3};
 use snow_msgs::msg::nav_msgs::Odometry;
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
 use snow_msgs::msg::std_msgs::Header;
@@ -242,13 +242,11 @@ impl Tracker {
         self.ground_z
     }
 
+    /// The TF odom -> ugv/base_link of an odometry message.
     pub fn transform(&self, odom: &Odometry) -> TransformStamped {
-        let p = &odom.pose.pose.position;
-        TransformStamped {
-            header: odom.header.clone(),
-            child_frame_id: odom.child_frame_id.clone(),
-            transform: Transform { translation: V3 { x: p.x, y: p.y, z: p.z }, rotation: odom.pose.pose.orientation.clone() },
-        }
+        let (p, q) = (&odom.pose.pose.position, &odom.pose.pose.orientation);
+        let m = Isometry3::from_parts(nalgebra::Translation3::new(p.x, p.y, p.z), UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(q.w, q.x, q.y, q.z)));
+        snow_msgs::tf::transform_msg(&odom.header.frame_id, &odom.child_frame_id, odom.header.stamp.nanos() as u64, &m)
     }
 }
 
