@@ -180,12 +180,17 @@ pub fn print_table(r: &Value) {
 /// stand-in for the escort behaviour of the mission issue), and
 /// tracker_node's library gets the camera frames and the TF odom <- uav/base_link from the EKF
 /// on the simulated IMU/GPS (`ekf = true`, the whole chain) or from the truth (the tracker alone).
+/// Seconds at the start of each run left out of the errors (the EKF converging).
+pub const DRIVE_WARMUP_S: f64 = 5.0;
+
 pub struct DriveEval<'a> {
     pub model: &'a Path,
     pub threads: usize,
     pub duration: f64,
     pub ekf: bool,
     pub weather: &'a str,
+    /// Write tracker_node's debug image of a few frames of the first run (one strip) here.
+    pub examples: Option<&'a Path>,
 }
 
 pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
@@ -197,6 +202,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     let pb = crate::progress((seeds.len() as f64 * opt.duration) as u64, "tracking", quiet);
     let (mut pos, mut yaw, mut ms) = (Vec::new(), Vec::new(), Vec::new());
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
+    let mut shown: Vec<snow_common::RgbImage> = Vec::new();
     for &seed in seeds {
         let sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("track").map_err(anyhow::Error::msg)? };
         let datum = sc.gps.datum;
@@ -246,12 +252,21 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                     }
                     let Some((rgb, depth)) = pair else { continue };
                     let r = tr.process(&rgb, &depth).map_err(|e| anyhow::anyhow!("{e}"))?;
+                    if opt.examples.is_some() && seed == seeds[0] && frames_n % 120 == 60 && shown.len() < 4 {
+                        let m = tr.tf.lookup("odom", snow_common::frames::UAV_CAMERA_OPTICAL, r.stamp_ns).ok();
+                        let cam = tr.camera();
+                        let img = snow_track_node::debug_image(&r, rgb.header.clone(), m.as_ref().zip(cam.as_ref()));
+                        shown.push(snow_msgs::convert::rgb_from_msg(&img).map_err(|e| anyhow::anyhow!("{e}"))?);
+                    }
                     frames_n += 1;
                     ms.push(r.ms);
                     detected += r.detection.is_some() as usize;
                     if let Some(st) = r.state {
-                        // skip the first seconds of a track (it starts at the first fix)
                         tracked += 1;
+                        // the EKF's first seconds (converging from the first fix) are left out, as in eval ekf
+                        if s.t - sim.cfg.time_offset_s < DRIVE_WARMUP_S {
+                            continue;
+                        }
                         let u = &sim.ugv.state;
                         pos.push((st.position - Vector2::new(u.x, u.y)).norm());
                         if let Some(y) = st.yaw {
@@ -266,6 +281,10 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         }
     }
     pb.finish_and_clear();
+    if let (Some(path), false) = (opt.examples, shown.is_empty()) {
+        let refs: Vec<&snow_common::RgbImage> = shown.iter().collect();
+        snow_common::image::hstack(&refs, 4).save_png(path)?;
+    }
     let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
     let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
     Ok(json!({
@@ -274,7 +293,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(),
         "ms_per_frame": median(&mut ms),
         "camera_pose": if opt.ekf { "ekf" } else { "truth" },
-        "n_runs": seeds.len(), "duration_s": opt.duration, "weather": opt.weather,
+        "n_runs": seeds.len(), "duration_s": opt.duration, "weather": opt.weather, "warmup_s": DRIVE_WARMUP_S,
     }))
 }
 

@@ -201,6 +201,9 @@ enum EvalCmd {
         camera_pose: String,
         #[arg(long, default_value = "mixed")]
         drive_weather: String,
+        /// Write tracker_node's debug image (box, heading) of four frames of the first run.
+        #[arg(long)]
+        examples: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -376,7 +379,7 @@ fn main() -> Result<()> {
                 eval_seg::print_table(&r);
             }
         }
-        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, drive_seeds, drive_duration, camera_pose, drive_weather, json }) => {
+        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, drive_seeds, drive_duration, camera_pose, drive_weather, examples, json }) => {
             let seeds = seeds(&set.seeds)?;
             let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let model = model.unwrap_or_else(snow_track::yolo::default_model);
@@ -390,7 +393,7 @@ fn main() -> Result<()> {
                     "truth" => false,
                     other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
                 };
-                let d = eval_track::drive(&self::seeds(&drive_seeds)?, &eval_track::DriveEval { model: &model, threads, duration: drive_duration, ekf, weather: &drive_weather }, json)?;
+                let d = eval_track::drive(&self::seeds(&drive_seeds)?, &eval_track::DriveEval { model: &model, threads, duration: drive_duration, ekf, weather: &drive_weather, examples: examples.as_deref() }, json)?;
                 r["pos_rms_m"] = d["pos_rms_m"].clone();
                 r["yaw_rms_deg"] = d["yaw_rms_deg"].clone();
                 r["drive"] = d;
