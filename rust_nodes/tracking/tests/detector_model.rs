@@ -72,4 +72,9 @@ fn not_a_detector_is_a_clear_error() {
     let e = Detector::load(&unet, 1).err().expect("a segmentation model is not a detector");
     assert!(e.contains("expected YOLOv5") || e.contains("raw-grid"), "{e}");
     std::fs::remove_dir_all(&dir).ok();
+    // YOLOv5's older raw-grid layout (per-level [1, 3, H, W, 5 + nc]): refused, saying so. The
+    // file is a 4x4 grid head in miniature (tests/data/make_raw_grid_head.py).
+    let raw = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/raw_grid_head.onnx");
+    let e = Detector::load(std::path::Path::new(raw), 1).err().expect("raw grids are not decoded");
+    assert!(e.contains("raw-grid layout") && e.contains("export.py --include onnx"), "{e}");
 }
