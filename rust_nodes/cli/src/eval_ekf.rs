@@ -16,13 +16,19 @@ pub struct Flight {
     pub rejected: u64,
 }
 
+/// The EKF as ekf_node sets it up for a simulated scenario: datum = the simulator's.
+pub fn fuser_for(sc: &ScenarioConfig, cfg: &EkfConfig) -> Fuser {
+    let d = sc.gps.datum;
+    Fuser::new(EkfConfig { datum: vec![d.lat_deg, d.lon_deg, d.alt_m], ..cfg.clone() })
+}
+
 pub fn fly(seed: u64, scenario: &str, duration: f64, warmup: f64, cfg: &EkfConfig) -> Result<Flight> {
     let sc = ScenarioConfig { duration_s: duration, ..ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)? };
     let outage = sc.gps.outages.first().map(|&(s, d)| (s + sc.time_offset_s, d));
     let datum = sc.gps.datum;
     let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
     sim.set_render(false);
-    let mut fuser = Fuser::new(EkfConfig { datum: vec![datum.lat_deg, datum.lon_deg, datum.alt_m], ..cfg.clone() });
+    let mut fuser = fuser_for(&sim.cfg, cfg);
     let enu = EnuFrame::new(datum);
     let (mut err, mut gps_err) = (Vec::new(), Vec::new());
     while sim.time() < duration {

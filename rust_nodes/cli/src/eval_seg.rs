@@ -44,6 +44,15 @@ pub fn median(v: &mut [f64]) -> f64 {
     if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
 }
 
+/// 90th percentile (sorts `v`).
+pub fn p90(v: &mut [f64]) -> f64 {
+    if v.is_empty() {
+        return f64::NAN;
+    }
+    v.sort_by(|a, b| a.total_cmp(b));
+    v[((v.len() as f64 * 0.9) as usize).min(v.len() - 1)]
+}
+
 pub struct SegEval<'a> {
     pub model: &'a Path,
     pub threads: usize,
@@ -146,10 +155,6 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
             e.push(out.timing.total_ms);
         }
     }
-    let p90 = |v: &mut Vec<f64>| {
-        v.sort_by(|a, b| a.total_cmp(b));
-        v[((v.len() as f64 * 0.9) as usize).min(v.len() - 1)]
-    };
     let (mm, me) = (median(&mut m), median(&mut e));
     Ok(json!({
         "model": model.display().to_string(),

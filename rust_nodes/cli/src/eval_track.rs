@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::eval_seg::median;
+use crate::eval_seg::{median, p90};
 
 /// Boxes less than this fraction inside the image are not labelled (as the exported labels).
 const MIN_VISIBLE: f64 = 0.4;
@@ -205,11 +205,10 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     let mut shown: Vec<snow_common::RgbImage> = Vec::new();
     for &seed in seeds {
         let sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("track").map_err(anyhow::Error::msg)? };
-        let datum = sc.gps.datum;
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
         let det = Detector::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
         let mut tr = Tracker::new(det, TrackerParams::default());
-        let mut fuser = snow_ekf::Fuser::new(snow_ekf::EkfConfig { datum: vec![datum.lat_deg, datum.lon_deg, datum.alt_m], ..Default::default() });
+        let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default());
         tr.tf.add(&transform_msg("uav/base_link", frames::UAV_CAMERA_OPTICAL, 0, &frames::base_to_optical()), true).map_err(|e| anyhow::anyhow!("{e}"))?;
         while sim.time() < opt.duration {
             let steps = sim.step();
@@ -319,10 +318,6 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
             e.push(t0.elapsed().as_secs_f64() * 1e3);
         }
     }
-    let p90 = |v: &mut Vec<f64>| {
-        v.sort_by(|a, b| a.total_cmp(b));
-        v[((v.len() as f64 * 0.9) as usize).min(v.len() - 1)]
-    };
     let (mm, me) = (median(&mut m), median(&mut e));
     Ok(json!({
         "model": model.display().to_string(), "threads": threads,

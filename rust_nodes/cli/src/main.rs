@@ -225,6 +225,24 @@ enum EvalCmd {
     },
 }
 
+/// A model benchmark's options: which model, threads, how many frames.
+#[derive(Args)]
+struct BenchModelArgs {
+    /// ONNX model (default: the shipped one).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    #[arg(long, default_value_t = 2)]
+    threads: usize,
+    #[arg(long, default_value_t = 200)]
+    frames: u32,
+    #[arg(long, default_value_t = 10)]
+    warmup: u32,
+    #[command(flatten)]
+    camera: CameraArgs,
+    #[arg(long)]
+    json: bool,
+}
+
 #[derive(Subcommand)]
 enum BenchCmd {
     /// EKF predict+update cycles per second on one core (one IMU update per cycle, GPS at 5 Hz).
@@ -236,38 +254,11 @@ enum BenchCmd {
     },
     /// Road segmentation per frame through segmentation_node's library (decode, normalise,
     /// inference, threshold, mask message): median and p90 ms, model only and end to end.
-    Seg {
-        /// ONNX model (default: models/road_unet.onnx).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        #[arg(long, default_value_t = 2)]
-        threads: usize,
-        #[arg(long, default_value_t = 200)]
-        frames: u32,
-        #[arg(long, default_value_t = 10)]
-        warmup: u32,
-        #[command(flatten)]
-        camera: CameraArgs,
-        #[arg(long)]
-        json: bool,
-    },
+    /// (--model default: models/road_unet.onnx)
+    Seg(BenchModelArgs),
     /// UGV detection + depth pose per frame (tracker_node's per-frame work): median and p90 ms,
-    /// model only and end to end.
-    Track {
-        /// ONNX model (default: models/ugv_yolov5n.onnx).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        #[arg(long, default_value_t = 2)]
-        threads: usize,
-        #[arg(long, default_value_t = 200)]
-        frames: u32,
-        #[arg(long, default_value_t = 10)]
-        warmup: u32,
-        #[command(flatten)]
-        camera: CameraArgs,
-        #[arg(long)]
-        json: bool,
-    },
+    /// model only and end to end. (--model default: models/ugv_yolov5n.onnx)
+    Track(BenchModelArgs),
     /// RGB-D rendering speed on one core (frames per second).
     Render {
         #[arg(long, default_value_t = 1)]
@@ -407,7 +398,7 @@ fn main() -> Result<()> {
                 eval_track::print_table(&r);
             }
         }
-        Cmd::Bench(BenchCmd::Track { model, threads, frames, warmup, camera, json }) => {
+        Cmd::Bench(BenchCmd::Track(BenchModelArgs { model, threads, frames, warmup, camera, json })) => {
             let cfg = dataset_cfg("mixed", 1, &camera)?;
             let model = model.unwrap_or_else(snow_track::yolo::default_model);
             let r = eval_track::bench(&model, threads, frames, warmup, &cfg)?;
@@ -419,7 +410,7 @@ fn main() -> Result<()> {
                     r["ms_per_frame_model"].as_f64().unwrap(), r["ms_per_frame_model_p90"].as_f64().unwrap(), frames);
             }
         }
-        Cmd::Bench(BenchCmd::Seg { model, threads, frames, warmup, camera, json }) => {
+        Cmd::Bench(BenchCmd::Seg(BenchModelArgs { model, threads, frames, warmup, camera, json })) => {
             let cfg = dataset_cfg("mixed", 1, &camera)?;
             let model = model.unwrap_or_else(snow_seg::unet::default_model);
             let r = eval_seg::bench(&model, threads, frames, warmup, &cfg)?;
