@@ -16,18 +16,9 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1"; exit 2;;
   esac
 done
-bash "$ROOT/scripts/setup.sh"
-SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-if ! /usr/bin/python3 -c "import torch, torchvision" 2>/dev/null; then
-  echo "[train] apt: python3-torch python3-torchvision"
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends python3-torch python3-torchvision >/dev/null
-fi
-if ! "$ROOT/.venv/bin/python" -c "import albumentations, matplotlib" 2>/dev/null; then
-  echo "[train] pip: albumentations matplotlib"
-  "$ROOT/.venv/bin/pip" install -q --disable-pip-version-check albumentations==2.0.8 matplotlib -c "$ROOT/constraints.txt"
-fi
-# shellcheck disable=SC1091
-source "$ROOT/env.sh"
+# shellcheck source=scripts/training_stack.sh
+source "$ROOT/scripts/training_stack.sh"
+training_stack "import albumentations, matplotlib" albumentations==2.0.8 matplotlib
 DATA="$ROOT/data"
 [ -f "$DATA/seg_train/meta.jsonl" ] || snow_nav sim export --seeds 0..95 --weather mixed --out "$DATA/seg_train"
 [ -f "$DATA/seg_val/meta.jsonl" ] || snow_nav sim export --seeds 20000..20012 --weather test --frames-per-seed 2 --out "$DATA/seg_val"

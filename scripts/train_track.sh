@@ -16,18 +16,9 @@ while [ $# -gt 0 ]; do
     *) echo "unknown argument $1"; exit 2;;
   esac
 done
-bash "$ROOT/scripts/setup.sh"
-SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-if ! /usr/bin/python3 -c "import torch, torchvision" 2>/dev/null; then
-  echo "[train] apt: python3-torch python3-torchvision"
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends python3-torch python3-torchvision >/dev/null
-fi
-if ! "$ROOT/.venv/bin/python" -c "import yolov5, onnx" 2>/dev/null; then
-  echo "[train] pip: yolov5 onnx"
-  "$ROOT/.venv/bin/pip" install -q --disable-pip-version-check yolov5==7.0.14 onnx==1.17.0 -c "$ROOT/constraints.txt"
-fi
-# shellcheck disable=SC1091
-source "$ROOT/env.sh"
+# shellcheck source=scripts/training_stack.sh
+source "$ROOT/scripts/training_stack.sh"
+training_stack "import yolov5, onnx" yolov5==7.0.14 onnx==1.17.0
 DATA="$ROOT/data"
 [ -f "$DATA/det_train/meta.jsonl" ] || snow_nav sim export --seeds 30000..30400 --weather mixed --frames-per-seed 2 --out "$DATA/det_train"
 [ -f "$DATA/det_train2/meta.jsonl" ] || snow_nav sim export --seeds 30400..30600 --weather mixed --frames-per-seed 6 --out "$DATA/det_train2"
