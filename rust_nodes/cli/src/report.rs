@@ -204,6 +204,21 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
             "rms_horizontal_m": (errs.iter().map(|e| e.x * e.x + e.y * e.y).sum::<f64>() / n).sqrt(),
         })
     };
+    // tracker_node's UGV odometry against the truth (nearest truth within 60 ms: 20 Hz truth)
+    let (ugv_est, ugv_truth) = (odom("/ugv/odometry"), odom("/sim/ugv/odometry"));
+    let track = if ugv_est.is_empty() || ugv_truth.is_empty() {
+        Value::Null
+    } else {
+        let errs: Vec<f64> = ugv_est
+            .iter()
+            .filter_map(|(t, p)| {
+                let i = ugv_truth.partition_point(|(s, _)| s < t);
+                [i.saturating_sub(1), i].iter().filter_map(|&k| ugv_truth.get(k)).filter(|(s, _)| (s - t).abs() < 0.06).map(|(_, q)| (p - q).xy().norm()).reduce(f64::min)
+            })
+            .collect();
+        let n = errs.len().max(1) as f64;
+        json!({"n": errs.len(), "rms_m": (errs.iter().map(|e| e * e).sum::<f64>() / n).sqrt(), "max_m": errs.iter().copied().fold(0.0, f64::max)})
+    };
     let topic_json: serde_json::Map<String, Value> = topics
         .iter()
         .map(|(t, (ty, n, a, b))| {
@@ -224,6 +239,7 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
         "drifts_total": drifts.as_ref().map_or(0, |d| d.drifts.len()),
         "drifts_formed_during_run": forming,
         "ekf": ekf,
+        "track": track,
     });
     std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = String::from("# snow_nav simulator run\n\n");
@@ -245,6 +261,15 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
             e["rms_horizontal_m"].as_f64().unwrap_or(f64::NAN), e["max_abs_error_m"]["x"].as_f64().unwrap_or(f64::NAN),
             e["max_abs_error_m"]["y"].as_f64().unwrap_or(f64::NAN), e["max_abs_error_m"]["z"].as_f64().unwrap_or(f64::NAN), e["n"]
         ));
+    }
+    if !r["track"].is_null() {
+        let e = &r["track"];
+        md.push_str(&format!(
+            "UGV tracking (tracker_node, /ugv/odometry) vs ground truth: horizontal RMS {:.3} m, max {:.3} m ({} estimates).\n\n",
+            e["rms_m"].as_f64().unwrap_or(f64::NAN), e["max_m"].as_f64().unwrap_or(f64::NAN), e["n"]
+        ));
+    } else {
+        md.push_str("UGV tracking: no /ugv/odometry in the bag (the UGV was not seen, or the tracker did not run).\n\n");
     }
     if picture.is_some() {
         md.push_str("![first frame: RGB, depth, ground-truth road mask](frame.png)\n");
