@@ -4,9 +4,10 @@
 #
 # What runs today: the snow_sim simulator through `roslaunch snow_nav sim.launch` (UAV flying
 # its scripted pattern, UGV waiting, drifts forming on the road) with segmentation_node (the road
-# U-Net) and the Otsu baseline segmenting the camera live, and ekf_node localising the UAV (both
-# segmenters' road IoU and the EKF's error against ground truth are in the report). The tracking,
-# mapping, planning and control nodes join this launch as their issues land (issue 8).
+# U-Net) and the Otsu baseline segmenting the camera live, ekf_node localising the UAV, and
+# tracker_node tracking the UGV whenever the camera sees it (both segmenters' road IoU, the EKF's
+# and the tracker's error against ground truth are in the report). The mapping, planning and
+# control nodes join this launch as their issues land (issue 8).
 #
 #   scripts/mission.sh [--seed N] [--duration S] [--weather W] [--out DIR]
 set -euo pipefail
