@@ -22,7 +22,8 @@
 #   track.gate, track.yaw_gate                Mahalanobis gates (standard deviations)
 #   track.init_speed   speed (m/s) above which motion fixes the heading when the front is unknown
 #   track.lost_after   seconds without a fix before the track is lost (/ugv/tracking false)
-#   track.flip_after   front cues in a row against the heading (while moving their way) to turn it
+#   track.flip_after   front cues in a row against the heading, backed by motion, to turn it round
+#   track.flip_speed   speed (m/s) above which motion backs such a cue
 model: ""
 threads: 2
 conf: 0.25
@@ -50,3 +51,4 @@ track:
   init_speed: 0.3
   lost_after: 1.0
   flip_after: 5
+  flip_speed: 0.6

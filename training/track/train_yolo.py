@@ -11,7 +11,7 @@ objectness, class scores, already sigmoid, no NMS in the graph.
         --epochs 80 --out models/ugv_yolov5n
 
 (or scripts/train_track.sh, which does all of it). Writes <out>.onnx, <out>.json (the run:
-arguments, per-epoch metrics from YOLOv5's results.csv, time) and <out>_curves.png.
+arguments, per-epoch metrics from YOLOv5's results.csv, time) and <out>_curves.png (YOLOv5's results plot; the shipped one is docs/images/ugv_yolov5n_curves.png).
 Augmentation is YOLOv5's own (hyp.scratch-low: mosaic, HSV, scale, translate, left-right flip)
 plus up-down flips (a camera looking down has no preferred up).
 """

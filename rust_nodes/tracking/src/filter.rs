@@ -31,11 +31,13 @@ pub struct TrackConfig {
     /// Consecutive full-heading measurements (front told from back) that disagree with the
     /// track's heading by more than 90 degrees before the heading is turned round.
     pub flip_after: u32,
+    /// Speed (m/s) above which the direction of motion may back a front cue against the heading.
+    pub flip_speed: f64,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6 }
     }
 }
 
@@ -160,12 +162,16 @@ impl Track {
         self.last_fix = t;
         if let (Some(full), Some((yaw, rate))) = (yaw_full, self.yaw) {
             if wrap_angle(full - yaw).abs() > PI / 2.0 {
-                self.disagree += 1;
-                // turn round only while the UGV drives the way the cue points: a stuck or
-                // half-buried vehicle's cue can be steadily wrong
+                // count only cues the motion backs: the UGV clearly driving the way the cue
+                // points (a stuck or half-buried vehicle's cue can be steadily wrong, and its
+                // velocity estimate is noise around zero)
                 let v = Vector2::new(self.x[2], self.x[3]);
-                let moving_with_cue = v.norm() >= self.cfg.init_speed && wrap_angle(v.y.atan2(v.x) - full).abs() < PI / 4.0;
-                if self.disagree >= self.cfg.flip_after && moving_with_cue {
+                let sigma_v = self.p[(2, 2)].max(self.p[(3, 3)]).sqrt();
+                let moving_with_cue = v.norm() >= self.cfg.flip_speed.max(3.0 * sigma_v) && wrap_angle(v.y.atan2(v.x) - full).abs() < PI / 4.0;
+                if moving_with_cue {
+                    self.disagree += 1;
+                }
+                if self.disagree >= self.cfg.flip_after {
                     self.yaw = Some((wrap_angle(yaw + PI), rate));
                     self.disagree = 0;
                 }
@@ -314,12 +320,16 @@ mod tests {
             tr.fix_full(3.0 + 0.1 * i as f64, Vector2::new(-2.4 - 0.08 * i as f64, 0.0), Some(0.0), Some(PI), 0.15);
         }
         assert!((wrap_angle(tr.state_at(3.5).unwrap().yaw.unwrap()).abs() - PI).abs() < 0.05);
-        // a standing vehicle's steady wrong cue does not turn it
-        let mut st = Track::new(TrackConfig::default());
-        for i in 0..30 {
-            st.fix_full(0.1 * i as f64, Vector2::new(1.0, 1.0), Some(0.5), Some(if i < 3 { 0.5 } else { 0.5 - PI }), 0.15);
+        // a standing vehicle's steady wrong cue does not turn it, nor one creeping at 0.3 m/s
+        // (the velocity of a stuck vehicle's noisy fixes)
+        for speed in [0.0, 0.3] {
+            let mut st = Track::new(TrackConfig::default());
+            for i in 0..40 {
+                let p = Vector2::new(1.0 - speed * 0.1 * i as f64 * 0.5f64.cos(), 1.0 - speed * 0.1 * i as f64 * 0.5f64.sin());
+                st.fix_full(0.1 * i as f64, p, Some(0.5), Some(if i < 3 { 0.5 } else { 0.5 - PI }), 0.15);
+            }
+            assert!(wrap_angle(st.state_at(3.9).unwrap().yaw.unwrap() - 0.5).abs() < 0.05, "at {speed} m/s");
         }
-        assert!(wrap_angle(st.state_at(2.9).unwrap().yaw.unwrap() - 0.5).abs() < 0.05);
     }
 
     #[test]
