@@ -22,6 +22,21 @@ pub fn fuser_for(sc: &ScenarioConfig, cfg: &EkfConfig) -> Fuser {
     Fuser::new(EkfConfig { datum: vec![d.lat_deg, d.lon_deg, d.alt_m], ..cfg.clone() })
 }
 
+/// Give the EKF what ekf_node would get of one simulator message (IMU, GPS); true if it was one.
+pub fn feed(fuser: &mut Fuser, m: &RosOut) -> bool {
+    match m {
+        RosOut::Imu(msg) => {
+            let _ = fuser.push_imu(snow_ekf_node::imu_from_msg(msg));
+            true
+        }
+        RosOut::Fix(msg) => {
+            let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(msg));
+            true
+        }
+        _ => false,
+    }
+}
+
 pub fn fly(seed: u64, scenario: &str, duration: f64, warmup: f64, cfg: &EkfConfig) -> Result<Flight> {
     let sc = ScenarioConfig { duration_s: duration, ..ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)? };
     let outage = sc.gps.outages.first().map(|&(s, d)| (s + sc.time_offset_s, d));
@@ -35,17 +50,11 @@ pub fn fly(seed: u64, scenario: &str, duration: f64, warmup: f64, cfg: &EkfConfi
         let steps = sim.step();
         for s in &steps {
             for m in to_ros(&sim, s, false) {
-                match m {
-                    RosOut::Imu(msg) => {
-                        let _ = fuser.push_imu(snow_ekf_node::imu_from_msg(&msg));
-                    }
-                    RosOut::Fix(msg) => {
-                        let p = enu.to_enu(&Geodetic { lat_deg: msg.latitude, lon_deg: msg.longitude, alt_m: msg.altitude });
-                        gps_err.push(p - sim.uav.state.p);
-                        let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(&msg));
-                    }
-                    _ => {}
+                if let RosOut::Fix(msg) = &m {
+                    let p = enu.to_enu(&Geodetic { lat_deg: msg.latitude, lon_deg: msg.longitude, alt_m: msg.altitude });
+                    gps_err.push(p - sim.uav.state.p);
                 }
+                feed(&mut fuser, &m);
             }
         }
         fuser.process();

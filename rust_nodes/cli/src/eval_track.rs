@@ -214,18 +214,10 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
             let steps = sim.step();
             for s in &steps {
                 for m in to_ros(&sim, s, false) {
-                    match m {
-                        RosOut::Imu(msg) => {
-                            let _ = fuser.push_imu(snow_ekf_node::imu_from_msg(&msg));
-                        }
-                        RosOut::Fix(msg) => {
-                            let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(&msg));
-                        }
-                        RosOut::CameraInfo(_, msg) => {
-                            let _ = tr.on_camera_info(&msg);
-                        }
-                        _ => {}
+                    if let RosOut::CameraInfo(_, msg) = &m {
+                        let _ = tr.on_camera_info(msg);
                     }
+                    crate::eval_ekf::feed(&mut fuser, &m);
                 }
             }
             fuser.process();
