@@ -169,8 +169,8 @@ pub fn print_table(r: &Value) {
     }
     println!("median ms per frame on {} threads: detection + pose {:.1}, model {:.1}", r["threads"], r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_model"].as_f64().unwrap());
     if let Some(d) = r.get("drive") {
-        println!("tracking runs ({} x {} s, camera pose from {}): position RMS {:.3} m (max {:.3}), yaw RMS {:.1} deg (max {:.1}); {} frames, {} detected, {} tracked, {} with heading",
-            d["n_runs"], d["duration_s"], d["camera_pose"].as_str().unwrap_or(""), d["pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_max_m"].as_f64().unwrap_or(f64::NAN),
+        println!("tracking runs ({} x {} s, camera pose from {}, its horizontal RMS error {:.3} m): position RMS {:.3} m (max {:.3}), yaw RMS {:.1} deg (max {:.1}); {} frames, {} detected, {} tracked, {} with heading",
+            d["n_runs"], d["duration_s"], d["camera_pose"].as_str().unwrap_or(""), d["uav_pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_max_m"].as_f64().unwrap_or(f64::NAN),
             d["yaw_rms_deg"].as_f64().unwrap_or(f64::NAN), d["yaw_max_deg"].as_f64().unwrap_or(f64::NAN), d["frames"], d["detected"], d["tracked"], d["with_heading"]);
     }
 }
@@ -203,6 +203,8 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     let (mut pos, mut yaw, mut ms) = (Vec::new(), Vec::new(), Vec::new());
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
     let mut shown: Vec<snow_common::RgbImage> = Vec::new();
+    // the camera pose's own horizontal error (the EKF's, or zero with the truth)
+    let mut uav_err: Vec<f64> = Vec::new();
     for &seed in seeds {
         let sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("track").map_err(anyhow::Error::msg)? };
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
@@ -234,6 +236,9 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                         frames::pose(u.p, u.roll, u.pitch, u.yaw)
                     };
                     tr.tf.add(&transform_msg("odom", "uav/base_link", ns, &base), false).map_err(|e| anyhow::anyhow!("{e}"))?;
+                    if s.t - sim.cfg.time_offset_s >= DRIVE_WARMUP_S {
+                        uav_err.push((base.translation.vector - sim.uav.state.p).xy().norm());
+                    }
                     let msgs = to_ros(&sim, s, false);
                     let mut pair = None;
                     for m in msgs {
@@ -284,6 +289,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(),
         "ms_per_frame": median(&mut ms),
         "camera_pose": if opt.ekf { "ekf" } else { "truth" },
+        "uav_pos_rms_m": rms(&uav_err),
         "n_runs": seeds.len(), "duration_s": opt.duration, "weather": opt.weather, "warmup_s": DRIVE_WARMUP_S,
     }))
 }
