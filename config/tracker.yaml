@@ -6,7 +6,7 @@
 #   conf, iou        detection confidence and NMS IoU (YOLOv5's detect.py defaults)
 #   odom_frame, base_link_frame   frames of /ugv/odometry and of the TF it publishes
 #   sync_slop        RGB and depth whose stamps differ by at most this (s) are one frame
-#   frequency        rate of /ugv/odometry between camera frames (the track's prediction), Hz
+#   frequency        rate of /ugv/odometry (the track's prediction) while no camera frames come, Hz
 #   debug_image      publish /ugv/tracker/debug (box: green tracked, yellow heading unresolved,
 #                    red no pose; blue line: the heading)
 #   pose.method      robust (default) or paper (Algorithm 1 exactly; rust_nodes/tracking/README.md)

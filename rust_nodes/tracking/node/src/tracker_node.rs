@@ -3,7 +3,8 @@
 //! and depth by stamp, detects the UGV (YOLOv5-format ONNX model), takes its pose from the depth
 //! (Algorithm 1, robust version), puts it in odom through TF and filters it over time.
 //! Publishes `/ugv/odometry` (nav_msgs/Odometry in odom, child ugv/base_link; after each frame
-//! and, predicted, at ~frequency), the TF odom -> ugv/base_link, `/ugv/tracking`
+//! and, predicted at ~frequency, while frames stop coming), the TF odom -> ugv/base_link,
+//! `/ugv/tracking`
 //! (std_msgs/Bool, latched: false when the track is lost, for the controller to stop the UGV)
 //! and, with ~debug_image, `/ugv/tracker/debug` (the box and heading over the camera image).
 //! Only the newest frame pair is processed when detection is slower than the camera.
@@ -175,10 +176,11 @@ fn main() {
             }
             None => {}
         }
-        // between frames: the prediction, while the track holds
+        // no frame for longer than 1.5 periods (camera stalled, frames dropped): the
+        // prediction, while the track holds; never stamped before the last output
         let state = tr.predict(now_ns);
         if let Some(s) = state {
-            if now_ns > last_out + period.as_nanos() as u64 / 2 {
+            if now_ns > last_out + period.as_nanos() as u64 * 3 / 2 {
                 let o = tr.odometry(&s, now);
                 let _ = tf_pub.send(TFMessage { transforms: vec![tr.transform(&o)] });
                 let _ = odom_pub.send(o);
