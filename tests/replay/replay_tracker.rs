@@ -9,7 +9,8 @@ use std::time::Duration;
 
 /// Horizontal error against the truth at each camera frame (m). The chain starts with the EKF
 /// seconds after its first fix (its own error then is 0.2-0.45 m, see the EKF README); measured
-/// on this bag: max 0.33 m, yaw 5.1 deg when written (the eprintln below prints them).
+/// on this bag: max 0.33 and 0.42 m, yaw 5.1 and 5.2 deg in two runs when written (the
+/// eprintln below prints them; the EKF node sees the bag in real time, so runs differ).
 const MAX_POS_ERR: f64 = 0.7;
 /// Heading error (deg): the front is told from the cabin's height from the first frame.
 const MAX_YAW_ERR_DEG: f64 = 15.0;
