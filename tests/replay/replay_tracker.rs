@@ -8,7 +8,8 @@ use snow_nav_tests::{fixture, read_topic, Ros, BAD_IMAGE_ENCODING};
 use std::time::Duration;
 
 /// Horizontal error against the truth at each camera frame (m). The chain starts with the EKF
-/// seconds after its first fix (its own error then is 0.2-0.45 m, see the EKF README); measured
+/// seconds after its first fix (its own 3D error in the first seconds of the tracking runs was
+/// 0.2-0.45 m); measured
 /// on this bag: max 0.33 and 0.42 m, yaw 5.1 and 5.2 deg in two runs when written (the
 /// eprintln below prints them; the EKF node sees the bag in real time, so runs differ).
 const MAX_POS_ERR: f64 = 0.7;
