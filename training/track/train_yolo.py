@@ -10,7 +10,8 @@ objectness, class scores, already sigmoid, no NMS in the graph.
     .venv/bin/python training/track/train_yolo.py --train data/det_train data/det_train2 --val data/det_val \
         --epochs 80 --out models/ugv_yolov5n
 
-(or scripts/train_track.sh, which does all of it). Writes <out>.onnx, <out>.json (the run:
+(or scripts/train_track.sh, which does all of it). Writes <out>.onnx (weights stored as float16,
+computed in float32: compact_onnx.py), <out>.json (the run:
 arguments, per-epoch metrics from YOLOv5's results.csv, time) and <out>_curves.png (YOLOv5's results plot; the shipped one is docs/images/ugv_yolov5n_curves.png).
 Augmentation is YOLOv5's own (hyp.scratch-low: mosaic, HSV, scale, translate, left-right flip)
 plus up-down flips (a camera looking down has no preferred up).
@@ -92,7 +93,11 @@ def main():
     best = os.path.join(work, "train", "weights", "last.pt")
     export.run(weights=best, include=("onnx",), imgsz=(a.imgsz, a.imgsz), opset=17, device="cpu")
     onnx = best[:-3] + ".onnx"
-    shutil.copy(onnx, a.out + ".onnx")
+    # float16 storage of the weights (computed in float32): half the file
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from compact_onnx import compact  # noqa: E402
+
+    compact(onnx, a.out + ".onnx")
     rows = []
     with open(os.path.join(work, "train", "results.csv")) as f:
         for r in csv.DictReader(f):
