@@ -121,18 +121,7 @@ pub fn frames_for_seed(seed: u64, cfg: &DatasetConfig) -> Result<Vec<DatasetFram
         let ugv = if rng.gen_bool(cfg.p_ugv) {
             // on a road near the view centre, any heading along it
             let r = &world.roads[rng.gen_range(0..world.roads.len())];
-            let (mut best, mut bd) = (([0.0, 0.0], 0.0), f64::MAX);
-            let len = r.length();
-            let mut s = 0.0;
-            while s < len {
-                let (p, h) = r.at(s);
-                let d = (p[0] - cx).hypot(p[1] - cy);
-                if d < bd {
-                    bd = d;
-                    best = (p, h);
-                }
-                s += 2.0;
-            }
+            let best = r.nearest(cx, cy, 2.0).map(|s| r.at(s)).unwrap_or(([0.0, 0.0], 0.0));
             let ((p, h), flip) = (best, rng.gen_bool(0.5));
             let along = rng.gen_range(-12.0..12.0);
             let (x, y) = (p[0] + along * h.cos(), p[1] + along * h.sin());

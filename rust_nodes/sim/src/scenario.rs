@@ -298,17 +298,7 @@ impl Sim {
             (0.0, 0.0)
         } else {
             let road = &self.world.roads[0];
-            let (mut best, mut bd) = (0.0, f64::MAX);
-            let mut q = 0.0;
-            while q < road.length() {
-                let (p, _) = road.at(q);
-                let d = (p[0] - u.x).hypot(p[1] - u.y);
-                if d < bd {
-                    bd = d;
-                    best = q;
-                }
-                q += 1.0;
-            }
+            let best = road.nearest(u.x, u.y, 1.0).unwrap_or(0.0);
             let (p, _) = road.at((best + 5.0).min(road.length()));
             let alpha = frames::wrap_angle((p[1] - u.y).atan2(p[0] - u.x) - u.yaw);
             (1.5, (2.0 * 1.5 * alpha.sin() / 5.0).clamp(-0.8, 0.8))

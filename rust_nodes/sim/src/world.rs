@@ -60,6 +60,24 @@ impl Road {
     pub fn length(&self) -> f64 {
         self.points.windows(2).map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt()).sum()
     }
+    /// Arc length of the centreline point nearest (x, y), sampled every `step` m from the start;
+    /// None for an empty road.
+    pub fn nearest(&self, x: f64, y: f64, step: f64) -> Option<f64> {
+        let (mut best, mut bd) = (None, f64::MAX);
+        let len = self.length();
+        let mut s = 0.0;
+        while s < len {
+            let (p, _) = self.at(s);
+            let d = (p[0] - x).hypot(p[1] - y);
+            if d < bd {
+                bd = d;
+                best = Some(s);
+            }
+            s += step;
+        }
+        best
+    }
+
     /// Point and heading at arc length `s` along the centreline.
     pub fn at(&self, s: f64) -> ([f64; 2], f64) {
         let mut acc = 0.0;
