@@ -258,8 +258,11 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
         _ => None,
     };
     let mask = vehicle_mask(&roi, rw, rh, lo, hi, cfg.kernel_px, cfg.method == Method::Robust, colour.as_deref())?;
-    let in_mask: std::collections::HashSet<usize> = mask.iter().map(|&(x, y)| y * rw + x).collect();
-    let mut ground: Vec<f64> = roi.iter().enumerate().filter(|(k, d)| !in_mask.contains(k) && d.is_finite() && **d > 0.0).map(|(_, d)| *d).collect();
+    let mut in_mask = vec![false; rw * rh];
+    for &(x, y) in &mask {
+        in_mask[y * rw + x] = true;
+    }
+    let mut ground: Vec<f64> = roi.iter().enumerate().filter(|(k, d)| !in_mask[*k] && d.is_finite() && **d > 0.0).map(|(_, d)| *d).collect();
     let ground_depth = median(&mut ground);
     let pts: Vec<(f64, f64)> = mask.iter().map(|&(x, y)| (x as f64 + 0.5, y as f64 + 0.5)).collect();
     let axis = if mask.len() >= cfg.min_mask_px {
@@ -375,13 +378,19 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
         y
     };
     if cfg.method == Method::Robust && ip.mask_points.len() >= cfg.min_mask_px {
-        // the mask's pixels on the plane, PCA there (metric, free of perspective)
-        let g: Vec<Vector3<f64>> = ip.mask_points.iter().filter_map(|&(u, v)| ray_to_height(&o, &ray(u, v), plane)).collect();
+        // the mask's pixels on the plane (each with its depth), PCA there (metric, free of
+        // perspective)
+        let g: Vec<(Vector3<f64>, f64, (f64, f64))> = ip
+            .mask_points
+            .iter()
+            .zip(&ip.mask_depths)
+            .filter_map(|(&(u, v), &d)| ray_to_height(&o, &ray(u, v), plane).map(|q| (q, d, (u, v))))
+            .collect();
         if g.len() >= cfg.min_mask_px {
             let n = g.len() as f64;
-            let m = g.iter().fold(Vector3::zeros(), |a, p| a + p) / n;
+            let m = g.iter().fold(Vector3::zeros(), |a, p| a + p.0) / n;
             let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-            for p in &g {
+            for (p, _, _) in &g {
                 let (dx, dy) = (p.x - m.x, p.y - m.y);
                 sxx += dx * dx;
                 sxy += dx * dy;
@@ -397,18 +406,16 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
                 let gz = position.z;
                 let (c, s) = (y.cos(), y.sin());
                 let (mut hp, mut np, mut hn, mut nn) = (0.0, 0usize, 0.0, 0usize);
-                for (&(u, v), &d) in ip.mask_points.iter().zip(&ip.mask_depths) {
+                for &(q, d, (u, v)) in &g {
                     if !(d.is_finite() && d > 0.0) {
                         continue;
                     }
-                    let p = odom_from_optical * cam.back_project(u, v, d);
-                    let Some(q) = ray_to_height(&o, &ray(u, v), plane) else { continue };
-                    let along = (q.x - m.x) * c + (q.y - m.y) * s;
-                    if along > 0.0 {
-                        hp += p.z - gz;
+                    let h = (odom_from_optical * cam.back_project(u, v, d)).z - gz;
+                    if (q.x - m.x) * c + (q.y - m.y) * s > 0.0 {
+                        hp += h;
                         np += 1;
                     } else {
-                        hn += p.z - gz;
+                        hn += h;
                         nn += 1;
                     }
                 }
