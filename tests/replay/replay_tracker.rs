@@ -10,7 +10,7 @@ use std::time::Duration;
 /// Horizontal error against the truth at each camera frame (m). The chain starts with the EKF
 /// seconds after its first fix (its own 3D error in the first seconds of the tracking runs was
 /// 0.2-0.45 m); measured
-/// on this bag: max 0.33 and 0.42 m, yaw 5.1 and 5.2 deg in two runs when written (the
+/// on this bag: max 0.33, 0.42 and 0.45 m, yaw 5.1-5.2 deg in three runs when written (the
 /// eprintln below prints them; the EKF node sees the bag in real time, so runs differ).
 const MAX_POS_ERR: f64 = 0.7;
 /// Heading error (deg): the front is told from the cabin's height from the first frame.

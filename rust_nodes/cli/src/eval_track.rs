@@ -249,9 +249,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                     let Some((rgb, depth)) = pair else { continue };
                     let r = tr.process(&rgb, &depth).map_err(|e| anyhow::anyhow!("{e}"))?;
                     if opt.examples.is_some() && seed == seeds[0] && frames_n % 120 == 60 && shown.len() < 4 {
-                        let m = tr.tf.lookup("odom", snow_common::frames::UAV_CAMERA_OPTICAL, r.stamp_ns).ok();
-                        let cam = tr.camera();
-                        let img = snow_track_node::debug_image(&r, rgb.header.clone(), m.as_ref().zip(cam.as_ref()));
+                        let img = snow_track_node::debug_image(&r, rgb.header.clone());
                         shown.push(snow_msgs::convert::rgb_from_msg(&img).map_err(|e| anyhow::anyhow!("{e}"))?);
                     }
                     frames_n += 1;

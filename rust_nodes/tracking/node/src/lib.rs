@@ -96,6 +96,9 @@ pub struct FrameResult {
     /// The track at the frame's stamp (None: no track, or lost).
     pub state: Option<TrackState>,
     pub rgb: RgbImage,
+    /// The camera it was seen with: its pose in odom at the frame's stamp, its intrinsics.
+    pub odom_from_optical: Isometry3<f64>,
+    pub camera: PinholeCamera,
     pub ms: f64,
 }
 
@@ -125,10 +128,6 @@ impl Tracker {
         detector.nms.conf = params.conf;
         detector.nms.iou = params.iou;
         Tracker { track: Track::new(params.track), params, detector, tf: TfBuffer::new(), cam: None, rgb: VecDeque::new(), depth: VecDeque::new(), last_ns: None, ground_z: 0.0 }
-    }
-
-    pub fn camera(&self) -> Option<PinholeCamera> {
-        self.cam.as_ref().map(|c| c.0.clone())
     }
 
     pub fn on_camera_info(&mut self, m: &CameraInfo) -> Result<(), Drop> {
@@ -183,8 +182,7 @@ impl Tracker {
         if (rgb.width, rgb.height) != (depth.width, depth.height) || (rgb.width, rgb.height) != (cam.width, cam.height) {
             return Err(Drop::SizeMismatch(format!("rgb {}x{}, depth {}x{}, camera_info {}x{}", rgb.width, rgb.height, depth.width, depth.height, cam.width, cam.height)));
         }
-        let frame = if rgb_msg.header.frame_id.is_empty() { cam_frame } else { rgb_msg.header.frame_id.clone() };
-        let odom_from_optical = self.tf.lookup(&self.params.odom_frame, &frame, ns).map_err(Drop::Tf)?;
+        let odom_from_optical = self.camera_pose(&rgb_msg.header, &cam_frame)?;
         let dets = self.detector.detect(&rgb).map_err(Drop::Detector)?;
         self.last_ns = Some(ns);
         let t = ns as f64 * 1e-9;
@@ -204,7 +202,19 @@ impl Tracker {
             _ => None,
         };
         let state = self.track.state_at(t);
-        Ok(FrameResult { stamp_ns: ns, detection, observation, fix, state, rgb, ms: t0.elapsed().as_secs_f64() * 1e3 })
+        Ok(FrameResult { stamp_ns: ns, detection, observation, fix, state, rgb, odom_from_optical, camera: cam, ms: t0.elapsed().as_secs_f64() * 1e3 })
+    }
+
+    /// The camera's pose in odom at a frame's stamp (its frame_id, or camera_info's when empty).
+    fn camera_pose(&self, h: &Header, cam_frame: &str) -> Result<Isometry3<f64>, Drop> {
+        let frame = if h.frame_id.is_empty() { cam_frame } else { h.frame_id.as_str() };
+        self.tf.lookup(&self.params.odom_frame, frame, stamp_ns(h)).map_err(Drop::Tf)
+    }
+
+    /// Whether TF can place a frame stamped `h` yet (the EKF's transform may come a little after
+    /// the image); false also before camera_info.
+    pub fn camera_pose_ready(&self, h: &Header) -> bool {
+        self.cam.as_ref().is_some_and(|(_, f)| self.camera_pose(h, f).is_ok())
     }
 
     /// The track predicted to `t_ns` (for the output timer); None when lost.
@@ -252,7 +262,7 @@ impl Tracker {
 
 /// The debug image: the detection box (green: tracked, yellow: heading not resolved yet, red:
 /// the box gave no pose) and the heading as a line from the box centre.
-pub fn debug_image(r: &FrameResult, header: Header, odom_from_optical: Option<(&Isometry3<f64>, &PinholeCamera)>) -> Image {
+pub fn debug_image(r: &FrameResult, header: Header) -> Image {
     let mut img = r.rgb.clone();
     let (w, h) = (img.width as i64, img.height as i64);
     let mut put = |x: i64, y: i64, c: [u8; 3]| {
@@ -277,7 +287,8 @@ pub fn debug_image(r: &FrameResult, header: Header, odom_from_optical: Option<(&
             put(x0, y, colour);
             put(x1, y, colour);
         }
-        if let (Some(s), Some((m, cam))) = (r.state, odom_from_optical) {
+        if let Some(s) = r.state {
+            let (m, cam) = (&r.odom_from_optical, &r.camera);
             if let Some(yaw) = s.yaw {
                 // heading: project a point 2 m ahead of the tracked position
                 let inv = m.inverse();

@@ -111,20 +111,18 @@ fn main() {
         }
     })
     .unwrap();
-    let t4 = tracker.clone();
-    let _tf = rosrust::subscribe("/tf", 100, move |m: TFMessage| {
-        for e in t4.lock().unwrap().tf.add_message(&m, false) {
-            ros_warn_throttle!(5.0, "{e}");
-        }
-    })
-    .unwrap();
-    let t5 = tracker.clone();
-    let _tfs = rosrust::subscribe("/tf_static", 100, move |m: TFMessage| {
-        for e in t5.lock().unwrap().tf.add_message(&m, true) {
-            ros_warn_throttle!(5.0, "{e}");
-        }
-    })
-    .unwrap();
+    let _tf: Vec<rosrust::Subscriber> = [("/tf", false), ("/tf_static", true)]
+        .into_iter()
+        .map(|(topic, is_static)| {
+            let t = tracker.clone();
+            rosrust::subscribe(topic, 100, move |m: TFMessage| {
+                for e in t.lock().unwrap().tf.add_message(&m, is_static) {
+                    ros_warn_throttle!(5.0, "{e}");
+                }
+            })
+            .unwrap()
+        })
+        .collect();
     ros_info!("tracker: model {}, {} threads, conf {}, listening", model.display(), p.threads, p.conf);
 
     let period = Duration::from_secs_f64(1.0 / p.frequency.max(0.5));
@@ -137,18 +135,17 @@ fn main() {
         let now_ns = now.nanos() as u64;
         match got {
             Some(((rgb, depth), _skipped)) => {
-                // TF of the EKF may come a little after the image: wait for it briefly
-                let mut res = tr.process(&rgb, &depth);
+                // TF of the EKF may come a little after the image: wait for it briefly (up to
+                // 100 ms, the lock released so that /tf can come in), then process once
                 for _ in 0..10 {
-                    if !matches!(res, Err(Drop::Tf(_))) {
+                    if tr.camera_pose_ready(&rgb.header) {
                         break;
                     }
                     drop(tr);
                     std::thread::sleep(Duration::from_millis(10));
                     tr = tracker.lock().unwrap();
-                    res = tr.process(&rgb, &depth);
                 }
-                match res {
+                match tr.process(&rgb, &depth) {
                     Ok(r) => {
                         frames += 1;
                         ms_sum += r.ms;
@@ -163,10 +160,7 @@ fn main() {
                         }
                         if let Some(dp) = &debug_pub {
                             if dp.subscriber_count() > 0 {
-                                let frame = rgb.header.frame_id.clone();
-                                let m = tr.tf.lookup(&p.odom_frame, &frame, r.stamp_ns).ok();
-                                let cam = tr.camera();
-                                let _ = dp.send(debug_image(&r, rgb.header.clone(), m.as_ref().zip(cam.as_ref())));
+                                let _ = dp.send(debug_image(&r, rgb.header.clone()));
                             }
                         }
                         ros_info_throttle!(30.0, "tracker: {frames} frames, {fixes} fixes, {:.1} ms mean per frame", ms_sum / frames as f64);
