@@ -3,6 +3,7 @@
 pub mod camera;
 pub mod config;
 pub mod frames;
+pub mod grid;
 pub mod geodesy;
 pub mod image;
 pub mod latest;
@@ -10,4 +11,5 @@ pub mod seed;
 pub mod stamp;
 
 pub use camera::PinholeCamera;
+pub use grid::GridSpec;
 pub use image::{DepthImage, MonoImage, RgbImage};

@@ -1,0 +1,69 @@
+//! A 2D grid over the ground plane (odom, ENU), in nav_msgs/OccupancyGrid's convention: cell
+//! (0, 0) has its corner at `origin`, x along columns, row-major from the bottom row. The one
+//! home of grid geometry for the mapper, the planner and the evaluations.
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GridSpec {
+    /// Corner of cell (0, 0) in odom (m).
+    pub origin: [f64; 2],
+    /// Edge of a cell (m).
+    pub resolution: f64,
+    pub width: usize,
+    pub height: usize,
+}
+
+impl GridSpec {
+    /// A grid covering the square [-half, half]^2 at `resolution`.
+    pub fn square(half: f64, resolution: f64) -> GridSpec {
+        let n = (2.0 * half / resolution).round() as usize;
+        GridSpec { origin: [-half, -half], resolution, width: n, height: n }
+    }
+    pub fn len(&self) -> usize {
+        self.width * self.height
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+    /// Cell (ix, iy) holding a point, None outside.
+    #[inline]
+    pub fn cell(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        let fx = (x - self.origin[0]) / self.resolution;
+        let fy = (y - self.origin[1]) / self.resolution;
+        if fx >= 0.0 && fy >= 0.0 && (fx as usize) < self.width && (fy as usize) < self.height {
+            Some((fx as usize, fy as usize))
+        } else {
+            None
+        }
+    }
+    #[inline]
+    pub fn index(&self, x: f64, y: f64) -> Option<usize> {
+        self.cell(x, y).map(|(ix, iy)| iy * self.width + ix)
+    }
+    /// Centre of cell (ix, iy).
+    #[inline]
+    pub fn center(&self, ix: usize, iy: usize) -> (f64, f64) {
+        (self.origin[0] + (ix as f64 + 0.5) * self.resolution, self.origin[1] + (iy as f64 + 0.5) * self.resolution)
+    }
+    #[inline]
+    pub fn center_of(&self, i: usize) -> (f64, f64) {
+        self.center(i % self.width, i / self.width)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn cells_and_centres() {
+        let g = GridSpec::square(10.0, 0.5);
+        assert_eq!((g.width, g.height), (40, 40));
+        assert_eq!(g.cell(-10.0, -10.0), Some((0, 0)));
+        assert_eq!(g.cell(9.99, 0.1), Some((39, 20)));
+        assert_eq!(g.cell(10.0, 0.0), None);
+        assert_eq!(g.cell(0.0, -10.01), None);
+        let (x, y) = g.center(3, 7);
+        assert_eq!(g.cell(x, y), Some((3, 7)));
+        assert_eq!(g.center_of(7 * 40 + 3), (x, y));
+    }
+}

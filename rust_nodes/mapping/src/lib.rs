@@ -1,0 +1,6 @@
+//! Semantic mapping (see README.md).
+pub mod ground;
+pub mod mapper;
+pub mod octree;
+
+pub use mapper::{Mapper, MapperConfig};

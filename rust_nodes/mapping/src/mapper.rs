@@ -1,0 +1,662 @@
+//! The mapper: one RGB-D frame's depth (and the road mask on it) into the OctoMap (liboctomap,
+//! log-odds, free space ray-cast) and into the 2D layers the grids are made of: elevation of
+//! the surface, road evidence, last time seen. From those, on demand, the ground model, the
+//! semantic grid and the costmap, and the list of cells that changed.
+//!
+//! Semantic label of a voxel: the label of its column (road evidence of the cell) where the
+//! voxel is the surface, obstacle where it stands above the ground model by more than
+//! `obstacle_height_m`, drift between `drift_height_m` and that (`Mapper::voxel_label`).
+use crate::ground::{self, GroundConfig};
+use crate::octree::{OcTree, ScanStats, SensorModel};
+use nalgebra::{Isometry3, Point3};
+use serde::{Deserialize, Serialize};
+use snow_common::{DepthImage, GridSpec, MonoImage, PinholeCamera};
+use std::time::Instant;
+
+/// Values of the semantic grid (/map/semantic_grid, nav_msgs/OccupancyGrid data).
+pub mod semantic {
+    pub const UNEXPLORED: i8 = -1;
+    /// Packed road, not covered by a drift.
+    pub const ROAD: i8 = 0;
+    /// Observed ground off the road (powder).
+    pub const GROUND: i8 = 30;
+    /// Snow raised above the ground model by drift_height_m or more (a drift; a snow-covered rock).
+    pub const DRIFT: i8 = 70;
+    /// Taller than obstacle_height_m above the ground model (trees, the UGV).
+    pub const OBSTACLE: i8 = 100;
+}
+
+/// Values of the costmap (/map/costmap): -1 unknown, 0..100, as costmap_2d's scaled to int8.
+pub mod cost {
+    pub const UNKNOWN: i8 = -1;
+    pub const LETHAL: i8 = 100;
+    /// Within the UGV's inscribed radius of a lethal cell: the centre may not go there.
+    pub const INSCRIBED: i8 = 99;
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct CostConfig {
+    /// Packed road.
+    pub road: i8,
+    /// Off-road powder.
+    pub off_road: i8,
+    /// Raised snow starts to cost more from this height above the ground model (m)...
+    pub raise_start_m: f64,
+    /// ...rising to lethal at this height (m): the UGV gets stuck at 0.5 m of snow.
+    pub lethal_height_m: f64,
+    /// UGV footprint: the inscribed radius (half width plus margin) and the circumscribed one.
+    pub inscribed_radius_m: f64,
+    /// Cost decays over this distance from lethal cells (m), as costmap_2d's inflation layer.
+    pub inflation_radius_m: f64,
+    pub cost_scaling_factor: f64,
+}
+
+impl Default for CostConfig {
+    fn default() -> Self {
+        CostConfig {
+            road: 1,
+            off_road: 40,
+            raise_start_m: 0.15,
+            lethal_height_m: 0.45,
+            inscribed_radius_m: 0.6,
+            inflation_radius_m: 1.6,
+            cost_scaling_factor: 3.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct MapperConfig {
+    /// OctoMap voxel edge (m).
+    pub resolution: f64,
+    pub sensor_model: SensorModel,
+    /// Returns beyond this range are dropped (m).
+    pub max_range_m: f64,
+    /// Returns nearer than this are dropped (m): snowflakes close to the lens; set it below
+    /// the flight height minus the tallest obstacle.
+    pub min_range_m: f64,
+    /// Free space is ray-cast over the last free_tail_m of each ray (m; <= 0: the whole ray).
+    pub free_tail_m: f64,
+    /// Use every n-th pixel in both directions (2: 160 x 120 rays from 320 x 240).
+    pub decimation: usize,
+    /// The 2D grids: square of this half-width about the odom origin, at grid_resolution.
+    pub grid_half_m: f64,
+    pub grid_resolution: f64,
+    /// Elevation is a running mean of the hits, never weighting a new hit less than this
+    /// (so a drift forming under the map shows within a few frames).
+    pub elevation_alpha_min: f64,
+    /// Road evidence per hit (log-odds) from the mask, and its clamp.
+    pub road_log_odds_hit: f64,
+    pub road_log_odds_clamp: f64,
+    /// A cell counts as observed after this many hits.
+    pub min_hits: u16,
+    pub drift_height_m: f64,
+    pub obstacle_height_m: f64,
+    pub ground: GroundConfig,
+    pub cost: CostConfig,
+}
+
+impl Default for MapperConfig {
+    fn default() -> Self {
+        MapperConfig {
+            resolution: 0.25,
+            sensor_model: SensorModel::default(),
+            max_range_m: 60.0,
+            min_range_m: 8.0,
+            free_tail_m: 4.0,
+            decimation: 2,
+            grid_half_m: 110.0,
+            grid_resolution: 0.25,
+            elevation_alpha_min: 0.15,
+            road_log_odds_hit: 0.4,
+            road_log_odds_clamp: 3.0,
+            min_hits: 2,
+            drift_height_m: 0.3,
+            obstacle_height_m: 1.5,
+            ground: GroundConfig::default(),
+            cost: CostConfig::default(),
+        }
+    }
+}
+
+/// What one frame did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameStats {
+    pub rays: usize,
+    pub dropped: usize,
+    pub scan: ScanStats,
+    pub ms: f64,
+}
+
+/// A disc (x, y, radius) in odom whose returns are left out (the UGV, from its track).
+pub type Exclusion = (f64, f64, f64);
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct Rect {
+    x0: usize,
+    y0: usize,
+    x1: usize,
+    y1: usize,
+}
+
+pub struct Mapper {
+    pub cfg: MapperConfig,
+    pub tree: OcTree,
+    pub grid: GridSpec,
+    /// Surface elevation (m, odom z), NaN where never hit.
+    pub elevation: Vec<f32>,
+    pub hits: Vec<u16>,
+    pub road_log_odds: Vec<f32>,
+    /// Stamp (s) of the last hit in the cell (NaN: never).
+    pub last_seen: Vec<f32>,
+    /// Ground model at the cells (NaN where not known yet).
+    pub ground: Vec<f32>,
+    pub semantic: Vec<i8>,
+    pub cost: Vec<i8>,
+    coarse: GridSpec,
+    coarse_ground: Vec<f32>,
+    dirty: Option<Rect>,
+    points: Vec<[f64; 3]>,
+    cells: Vec<(u32, f32, bool)>,
+    /// Frames integrated.
+    pub frames: u64,
+    /// Revision of the grids: +1 on every update_products that changed a cell.
+    pub revision: u64,
+}
+
+impl Mapper {
+    pub fn new(cfg: MapperConfig) -> Result<Mapper, String> {
+        if cfg.decimation == 0 || !(cfg.grid_resolution > 0.0) || !(cfg.grid_half_m > 0.0) {
+            return Err("decimation, grid_resolution and grid_half_m must be > 0".into());
+        }
+        let tree = OcTree::new(cfg.resolution, &cfg.sensor_model)?;
+        let grid = GridSpec::square(cfg.grid_half_m, cfg.grid_resolution);
+        let coarse = GridSpec::square(cfg.grid_half_m, cfg.ground.coarse_m);
+        let n = grid.len();
+        Ok(Mapper {
+            tree,
+            elevation: vec![f32::NAN; n],
+            hits: vec![0; n],
+            road_log_odds: vec![0.0; n],
+            last_seen: vec![f32::NAN; n],
+            ground: vec![f32::NAN; n],
+            semantic: vec![semantic::UNEXPLORED; n],
+            cost: vec![cost::UNKNOWN; n],
+            coarse_ground: vec![f32::NAN; coarse.len()],
+            coarse,
+            grid,
+            dirty: None,
+            points: Vec::new(),
+            cells: Vec::new(),
+            frames: 0,
+            revision: 0,
+            cfg,
+        })
+    }
+
+    /// Integrate one frame: depth (metres along the optical axis, 0/NaN = none), the road mask
+    /// on the same pixels (255 = road; None: no semantic evidence), the intrinsics, the camera
+    /// pose in odom and the stamp (s). Returns an error (and changes nothing) on a size mismatch.
+    pub fn integrate(
+        &mut self, depth: &DepthImage, mask: Option<&MonoImage>, cam: &PinholeCamera, odom_from_optical: &Isometry3<f64>,
+        stamp: f64, exclude: &[Exclusion],
+    ) -> Result<FrameStats, String> {
+        let t0 = Instant::now();
+        let (w, h) = (depth.width as usize, depth.height as usize);
+        if depth.data.len() != w * h {
+            return Err(format!("depth has {} values for {}x{}", depth.data.len(), w, h));
+        }
+        if let Some(m) = mask {
+            if (m.width, m.height) != (depth.width, depth.height) || m.data.len() != w * h {
+                return Err(format!("road mask {}x{} does not match depth {}x{}", m.width, m.height, w, h));
+            }
+        }
+        if (cam.width, cam.height) != (depth.width, depth.height) {
+            return Err(format!("camera_info {}x{} does not match depth {}x{}", cam.width, cam.height, w, h));
+        }
+        if !stamp.is_finite() || !odom_from_optical.translation.vector.iter().all(|v| v.is_finite()) {
+            return Err("camera pose or stamp is not finite".into());
+        }
+        let c = &self.cfg;
+        let origin = odom_from_optical.translation.vector;
+        self.points.clear();
+        self.cells.clear();
+        let mut stats = FrameStats::default();
+        let s = c.decimation;
+        for v in (s / 2..h).step_by(s) {
+            for u in (s / 2..w).step_by(s) {
+                let z = depth.data[v * w + u];
+                stats.rays += 1;
+                if !(z.is_finite() && z > 0.0) {
+                    stats.dropped += 1;
+                    continue;
+                }
+                let po = cam.back_project(u as f64 + 0.5, v as f64 + 0.5, z as f64);
+                let range = po.coords.norm();
+                if range < c.min_range_m || range > c.max_range_m {
+                    stats.dropped += 1;
+                    continue;
+                }
+                let p = odom_from_optical * po;
+                if exclude.iter().any(|&(ex, ey, r)| (p.x - ex).powi(2) + (p.y - ey).powi(2) < r * r) {
+                    stats.dropped += 1;
+                    continue;
+                }
+                self.points.push([p.x, p.y, p.z]);
+                if let Some(i) = self.grid.index(p.x, p.y) {
+                    let road = mask.is_some_and(|m| m.data[v * w + u] >= 128);
+                    self.cells.push((i as u32, p.z as f32, road));
+                }
+            }
+        }
+        stats.scan = self.tree.insert_scan(&self.points, [origin.x, origin.y, origin.z], c.max_range_m, c.free_tail_m, false);
+        let lo = c.road_log_odds_hit as f32;
+        let clamp = c.road_log_odds_clamp as f32;
+        let amin = c.elevation_alpha_min as f32;
+        let has_mask = mask.is_some();
+        let mut rect = self.dirty;
+        for &(i, z, road) in &self.cells {
+            let i = i as usize;
+            let n = self.hits[i];
+            if n == 0 || self.elevation[i].is_nan() {
+                self.elevation[i] = z;
+            } else {
+                let a = (1.0 / (n as f32 + 1.0)).max(amin);
+                self.elevation[i] += a * (z - self.elevation[i]);
+            }
+            self.hits[i] = n.saturating_add(1);
+            if has_mask {
+                let r = &mut self.road_log_odds[i];
+                *r = (*r + if road { lo } else { -lo }).clamp(-clamp, clamp);
+            }
+            self.last_seen[i] = stamp as f32;
+            let (ix, iy) = (i % self.grid.width, i / self.grid.width);
+            rect = Some(match rect {
+                None => Rect { x0: ix, y0: iy, x1: ix + 1, y1: iy + 1 },
+                Some(r) => Rect { x0: r.x0.min(ix), y0: r.y0.min(iy), x1: r.x1.max(ix + 1), y1: r.y1.max(iy + 1) },
+            });
+        }
+        self.dirty = rect;
+        self.frames += 1;
+        stats.ms = t0.elapsed().as_secs_f64() * 1e3;
+        Ok(stats)
+    }
+
+    /// Height of the ground model at a point (bilinear over the coarse fit), None where unknown.
+    pub fn ground_at(&self, x: f64, y: f64) -> Option<f64> {
+        let g = &self.coarse;
+        let fx = (x - g.origin[0]) / g.resolution - 0.5;
+        let fy = (y - g.origin[1]) / g.resolution - 0.5;
+        let (x0, y0) = (fx.floor(), fy.floor());
+        let (tx, ty) = (fx - x0, fy - y0);
+        let (mut acc, mut wsum) = (0.0, 0.0);
+        for (dx, dy, wgt) in [(0, 0, (1.0 - tx) * (1.0 - ty)), (1, 0, tx * (1.0 - ty)), (0, 1, (1.0 - tx) * ty), (1, 1, tx * ty)] {
+            let (cx, cy) = (x0 as isize + dx, y0 as isize + dy);
+            if cx < 0 || cy < 0 || cx as usize >= g.width || cy as usize >= g.height {
+                continue;
+            }
+            let v = self.coarse_ground[cy as usize * g.width + cx as usize];
+            if v.is_finite() && wgt > 0.0 {
+                acc += wgt * v as f64;
+                wsum += wgt;
+            }
+        }
+        (wsum > 1e-9).then(|| acc / wsum)
+    }
+
+    /// Recompute the ground model, semantic grid and costmap where frames landed since the last
+    /// call; returns the indices of the cells whose semantic or cost value changed.
+    pub fn update_products(&mut self) -> Vec<u32> {
+        let Some(d) = self.dirty.take() else { return Vec::new() };
+        let c = self.cfg.clone();
+        let fpc = (c.ground.coarse_m / c.grid_resolution).round().max(1.0) as usize; // fine cells per coarse
+        let r = (c.ground.window_m / c.ground.coarse_m).round() as usize;
+        let (cw, ch) = (self.coarse.width, self.coarse.height);
+        // coarse cells touched, the band whose fit changes (+r), and the data it needs (+2r)
+        let touched = Rect { x0: d.x0 / fpc, y0: d.y0 / fpc, x1: (d.x1 + fpc - 1) / fpc, y1: (d.y1 + fpc - 1) / fpc };
+        let grow = |q: Rect, m: usize, w: usize, h: usize| Rect {
+            x0: q.x0.saturating_sub(m),
+            y0: q.y0.saturating_sub(m),
+            x1: (q.x1 + m).min(w),
+            y1: (q.y1 + m).min(h),
+        };
+        let band = grow(touched, r, cw, ch);
+        let data = grow(touched, 2 * r, cw, ch);
+        let (dw, dh) = (data.x1 - data.x0, data.y1 - data.y0);
+        let mut z = vec![0f32; dw * dh];
+        let mut w0 = vec![0f32; dw * dh];
+        let fw = self.grid.width;
+        for cy in 0..dh {
+            for cx in 0..dw {
+                let (gx, gy) = (data.x0 + cx, data.y0 + cy);
+                let (mut s, mut n) = (0f64, 0usize);
+                for fy in gy * fpc..((gy + 1) * fpc).min(self.grid.height) {
+                    for fx in gx * fpc..((gx + 1) * fpc).min(fw) {
+                        let k = fy * fw + fx;
+                        if self.hits[k] >= c.min_hits {
+                            s += self.elevation[k] as f64;
+                            n += 1;
+                        }
+                    }
+                }
+                if n > 0 {
+                    z[cy * dw + cx] = (s / n as f64) as f32;
+                    w0[cy * dw + cx] = n as f32 / (fpc * fpc) as f32;
+                }
+            }
+        }
+        let g = ground::fit(&z, &w0, dw, dh, &c.ground);
+        for gy in band.y0..band.y1 {
+            for gx in band.x0..band.x1 {
+                self.coarse_ground[gy * cw + gx] = g[(gy - data.y0) * dw + (gx - data.x0)];
+            }
+        }
+        // fine cells whose ground changed, and around them the inflation reach
+        let infl = (c.cost.inflation_radius_m / c.grid_resolution).ceil() as usize;
+        let fine = Rect { x0: band.x0 * fpc, y0: band.y0 * fpc, x1: (band.x1 * fpc).min(fw), y1: (band.y1 * fpc).min(self.grid.height) };
+        let outer = grow(fine, infl, fw, self.grid.height);
+        let (ow, oh) = (outer.x1 - outer.x0, outer.y1 - outer.y0);
+        let mut sem = vec![semantic::UNEXPLORED; ow * oh];
+        let mut base = vec![cost::UNKNOWN; ow * oh];
+        for oy in 0..oh {
+            for ox in 0..ow {
+                let (ix, iy) = (outer.x0 + ox, outer.y0 + oy);
+                let k = iy * fw + ix;
+                let in_fine = ix >= fine.x0 && ix < fine.x1 && iy >= fine.y0 && iy < fine.y1;
+                if !in_fine {
+                    // outside the band nothing changed: keep what is there
+                    sem[oy * ow + ox] = self.semantic[k];
+                    base[oy * ow + ox] = self.base_cost_of(k);
+                    continue;
+                }
+                let (x, y) = self.grid.center(ix, iy);
+                let gnd = self.ground_at(x, y);
+                self.ground[k] = gnd.map(|v| v as f32).unwrap_or(f32::NAN);
+                let (s, b) = self.classify(k, gnd);
+                sem[oy * ow + ox] = s;
+                base[oy * ow + ox] = b;
+            }
+        }
+        let mut changed = Vec::new();
+        let inflated = inflate(&base, ow, oh, &c.cost, c.grid_resolution);
+        for oy in 0..oh {
+            for ox in 0..ow {
+                let (ix, iy) = (outer.x0 + ox, outer.y0 + oy);
+                let k = iy * fw + ix;
+                let (s, cst) = (sem[oy * ow + ox], inflated[oy * ow + ox]);
+                if s != self.semantic[k] || cst != self.cost[k] {
+                    self.semantic[k] = s;
+                    self.cost[k] = cst;
+                    changed.push(k as u32);
+                }
+            }
+        }
+        if !changed.is_empty() {
+            self.revision += 1;
+        }
+        changed
+    }
+
+    /// Height above the ground model at cell k (None where unknown).
+    pub fn height_above_ground(&self, k: usize) -> Option<f64> {
+        let g = self.ground[k];
+        (self.hits[k] >= self.cfg.min_hits && g.is_finite()).then(|| (self.elevation[k] - g) as f64)
+    }
+
+    fn classify(&self, k: usize, gnd: Option<f64>) -> (i8, i8) {
+        let c = &self.cfg;
+        if self.hits[k] < c.min_hits {
+            return (semantic::UNEXPLORED, cost::UNKNOWN);
+        }
+        let hag = gnd.map(|g| self.elevation[k] as f64 - g).unwrap_or(0.0);
+        let road = self.road_log_odds[k] > 0.0;
+        let s = if hag > c.obstacle_height_m {
+            semantic::OBSTACLE
+        } else if hag > c.drift_height_m {
+            semantic::DRIFT
+        } else if road {
+            semantic::ROAD
+        } else {
+            semantic::GROUND
+        };
+        let cc = &c.cost;
+        let floor = if road { cc.road } else { cc.off_road } as f64;
+        let b = if hag >= cc.lethal_height_m {
+            cost::LETHAL
+        } else if hag > cc.raise_start_m {
+            let t = (hag - cc.raise_start_m) / (cc.lethal_height_m - cc.raise_start_m);
+            (floor + t * (90.0 - floor)).round() as i8
+        } else {
+            floor as i8
+        };
+        (s, b)
+    }
+
+    /// The base (uninflated) cost of a cell as it stands (for cells outside an update's band).
+    fn base_cost_of(&self, k: usize) -> i8 {
+        let g = self.ground[k];
+        self.classify(k, g.is_finite().then_some(g as f64)).1
+    }
+
+    /// Semantic label of the voxel holding `p`: None where the tree does not hold it occupied.
+    pub fn voxel_label(&self, p: [f64; 3]) -> Option<i8> {
+        if self.tree.occupied(p) != Some(true) {
+            return None;
+        }
+        let k = self.grid.index(p[0], p[1])?;
+        let g = self.ground[k];
+        let hag = if g.is_finite() { p[2] - g as f64 } else { 0.0 };
+        Some(if hag > self.cfg.obstacle_height_m {
+            semantic::OBSTACLE
+        } else if hag > self.cfg.drift_height_m {
+            semantic::DRIFT
+        } else if self.road_log_odds[k] > 0.0 {
+            semantic::ROAD
+        } else {
+            semantic::GROUND
+        })
+    }
+
+    /// Occupied voxels with their labels (for the labelled cloud of rviz).
+    pub fn labelled_voxels(&self) -> Vec<([f64; 3], i8)> {
+        self.tree
+            .leaves(true)
+            .into_iter()
+            .filter_map(|l| self.voxel_label([l.x, l.y, l.z]).map(|s| ([l.x, l.y, l.z], s)))
+            .collect()
+    }
+
+    /// The observed fraction of the grid inside the square [-half, half]^2.
+    pub fn observed_fraction(&self, half: f64) -> f64 {
+        let (mut n, mut seen) = (0usize, 0usize);
+        for k in 0..self.grid.len() {
+            let (x, y) = self.grid.center_of(k);
+            if x.abs() < half && y.abs() < half {
+                n += 1;
+                seen += (self.semantic[k] != semantic::UNEXPLORED) as usize;
+            }
+        }
+        seen as f64 / n.max(1) as f64
+    }
+}
+
+/// costmap_2d's inflation: lethal cells stay 100, cells within the inscribed radius of one get
+/// 99, then cost decays as 98 exp(-k (d - inscribed)) out to the inflation radius; a cell keeps
+/// its own cost where that is higher. Unknown cells stay unknown.
+pub fn inflate(base: &[i8], w: usize, h: usize, c: &CostConfig, res: f64) -> Vec<i8> {
+    let mut out = base.to_vec();
+    let rad = (c.inflation_radius_m / res).ceil() as isize;
+    let mut kernel = Vec::new();
+    for dy in -rad..=rad {
+        for dx in -rad..=rad {
+            let d = ((dx * dx + dy * dy) as f64).sqrt() * res;
+            if d > c.inflation_radius_m || (dx == 0 && dy == 0) {
+                continue;
+            }
+            let v = if d <= c.inscribed_radius_m {
+                cost::INSCRIBED
+            } else {
+                (98.0 * (-c.cost_scaling_factor * (d - c.inscribed_radius_m)).exp()).round() as i8
+            };
+            kernel.push((dx, dy, v));
+        }
+    }
+    for y in 0..h {
+        for x in 0..w {
+            if base[y * w + x] != cost::LETHAL {
+                continue;
+            }
+            for &(dx, dy, v) in &kernel {
+                let (xx, yy) = (x as isize + dx, y as isize + dy);
+                if xx < 0 || yy < 0 || xx >= w as isize || yy >= h as isize {
+                    continue;
+                }
+                let o = &mut out[yy as usize * w + xx as usize];
+                if *o != cost::UNKNOWN && *o < v {
+                    *o = v;
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A camera pose looking straight down from `height` above (x, y) (optical z = -z of odom),
+/// image x along odom x: for tests and benchmarks.
+pub fn nadir_camera(x: f64, y: f64, height: f64) -> Isometry3<f64> {
+    use nalgebra::{Rotation3, Translation3, UnitQuaternion, Vector3};
+    // optical x = odom x, optical y = odom -y, optical z = odom -z
+    let r = Rotation3::from_matrix_unchecked(nalgebra::Matrix3::new(1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, -1.0));
+    Isometry3::from_parts(Translation3::from(Vector3::new(x, y, height)), UnitQuaternion::from_rotation_matrix(&r))
+}
+
+/// Depth of a flat ground at z = 0 seen by `nadir_camera` at `height`, with a box of `bump`
+/// metres over a disc (for tests and benchmarks).
+pub fn synthetic_depth(cam: &PinholeCamera, height: f64, bump: Option<(f64, f64, f64, f64)>, pose: &Isometry3<f64>) -> DepthImage {
+    let mut d = DepthImage::new(cam.width, cam.height);
+    for v in 0..cam.height {
+        for u in 0..cam.width {
+            let ray = cam.ray(u as f64 + 0.5, v as f64 + 0.5);
+            let mut z = height;
+            if let Some((bx, by, r, bh)) = bump {
+                let p = pose * Point3::from(ray * (height - bh));
+                if (p.x - bx).powi(2) + (p.y - by).powi(2) < r * r {
+                    z = height - bh;
+                }
+            }
+            d.data[(v * cam.width + u) as usize] = z as f32;
+        }
+    }
+    d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    fn cam() -> PinholeCamera {
+        PinholeCamera::from_hfov(320, 240, 70.0)
+    }
+    fn small() -> MapperConfig {
+        MapperConfig { grid_half_m: 30.0, ..Default::default() }
+    }
+    #[test]
+    fn flat_ground_with_a_road_and_a_drift() {
+        let mut m = Mapper::new(small()).unwrap();
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let depth = synthetic_depth(&cam(), 25.0, Some((5.0, 4.0, 2.5, 0.8)), &pose);
+        // road: the band |y| < 2 m; the mask is taken from where each pixel lands
+        let mut mask = MonoImage::new(320, 240);
+        for v in 0..240u32 {
+            for u in 0..320u32 {
+                let p = pose * cam().back_project(u as f64 + 0.5, v as f64 + 0.5, depth.data[(v * 320 + u) as usize] as f64);
+                mask.data[(v * 320 + u) as usize] = if p.y.abs() < 2.0 { 255 } else { 0 };
+            }
+        }
+        for i in 0..3 {
+            let st = m.integrate(&depth, Some(&mask), &cam(), &pose, i as f64 * 0.1, &[]).unwrap();
+            assert_eq!(st.rays, 160 * 120);
+            assert_eq!(st.dropped, 0);
+        }
+        let changed = m.update_products();
+        assert!(!changed.is_empty());
+        fn at(m: &Mapper, x: f64, y: f64) -> i8 {
+            m.semantic[m.grid.index(x, y).unwrap()]
+        }
+        fn costat(m: &Mapper, x: f64, y: f64) -> i8 {
+            m.cost[m.grid.index(x, y).unwrap()]
+        }
+        assert_eq!(at(&m, -6.0, 0.3), semantic::ROAD);
+        assert_eq!(at(&m, -6.0, 6.0), semantic::GROUND);
+        assert_eq!(at(&m, 5.0, 4.0), semantic::DRIFT);
+        assert_eq!(at(&m, 0.0, 25.0), semantic::UNEXPLORED, "outside the view");
+        assert_eq!(costat(&m, -6.0, 0.3), 1);
+        assert_eq!(costat(&m, -6.0, 8.0), 40);
+        assert_eq!(costat(&m, 5.0, 4.0), cost::LETHAL);
+        assert_eq!(costat(&m, 5.0, 4.0 - 2.5 - 0.4), cost::INSCRIBED, "inflated by the UGV's radius");
+        assert_eq!(costat(&m, 0.0, 25.0), cost::UNKNOWN);
+        let g = m.ground_at(-6.0, 6.0).unwrap();
+        assert!(g.abs() < 0.05, "flat ground at 0, got {g}");
+        // voxels: the ground voxel is labelled, the drift top too, air is not occupied
+        assert_eq!(m.voxel_label([-6.0, 0.3, 0.05]), Some(semantic::ROAD));
+        assert_eq!(m.voxel_label([5.0, 4.0, 0.85]), Some(semantic::DRIFT));
+        assert_eq!(m.tree.occupied([-6.0, 0.3, 2.0]), Some(false), "free space ray-cast above the ground");
+        // nothing new: no change
+        assert!(m.update_products().is_empty());
+        // the drift grows into an obstacle-high mound: only cells there change
+        let depth2 = synthetic_depth(&cam(), 25.0, Some((5.0, 4.0, 2.5, 2.0)), &pose);
+        for i in 0..12 {
+            m.integrate(&depth2, Some(&mask), &cam(), &pose, 1.0 + i as f64 * 0.1, &[]).unwrap();
+        }
+        let changed = m.update_products();
+        assert_eq!(at(&m, 5.0, 4.0), semantic::OBSTACLE);
+        assert!(changed.len() < 2000, "changes stay local: {}", changed.len());
+        for &k in &changed {
+            let (x, y) = m.grid.center_of(k as usize);
+            assert!(((x - 5.0).powi(2) + (y - 4.0).powi(2)).sqrt() < 2.5 + 1.7, "change at ({x}, {y})");
+        }
+    }
+    #[test]
+    fn bad_frames_are_refused_and_near_returns_dropped() {
+        let mut m = Mapper::new(small()).unwrap();
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let mut depth = synthetic_depth(&cam(), 25.0, None, &pose);
+        let short = DepthImage { data: vec![1.0; 10], ..depth.clone() };
+        assert!(m.integrate(&short, None, &cam(), &pose, 0.0, &[]).is_err());
+        let mask = MonoImage::new(100, 100);
+        assert!(m.integrate(&depth, Some(&mask), &cam(), &pose, 0.0, &[]).is_err());
+        assert!(m.integrate(&depth, None, &PinholeCamera::from_hfov(64, 48, 70.0), &pose, 0.0, &[]).is_err());
+        assert!(m.integrate(&depth, None, &cam(), &pose, f64::NAN, &[]).is_err());
+        assert_eq!(m.frames, 0);
+        // NaN, inf, 0 and flake returns near the lens are dropped
+        depth.data[0] = f32::NAN;
+        depth.data[322] = f32::INFINITY;
+        depth.data[644] = 0.0;
+        for k in 2000..2600 {
+            depth.data[k] = 2.0;
+        }
+        let st = m.integrate(&depth, None, &cam(), &pose, 0.0, &[]).unwrap();
+        assert!(st.dropped >= 150, "dropped {}", st.dropped);
+        assert!(m.tree.occupied([0.0, 0.0, 23.0]) != Some(true));
+        // the UGV's disc is left out
+        let st2 = m.integrate(&depth, None, &cam(), &pose, 0.1, &[(0.0, 0.0, 1.5)]).unwrap();
+        assert!(st2.dropped > st.dropped + 100);
+    }
+    #[test]
+    fn inflation_as_costmap_2d() {
+        let (w, h) = (21, 21);
+        let mut base = vec![1i8; w * h];
+        base[10 * w + 10] = cost::LETHAL;
+        base[0] = cost::UNKNOWN;
+        let c = CostConfig::default();
+        let out = inflate(&base, w, h, &c, 0.25);
+        assert_eq!(out[10 * w + 10], 100);
+        assert_eq!(out[10 * w + 12], 99); // 0.5 m < inscribed 0.6
+        let d = 4.0 * 0.25;
+        let expect = (98.0 * (-3.0f64 * (d - 0.6)).exp()).round() as i8;
+        assert_eq!(out[10 * w + 14], expect);
+        assert_eq!(out[10 * w + 20], 1, "beyond the inflation radius");
+        assert_eq!(out[0], cost::UNKNOWN);
+    }
+}
