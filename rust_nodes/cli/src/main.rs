@@ -9,6 +9,7 @@ use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
 use std::path::{Path, PathBuf};
 
 mod eval_ekf;
+mod eval_map;
 mod eval_seg;
 mod eval_track;
 mod report;
@@ -207,6 +208,39 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// Mapping with frontier exploration: the UAV explores each seeded 200 m x 200 m world, the
+    /// mapper integrates its camera; the semantic grid is scored against the ground truth.
+    Map {
+        #[arg(long, default_value = "1..4")]
+        seeds: String,
+        /// Longest flight (s); a run ends when no frontier is left.
+        #[arg(long, default_value_t = 1200.0)]
+        max_flight: f64,
+        /// Road mask: unet (the shipped model), truth (the simulator's) or none.
+        #[arg(long, default_value = "unet")]
+        mask: String,
+        /// ONNX model for --mask unet (default: models/road_unet.onnx).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Camera pose: ekf (the EKF on the simulated IMU/GPS) or truth.
+        #[arg(long, default_value = "ekf")]
+        camera_pose: String,
+        /// Frames integrated per second (the camera gives 10).
+        #[arg(long, default_value_t = 2.0)]
+        map_rate: f64,
+        #[arg(long, default_value = "clear")]
+        weather: String,
+        /// Mapper parameters (YAML as mapper_node's); default: config/mapper.yaml's values.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Write the first run's semantic grid beside the truth (PNG).
+        #[arg(long)]
+        examples: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// The EKF on simulated flights (IMU 100 Hz + GPS 5 Hz, default noise) against ground truth;
     /// each seed also flies the gps_outage scenario (10 s without GPS at 40 s).
     Ekf {
@@ -259,6 +293,22 @@ enum BenchCmd {
     /// UGV detection + depth pose per frame (tracker_node's per-frame work): median and p90 ms,
     /// model only and end to end. (--model default: models/ugv_yolov5n.onnx)
     Track(BenchModelArgs),
+    /// One 320x240 depth frame into the map on one core: the mapper's integration (decimated,
+    /// ray-cast) beside liboctomap's own insertPointCloud on the full and the decimated cloud.
+    Map {
+        #[arg(long, default_value_t = 200)]
+        frames: u32,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Time between the frames (s): 0.1 is every frame of the 10 Hz camera (mapper_node),
+        /// 0.5 what `eval map` integrates.
+        #[arg(long, default_value_t = 0.1)]
+        spacing: f64,
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// RGB-D rendering speed on one core (frames per second).
     Render {
         #[arg(long, default_value_t = 1)]
@@ -440,6 +490,49 @@ fn main() -> Result<()> {
                 }
                 println!("horizontal RMS: EKF {:.3} m, GPS {:.3} m; 10 s GPS outage: max error {:.3} m (growth {:.3} m)",
                     r["rms_horizontal_m"].as_f64().unwrap(), r["gps_rms_horizontal_m"].as_f64().unwrap(), r["outage_max_error_m"].as_f64().unwrap(), r["outage_error_growth_m"].as_f64().unwrap());
+            }
+        }
+        Cmd::Eval(EvalCmd::Map { seeds: s, max_flight, mask, model, threads, camera_pose, map_rate, weather, config, examples, json }) => {
+            let ekf = match camera_pose.as_str() {
+                "ekf" => true,
+                "truth" => false,
+                other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
+            };
+            let file: snow_map::NodeConfig = match config {
+                Some(p) => snow_common::config::load_yaml(&p)?,
+                None => Default::default(),
+            };
+            let model = model.unwrap_or_else(snow_seg::unet::default_model);
+            let opt = eval_map::MapEval { max_flight_s: max_flight, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, weather: &weather, mapper: file.mapper, explore: file.explore, examples: examples.as_deref() };
+            let r = eval_map::eval(&seeds(&s)?, &opt, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("mapping with frontier exploration, {} runs (mask {}, camera pose {}, {} frames/s)", r["n_runs"], mask, camera_pose, map_rate);
+                for run in r["runs"].as_array().unwrap() {
+                    println!("  seed {:>4}: road coverage {:.3}, road IoU {:.3} (world {:.3}), drift recall {:.3}, flight {:.0} s{}",
+                        run["seed"], run["road_coverage"].as_f64().unwrap_or(f64::NAN), run["grid_road_iou"].as_f64().unwrap_or(f64::NAN),
+                        run["grid_road_iou_world"].as_f64().unwrap_or(f64::NAN), run["drift_recall"].as_f64().unwrap_or(f64::NAN),
+                        run["flight_time_s"].as_f64().unwrap_or(f64::NAN), if run["explored"].as_bool() == Some(true) { "" } else { " (not finished)" });
+                }
+                println!("mean: road coverage {:.3}, road IoU {:.3}, drift recall {:.3}, flight {:.0} s; {:.1} ms/frame integration, {:.1} ms grid update",
+                    r["road_coverage"].as_f64().unwrap_or(f64::NAN), r["grid_road_iou"].as_f64().unwrap_or(f64::NAN), r["drift_recall"].as_f64().unwrap_or(f64::NAN),
+                    r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
+            }
+        }
+        Cmd::Bench(BenchCmd::Map { frames, seed, spacing, config, json }) => {
+            let file: snow_map::NodeConfig = match config {
+                Some(p) => snow_common::config::load_yaml(&p)?,
+                None => Default::default(),
+            };
+            let r = eval_map::bench(frames, &file.mapper, seed, spacing)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("one {}x{} depth frame into the map, one core, median of {} frames:", r["width"], r["height"], frames);
+                println!("  mapper (decimation {}, {} rays, free space over the last {} m): {:.1} ms (p90 {:.1})", r["decimation"], r["rays_ours"], r["free_tail_m"], r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_p90"].as_f64().unwrap());
+                println!("  liboctomap insertPointCloud, full cloud ({} rays): {:.1} ms; discretized: {:.1} ms; decimated cloud: {:.1} ms",
+                    r["rays_full"], r["insert_point_cloud_full_ms"].as_f64().unwrap(), r["insert_point_cloud_full_discretized_ms"].as_f64().unwrap(), r["insert_point_cloud_decimated_ms"].as_f64().unwrap());
             }
         }
         Cmd::Bench(BenchCmd::Ekf { cycles, json }) => {

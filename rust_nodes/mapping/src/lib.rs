@@ -1,6 +1,57 @@
-//! Semantic mapping (see README.md).
+//! Semantic mapping from the UAV (see README.md): the road mask on the depth cloud into an
+//! OctoMap (Debian's liboctomap through a C shim), the 2D layers and grids made from it, and
+//! frontier exploration. No ROS here: mapper_node and explorer_node are the thin adapters.
+pub mod frontier;
 pub mod ground;
 pub mod mapper;
 pub mod octree;
 
+pub use frontier::{ExploreConfig, Explorer};
 pub use mapper::{Mapper, MapperConfig};
+use serde::{Deserialize, Serialize};
+
+/// config/mapper.yaml: the mapper, the explorer, and the nodes' own settings.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct NodeConfig {
+    pub mapper: MapperConfig,
+    pub explore: ExploreConfig,
+    pub node: NodeSettings,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct NodeSettings {
+    /// Grids recomputed and changes published at this rate (Hz).
+    pub update_rate_hz: f64,
+    /// Whole grids (/map/semantic_grid, /map/costmap) are re-published this often (s); between
+    /// them only /map/updates carries the changed cells.
+    pub full_grid_period_s: f64,
+    /// The labelled OctoMap cloud for rviz, this often (s; 0 = never).
+    pub cloud_period_s: f64,
+    /// Returns within this radius of the tracked UGV (/ugv/odometry) are left out (m; 0 = off).
+    pub ugv_exclusion_radius_m: f64,
+    /// Tracks older than this are not used for the exclusion (s).
+    pub ugv_track_timeout_s: f64,
+    /// Depth and mask are paired by stamp within this (s).
+    pub sync_slop_s: f64,
+    /// The OctoMap is written here (.bt) on shutdown and on the ~save service... ("" = never).
+    pub save_path: String,
+    /// Explorer: a new goal is chosen at this rate (Hz).
+    pub explore_rate_hz: f64,
+}
+
+impl Default for NodeSettings {
+    fn default() -> Self {
+        NodeSettings {
+            update_rate_hz: 2.0,
+            full_grid_period_s: 5.0,
+            cloud_period_s: 2.0,
+            ugv_exclusion_radius_m: 1.6,
+            ugv_track_timeout_s: 1.0,
+            sync_slop_s: 0.005,
+            save_path: String::new(),
+            explore_rate_hz: 1.0,
+        }
+    }
+}

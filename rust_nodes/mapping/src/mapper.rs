@@ -79,6 +79,9 @@ pub struct MapperConfig {
     pub min_range_m: f64,
     /// Free space is ray-cast over the last free_tail_m of each ray (m; <= 0: the whole ray).
     pub free_tail_m: f64,
+    /// OctoMap's lazy evaluation: inner nodes are brought up to date only before the tree is
+    /// written or published (`Mapper::finish_tree`), not on every voxel update.
+    pub lazy_eval: bool,
     /// Use every n-th pixel in both directions (2: 160 x 120 rays from 320 x 240).
     pub decimation: usize,
     /// The 2D grids: square of this half-width about the odom origin, at grid_resolution.
@@ -105,7 +108,8 @@ impl Default for MapperConfig {
             sensor_model: SensorModel::default(),
             max_range_m: 60.0,
             min_range_m: 8.0,
-            free_tail_m: 4.0,
+            free_tail_m: 1.2,
+            lazy_eval: true,
             decimation: 2,
             grid_half_m: 110.0,
             grid_resolution: 0.25,
@@ -127,7 +131,9 @@ pub struct FrameStats {
     pub rays: usize,
     pub dropped: usize,
     pub scan: ScanStats,
+    /// Whole integration, and the OctoMap part of it (ms).
     pub ms: f64,
+    pub octree_ms: f64,
 }
 
 /// A disc (x, y, radius) in odom whose returns are left out (the UGV, from its track).
@@ -251,7 +257,9 @@ impl Mapper {
                 }
             }
         }
-        stats.scan = self.tree.insert_scan(&self.points, [origin.x, origin.y, origin.z], c.max_range_m, c.free_tail_m, false);
+        let t1 = Instant::now();
+        stats.scan = self.tree.insert_scan(&self.points, [origin.x, origin.y, origin.z], c.max_range_m, c.free_tail_m, c.lazy_eval);
+        stats.octree_ms = t1.elapsed().as_secs_f64() * 1e3;
         let lo = c.road_log_odds_hit as f32;
         let clamp = c.road_log_odds_clamp as f32;
         let amin = c.elevation_alpha_min as f32;
@@ -282,6 +290,15 @@ impl Mapper {
         self.frames += 1;
         stats.ms = t0.elapsed().as_secs_f64() * 1e3;
         Ok(stats)
+    }
+
+    /// Bring the tree's inner nodes up to date (after lazy updates) and prune it: before writing
+    /// the .bt or publishing the tree.
+    pub fn finish_tree(&mut self) {
+        if self.cfg.lazy_eval {
+            self.tree.update_inner_occupancy();
+        }
+        self.tree.prune();
     }
 
     /// Height of the ground model at a point (bilinear over the coarse fit), None where unknown.
@@ -601,7 +618,7 @@ mod tests {
         // voxels: the ground voxel is labelled, the drift top too, air is not occupied
         assert_eq!(m.voxel_label([-6.0, 0.3, 0.05]), Some(semantic::ROAD));
         assert_eq!(m.voxel_label([5.0, 4.0, 0.85]), Some(semantic::DRIFT));
-        assert_eq!(m.tree.occupied([-6.0, 0.3, 2.0]), Some(false), "free space ray-cast above the ground");
+        assert_eq!(m.tree.occupied([-6.0, 0.3, 0.8]), Some(false), "free space ray-cast above the ground");
         // nothing new: no change
         assert!(m.update_products().is_empty());
         // the drift grows into an obstacle-high mound: only cells there change
