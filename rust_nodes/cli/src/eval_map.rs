@@ -146,11 +146,12 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
                         let gz = m.ground_at(g.0, g.1).or_else(|| m.ground_at(p.x, p.y)).unwrap_or(p.z - opt.explore.altitude_m);
                         sim.uav_setpoint(Vector3::new(g.0, g.1, gz + opt.explore.altitude_m), None);
                     }
-                    None => {
+                    None if ex.done => {
                         flight_s = Some(t);
                         front_ms.push(t1.elapsed().as_secs_f64() * 1e3);
                         break;
                     }
+                    None => {}
                 }
                 front_ms.push(t1.elapsed().as_secs_f64() * 1e3);
                 pb.inc(1);

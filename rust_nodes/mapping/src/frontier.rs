@@ -146,7 +146,8 @@ impl Explorer {
             .collect();
         if fr.is_empty() {
             self.goal = None;
-            self.done = true;
+            // nothing mapped yet is not "explored": wait for the first frames
+            self.done = sem.iter().any(|&v| v != semantic::UNEXPLORED);
             return None;
         }
         self.done = false;
@@ -227,6 +228,10 @@ mod tests {
         e2.update(&s, &g, (-5.0, 0.0), 8.0);
         assert_eq!(e2.update(&s, &g, (-4.0, 0.0), 15.0), Some(a));
         assert!(e2.blacklist.is_empty());
+        // nothing mapped yet: no goal, not done
+        let mut e3 = Explorer::new(e.cfg.clone());
+        assert_eq!(e3.update(&sem(&g, |_, _| false), &g, (0.0, 0.0), 0.0), None);
+        assert!(!e3.done);
         // all explored: done
         let full = sem(&g, |_, _| true);
         assert_eq!(e2.update(&full, &g, (0.0, 0.0), 20.0), None);

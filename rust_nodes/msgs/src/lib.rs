@@ -3,6 +3,7 @@
 //! I/O (a rosbag v2.0 writer; reading through the `rosbag` crate with truncation checks).
 pub mod bag;
 pub mod convert;
+pub mod sync;
 pub mod tf;
 
 /// Generated message types, one module per ROS package (`msg::sensor_msgs::Image`, ...).
@@ -15,6 +16,8 @@ rosrust::rosmsg_include!(
     sensor_msgs / Imu,
     sensor_msgs / NavSatFix,
     sensor_msgs / NavSatStatus,
+    sensor_msgs / PointCloud2,
+    sensor_msgs / PointField,
     geometry_msgs / PoseStamped,
     geometry_msgs / PointStamped,
     geometry_msgs / Twist,
@@ -22,11 +25,13 @@ rosrust::rosmsg_include!(
     nav_msgs / Odometry,
     nav_msgs / Path,
     nav_msgs / OccupancyGrid,
+    nav_msgs / MapMetaData,
     tf2_msgs / TFMessage,
     rosgraph_msgs / Clock,
     snow_nav_msgs / DriftEvent,
     snow_nav_msgs / DriftArray,
-    snow_nav_msgs / UgvStatus
+    snow_nav_msgs / UgvStatus,
+    snow_nav_msgs / MapUpdate
 );
 }
 

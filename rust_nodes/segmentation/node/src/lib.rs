@@ -2,6 +2,7 @@
 //! incoming image, drop what is bad or out of order, run the segmenter (the U-Net or the Otsu
 //! baseline), build the mask message with the input's header and size, and the debug overlay.
 use snow_common::{MonoImage, RgbImage};
+use snow_msgs::sync::{StampError, StampGuard};
 use snow_msgs::convert::{mono_to_msg, rgb_from_msg, rgb_to_msg, ImageError};
 use snow_msgs::msg::sensor_msgs::Image;
 use snow_seg::otsu::{segment, Polarity};
@@ -82,13 +83,12 @@ pub struct Output {
 
 pub struct SegFilter<S> {
     pub segmenter: S,
-    last_ns: Option<u64>,
+    stamps: StampGuard,
 }
 
 pub type OtsuFilter = SegFilter<Otsu>;
 
-/// Stamps further back than this (2 s) from the last frame restart the filter's clock.
-pub const TIME_JUMP_BACK_NS: u64 = 2_000_000_000;
+pub use snow_msgs::sync::TIME_JUMP_BACK_NS;
 
 impl OtsuFilter {
     pub fn otsu(polarity: Polarity) -> Self {
@@ -98,7 +98,7 @@ impl OtsuFilter {
 
 impl<S: Segmenter> SegFilter<S> {
     pub fn new(segmenter: S) -> Self {
-        SegFilter { segmenter, last_ns: None }
+        SegFilter { segmenter, stamps: StampGuard::default() }
     }
 
     pub fn process(&mut self, msg: &Image) -> Result<Image, Drop> {
@@ -108,19 +108,16 @@ impl<S: Segmenter> SegFilter<S> {
     pub fn process_full(&mut self, msg: &Image) -> Result<Output, Drop> {
         let t0 = Instant::now();
         let ns = msg.header.stamp.nanos() as u64;
-        if ns == 0 {
-            return Err(Drop::ZeroStamp);
-        }
-        if let Some(last) = self.last_ns {
-            // a jump back of more than TIME_JUMP_BACK_NS is a restart of time (a bag played
-            // again, a simulator reset), not a late frame: start over from it
-            if ns <= last && last - ns <= TIME_JUMP_BACK_NS {
-                return Err(Drop::OutOfOrder { stamp_ns: ns, last_ns: last });
-            }
+        // a jump back of more than TIME_JUMP_BACK_NS is a restart of time (a bag played
+        // again, a simulator reset), not a late frame: start over from it
+        match self.stamps.check(ns) {
+            Err(StampError::Zero) => return Err(Drop::ZeroStamp),
+            Err(StampError::OutOfOrder { stamp_ns, last_ns }) => return Err(Drop::OutOfOrder { stamp_ns, last_ns }),
+            Ok(_) => {}
         }
         let rgb = rgb_from_msg(msg).map_err(Drop::BadImage)?;
         let (mask, model_ms) = self.segmenter.segment(&rgb).map_err(Drop::Segmenter)?;
-        self.last_ns = Some(ns);
+        self.stamps.accept(ns);
         let mask = mono_to_msg(&mask, msg.header.clone());
         Ok(Output { mask, rgb, timing: Timing { model_ms, total_ms: t0.elapsed().as_secs_f64() * 1e3 } })
     }

@@ -9,11 +9,11 @@ use snow_msgs::msg::geometry_msgs::{Pose, PoseWithCovariance, TransformStamped, 
 use snow_msgs::msg::nav_msgs::Odometry;
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
 use snow_msgs::msg::std_msgs::Header;
+use snow_msgs::sync::{Pairer, StampCheck, StampError, StampGuard};
 use snow_msgs::tf::{TfBuffer, TfError};
 use snow_track::filter::{FixOutcome, Track, TrackConfig, TrackState};
 use snow_track::pose::{PoseConfig, PoseError};
 use snow_track::{best_detection, observe, Detection, Detector, Observation};
-use std::collections::VecDeque;
 use std::fmt;
 use std::time::Instant;
 
@@ -63,8 +63,8 @@ pub enum Drop {
     SizeMismatch(String),
     NoCameraInfo,
     BadCameraInfo(String),
-    ZeroStamp,
-    OutOfOrder { stamp_ns: u64, last_ns: u64 },
+    /// Zero, late or repeated stamp.
+    Stamp(StampError),
     Tf(TfError),
     Detector(String),
 }
@@ -76,10 +76,7 @@ impl fmt::Display for Drop {
             Drop::SizeMismatch(s) => write!(f, "dropping frame: {s}"),
             Drop::NoCameraInfo => write!(f, "dropping frame: no camera_info yet"),
             Drop::BadCameraInfo(s) => write!(f, "ignoring camera_info: {s}"),
-            Drop::ZeroStamp => write!(f, "dropping frame with a zero stamp"),
-            Drop::OutOfOrder { stamp_ns, last_ns } => {
-                write!(f, "dropping frame stamped {:.3} s: not newer than the last one ({:.3} s)", *stamp_ns as f64 * 1e-9, *last_ns as f64 * 1e-9)
-            }
+            Drop::Stamp(e) => write!(f, "{e}"),
             Drop::Tf(e) => write!(f, "dropping frame: {e}"),
             Drop::Detector(e) => write!(f, "dropping frame: detector failed: {e}"),
         }
@@ -102,18 +99,14 @@ pub struct FrameResult {
     pub ms: f64,
 }
 
-/// Frames further back than this restart the tracker (a bag played again).
-pub const TIME_JUMP_BACK_NS: u64 = 2_000_000_000;
-
 pub struct Tracker {
     pub params: TrackerParams,
     pub detector: Detector,
     pub tf: TfBuffer,
     pub track: Track,
     cam: Option<(PinholeCamera, String)>,
-    rgb: VecDeque<Image>,
-    depth: VecDeque<Image>,
-    last_ns: Option<u64>,
+    pairs: Pairer,
+    stamps: StampGuard,
     /// Ground height under the UGV at the last fix (odom z).
     ground_z: f64,
 }
@@ -127,7 +120,7 @@ impl Tracker {
         let mut detector = detector;
         detector.nms.conf = params.conf;
         detector.nms.iou = params.iou;
-        Tracker { track: Track::new(params.track), params, detector, tf: TfBuffer::new(), cam: None, rgb: VecDeque::new(), depth: VecDeque::new(), last_ns: None, ground_z: 0.0 }
+        Tracker { track: Track::new(params.track), pairs: Pairer::new(params.sync_slop), params, detector, tf: TfBuffer::new(), cam: None, stamps: StampGuard::default(), ground_z: 0.0 }
     }
 
     pub fn on_camera_info(&mut self, m: &CameraInfo) -> Result<(), Drop> {
@@ -139,42 +132,20 @@ impl Tracker {
     /// Queue an image; returns the newest RGB-depth pair whose stamps match (older unmatched
     /// ones are discarded: only the newest frame is worth processing).
     pub fn push(&mut self, msg: Image, is_depth: bool) -> Option<(Image, Image)> {
-        let q = if is_depth { &mut self.depth } else { &mut self.rgb };
-        q.push_back(msg);
-        while q.len() > 8 {
-            q.pop_front();
-        }
-        let slop = (self.params.sync_slop * 1e9) as i64;
-        let mut best: Option<(usize, usize)> = None;
-        for (i, r) in self.rgb.iter().enumerate() {
-            for (j, d) in self.depth.iter().enumerate() {
-                if (stamp_ns(&r.header) as i64 - stamp_ns(&d.header) as i64).abs() <= slop {
-                    best = Some((i, j));
-                }
-            }
-        }
-        let (i, j) = best?;
-        let r = self.rgb.drain(..=i).last().unwrap();
-        let d = self.depth.drain(..=j).last().unwrap();
-        Some((r, d))
+        self.pairs.push(msg, is_depth)
     }
 
     pub fn process(&mut self, rgb_msg: &Image, depth_msg: &Image) -> Result<FrameResult, Drop> {
         let t0 = Instant::now();
         let ns = stamp_ns(&rgb_msg.header);
-        if ns == 0 {
-            return Err(Drop::ZeroStamp);
-        }
-        if let Some(last) = self.last_ns {
-            if ns <= last {
-                if last - ns <= TIME_JUMP_BACK_NS {
-                    return Err(Drop::OutOfOrder { stamp_ns: ns, last_ns: last });
-                }
+        match self.stamps.check(ns) {
+            Err(e) => return Err(Drop::Stamp(e)),
+            Ok(StampCheck::Restarted) => {
                 // time restarted: forget the track and TF history
                 self.track = Track::new(self.params.track);
                 self.tf.clear_dynamic();
-                self.last_ns = None;
             }
+            Ok(StampCheck::InOrder) => {}
         }
         let (cam, cam_frame) = self.cam.clone().ok_or(Drop::NoCameraInfo)?;
         let rgb = rgb_from_msg(rgb_msg).map_err(|e| Drop::BadImage("rgb", e))?;
@@ -184,7 +155,7 @@ impl Tracker {
         }
         let odom_from_optical = self.camera_pose(&rgb_msg.header, &cam_frame)?;
         let dets = self.detector.detect(&rgb).map_err(Drop::Detector)?;
-        self.last_ns = Some(ns);
+        self.stamps.accept(ns);
         let t = ns as f64 * 1e-9;
         let detection = best_detection(&dets);
         let observation = detection.map(|d| observe(&d, &depth, Some(&rgb), &cam, &odom_from_optical, &self.params.pose));
@@ -380,7 +351,7 @@ mod tests {
         let (r_big, d_big) = frame(1_000_000_000, 64, 48);
         assert!(matches!(t.process(&r_big, &d_big), Err(Drop::SizeMismatch(_))));
         let (r0, d0) = frame(0, 32, 24);
-        assert_eq!(t.process(&r0, &d0).unwrap_err(), Drop::ZeroStamp);
+        assert_eq!(t.process(&r0, &d0).unwrap_err(), Drop::Stamp(StampError::Zero));
         // TF: far outside the EKF's history
         let (r_late, d_late) = frame(60_000_000_000, 32, 24);
         assert!(matches!(t.process(&r_late, &d_late), Err(Drop::Tf(_))));
@@ -388,7 +359,7 @@ mod tests {
         let res = t.process(&r, &d).unwrap();
         assert!(res.detection.is_none() && res.state.is_none());
         let (r_old, d_old) = frame(900_000_000, 32, 24);
-        assert!(matches!(t.process(&r_old, &d_old), Err(Drop::OutOfOrder { .. })));
+        assert!(matches!(t.process(&r_old, &d_old), Err(Drop::Stamp(StampError::OutOfOrder { .. }))));
         let (r_next, d_next) = frame(1_500_000_000, 32, 24);
         assert!(t.process(&r_next, &d_next).is_ok());
     }

@@ -37,10 +37,10 @@ fn log_drop(e: &Drop) {
         Drop::BadCameraInfo(_) => {
             ros_err_throttle!(2.0, "{e}");
         }
-        Drop::ZeroStamp => {
+        Drop::Stamp(snow_msgs::sync::StampError::Zero) => {
             ros_err_throttle!(2.0, "{e}");
         }
-        Drop::OutOfOrder { .. } => {
+        Drop::Stamp(snow_msgs::sync::StampError::OutOfOrder { .. }) => {
             ros_warn_throttle!(2.0, "{e}");
         }
         Drop::Tf(_) => {
