@@ -1,8 +1,8 @@
 # snow_sim scenario configuration: every field with its default (`snow_nav sim config` prints
 # this). Pass a copy with your changes as sim.launch's config:=FILE (fields left out keep
 # their defaults). Units: metres, seconds, radians unless a name says _deg or _hz.
-# Named scenarios (scenario:=static | gps_outage | track) change forming_drifts / gps.outages /
-# track_course.
+# Named scenarios (scenario:=static | gps_outage | track | survey) change forming_drifts /
+# gps.outages / track_course / road_survey and the drift timing.
 name: default
 weather: clear
 duration_s: 120.0
@@ -97,3 +97,4 @@ ugv_route:
 - 0.15
 - 0.75
 track_course: false
+road_survey: false

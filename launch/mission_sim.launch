@@ -8,6 +8,7 @@
   <arg name="duration" default="60"/>
   <arg name="weather" default="clear"/>
   <arg name="bag" default="$(env HOME)/.ros/snow_mission.bag"/>
+  <arg name="octomap" default="$(env HOME)/.ros/snow_mission.bt"/>
   <include file="$(find snow_nav)/launch/sim.launch">
     <arg name="seed" value="$(arg seed)"/>
     <arg name="duration" value="$(arg duration)"/>
@@ -23,4 +24,7 @@
   <include file="$(find snow_nav)/launch/otsu.launch"/>
   <include file="$(find snow_nav)/launch/ekf.launch"/>
   <include file="$(find snow_nav)/launch/tracker.launch"/>
+  <include file="$(find snow_nav)/launch/mapper.launch">
+    <arg name="save_path" value="$(arg octomap)"/>
+  </include>
 </launch>

@@ -3,7 +3,7 @@
        roslaunch snow_nav sim.launch seed:=3 weather:=heavy_snow rate:=2
        Rates: camera 10 Hz (rgb, depth, camera_info), IMU 100 Hz, GPS 5 Hz, /clock 100 Hz. -->
   <arg name="seed" default="1"/>
-  <arg name="scenario" default="default"/>   <!-- default | static | gps_outage | track (UGV drives the road, UAV above it) -->
+  <arg name="scenario" default="default"/>   <!-- default | static | gps_outage | track (UGV drives the road, UAV above it) | survey (UAV flies the road, drifts form early) -->
   <arg name="weather" default="clear"/>      <!-- clear overcast low_sun overexposed snowfall heavy_snow whiteout mixed -->
   <arg name="rate" default="1.0"/>           <!-- sim seconds per wall second; 0 = as fast as possible -->
   <arg name="duration" default="0"/>         <!-- s; 0 = the scenario's (120 s) -->

@@ -32,27 +32,38 @@ pub struct MapEval<'a> {
     pub examples: Option<&'a Path>,
 }
 
-/// Truth per grid cell: road (drift-free), drift depth (m), inside the world.
+/// Truth per grid cell: road (not under a drift deeper than DRIFT_COVER_M at the time the
+/// mapper last saw the cell, or at the end where it never did), inside the world.
 struct Truth {
     road: Vec<bool>,
     inside: Vec<bool>,
 }
 
-fn truth(world: &World, grid: &GridSpec) -> Truth {
+/// The road network at the start (drifts present from the start count; the forming ones not yet).
+fn road_at_start(world: &World, grid: &GridSpec) -> Vec<bool> {
+    (0..grid.len()).map(|k| { let (x, y) = grid.center_of(k); world.contains(x, y) && world.is_road(x, y) }).collect()
+}
+
+fn truth(world: &World, grid: &GridSpec, start_road: &[bool], last_seen: &[f32], offset: f64, end_t: f64) -> Truth {
     let mut road = vec![false; grid.len()];
     let mut inside = vec![false; grid.len()];
     for k in 0..grid.len() {
         let (x, y) = grid.center_of(k);
         if world.contains(x, y) {
             inside[k] = true;
-            road[k] = world.is_road(x, y);
+            let t = if last_seen[k].is_finite() { last_seen[k] as f64 - offset } else { end_t };
+            road[k] = start_road[k] && forming_depth_at(world, x, y, t) < snow_sim::world::DRIFT_COVER_M as f64;
         }
     }
     Truth { road, inside }
 }
 
-/// Drift depth at (x, y) as it was at time t (every drift's height then; trees and rocks are
-/// not drifts).
+/// Depth of the drifts that form during the run at (x, y), as it was at time t.
+fn forming_depth_at(world: &World, x: f64, y: f64, t: f64) -> f64 {
+    world.drifts.iter().filter(|d| !d.is_initial()).map(|d| d.height_at(t) * d.shape(x, y)).sum()
+}
+
+/// Depth of all drifts at (x, y) at time t (trees and rocks are not drifts).
 fn drift_depth_at(world: &World, x: f64, y: f64, t: f64) -> f64 {
     if world.drift_depth(x, y) <= 0.0 {
         return 0.0;
@@ -79,13 +90,14 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
         let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default());
         let mut m = Mapper::new(opt.mapper.clone()).map_err(anyhow::Error::msg)?;
         let mut ex = Explorer::new(opt.explore.clone());
-        let tr = truth(&sim.world, &m.grid);
-        let road_cells: Vec<usize> = (0..m.grid.len()).filter(|&k| tr.road[k]).collect();
+        let start_road = road_at_start(&sim.world, &m.grid);
+        let road_cells: Vec<usize> = (0..m.grid.len()).filter(|&k| start_road[k]).collect();
         let (mut next_map, mut next_plan) = (0.0, 0.0);
         let (mut t95, mut flight_s) = (None, None);
         let mut path: Vec<(f64, f64)> = Vec::new();
         let mut dist = 0.0;
         let mut last_p = sim.uav.state.p;
+        let mut hold_z: Option<f64> = None;
         while sim.time() < opt.max_flight_s {
             // render only the frames that will be mapped
             sim.set_render(sim.time() + 0.1 + 1e-9 >= next_map);
@@ -143,8 +155,9 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
                 let t1 = Instant::now();
                 match ex.update(&m.semantic, &m.grid, (p.x, p.y), t) {
                     Some(g) => {
-                        let gz = m.ground_at(g.0, g.1).or_else(|| m.ground_at(p.x, p.y)).unwrap_or(p.z - opt.explore.altitude_m);
-                        sim.uav_setpoint(Vector3::new(g.0, g.1, gz + opt.explore.altitude_m), None);
+                        // explorer_node holds the altitude the UAV had when exploration started
+                        let z = *hold_z.get_or_insert(p.z);
+                        sim.uav_setpoint(Vector3::new(g.0, g.1, z), None);
                     }
                     None if ex.done => {
                         flight_s = Some(t);
@@ -159,10 +172,12 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
         }
         m.update_products();
         let end_t = sim.time();
+        let tr = truth(&sim.world, &m.grid, &start_road, &m.last_seen, sim.cfg.time_offset_s, end_t);
         // scores over the world
         let (mut inter, mut uni, mut inter_w, mut uni_w) = (0usize, 0usize, 0usize, 0usize);
         let (mut seen_road, mut drift_n, mut drift_hit, mut drift_marked, mut drift_marked_ok) = (0usize, 0usize, 0usize, 0usize, 0usize);
         let mut observed = 0usize;
+        let mut missed = [0usize; 3]; // road taken for: ground, drift, obstacle
         let inside_n = tr.inside.iter().filter(|&&b| b).count();
         for k in 0..m.grid.len() {
             if !tr.inside[k] {
@@ -173,10 +188,17 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
             let pr = s == semantic::ROAD;
             let gt = tr.road[k];
             observed += obs as usize;
+            if obs && gt && !pr {
+                match s {
+                    semantic::GROUND => missed[0] += 1,
+                    semantic::DRIFT => missed[1] += 1,
+                    _ => missed[2] += 1,
+                }
+            }
             if obs {
                 inter += (pr && gt) as usize;
                 uni += (pr || gt) as usize;
-                seen_road += gt as usize;
+                seen_road += start_road[k] as usize;
             }
             inter_w += (pr && gt) as usize;
             uni_w += (pr || gt) as usize;
@@ -212,6 +234,8 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
             "time_to_95_road_s": t95, "distance_m": dist,
             "frames": m.frames, "octree_nodes": m.tree.size(), "octree_mb": m.tree.memory_bytes() as f64 / 1e6,
             "blacklisted": ex.blacklist.len(),
+            "road_missed_as": {"ground": missed[0], "drift": missed[1], "obstacle": missed[2]},
+            "road_false_cells": uni - inter - missed.iter().sum::<usize>(),
         }));
     }
     pb.finish_and_clear();
@@ -246,9 +270,9 @@ fn picture(m: &Mapper, tr: &Truth, path: &[(f64, f64)], out: &Path) -> Result<()
     for k in 0..g.len() {
         let (ix, iy) = (k % g.width, k / g.width);
         let o = ((h as usize - 1 - iy) * g.width + ix) * 3; // north up
-        let c = semantic_colour(m.semantic[k]);
+        let c = semantic::colour(m.semantic[k]);
         a.data[o..o + 3].copy_from_slice(&c);
-        let t = if !tr.inside[k] { [40, 40, 40] } else if tr.road[k] { semantic_colour(semantic::ROAD) } else { semantic_colour(semantic::GROUND) };
+        let t = if !tr.inside[k] { [40, 40, 40] } else if tr.road[k] { semantic::colour(semantic::ROAD) } else { semantic::colour(semantic::GROUND) };
         b.data[o..o + 3].copy_from_slice(&t);
     }
     for &(x, y) in path {
@@ -260,17 +284,6 @@ fn picture(m: &Mapper, tr: &Truth, path: &[(f64, f64)], out: &Path) -> Result<()
         }
     }
     snow_common::image::hstack(&[&a, &b], 6).save_png(out)
-}
-
-/// The colours of the semantic classes in pictures (and the rviz legend in docs/mapping.md).
-pub fn semantic_colour(s: i8) -> [u8; 3] {
-    match s {
-        semantic::ROAD => [70, 70, 80],
-        semantic::GROUND => [235, 240, 250],
-        semantic::DRIFT => [80, 160, 255],
-        semantic::OBSTACLE => [20, 120, 40],
-        _ => [120, 110, 100],
-    }
 }
 
 /// One 320x240 depth frame integrated: the mapper's own (decimated, free space over the last

@@ -32,7 +32,7 @@ enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
-    /// Print a component's default configuration as YAML: sim (scenario) or ekf.
+    /// Print a component's default configuration as YAML: sim (scenario), ekf or mapper.
     Config {
         what: String,
         #[arg(long, default_value = "default")]
@@ -563,7 +563,8 @@ fn print_config(what: &str, scenario: &str) -> Result<()> {
     let yaml = match what {
         "sim" => serde_yaml::to_string(&snow_sim::scenario::ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)?)?,
         "ekf" => serde_yaml::to_string(&snow_ekf::EkfConfig::default())?,
-        other => bail!("no configuration '{other}' (sim, ekf)"),
+        "mapper" => serde_yaml::to_string(&snow_map::NodeConfig::default())?,
+        other => bail!("no configuration '{other}' (sim, ekf, mapper)"),
     };
     print!("{yaml}");
     Ok(())

@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use snow_common::GridSpec;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct ExploreConfig {
     /// The area to explore: [xmin, ymin, xmax, ymax] in odom (m).
     pub area: [f64; 4],
@@ -21,8 +21,6 @@ pub struct ExploreConfig {
     pub switch_margin_m: f64,
     pub progress_timeout_s: f64,
     pub blacklist_radius_m: f64,
-    /// Flight height above the mapped ground (m).
-    pub altitude_m: f64,
 }
 
 impl Default for ExploreConfig {
@@ -35,7 +33,6 @@ impl Default for ExploreConfig {
             switch_margin_m: 10.0,
             progress_timeout_s: 30.0,
             blacklist_radius_m: 3.0,
-            altitude_m: 25.0,
         }
     }
 }

@@ -9,7 +9,7 @@
 use nalgebra::{Matrix6, Vector6};
 
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct GroundConfig {
     /// Coarse cell edge (m).
     pub coarse_m: f64,
@@ -21,18 +21,22 @@ pub struct GroundConfig {
     pub above_m: f64,
     /// Weight left to cells above the fit.
     pub above_weight: f64,
+    /// Extra weight of road cells as ground samples (packed road lies on the ground: a road on
+    /// an embankment or in a cut is followed, not taken for a drift), never down-weighted.
+    pub road_weight: f64,
 }
 
 impl Default for GroundConfig {
     fn default() -> Self {
-        GroundConfig { coarse_m: 1.0, window_m: 9.0, iterations: 6, above_m: 0.12, above_weight: 0.02 }
+        GroundConfig { coarse_m: 1.0, window_m: 9.0, iterations: 6, above_m: 0.12, above_weight: 0.02, road_weight: 10.0 }
     }
 }
 
 /// Fit the ground over a coarse grid (w x h, row-major): `z` mean elevation, `w0` weight (0 =
-/// unobserved). Returns the ground height at every coarse cell (NaN where the window holds too
-/// little data).
-pub fn fit(z: &[f32], w0: &[f32], w: usize, h: usize, cfg: &GroundConfig) -> Vec<f32> {
+/// unobserved), `road` the fraction of the cell seen as road (trusted ground). Returns the
+/// ground height at every coarse cell (NaN where the window holds too little data).
+pub fn fit(z: &[f32], w0: &[f32], road: &[f32], w: usize, h: usize, cfg: &GroundConfig) -> Vec<f32> {
+    let w0: Vec<f32> = w0.iter().zip(road).map(|(&a, &r)| a * (1.0 + cfg.road_weight as f32 * r)).collect();
     let r = ((cfg.window_m / cfg.coarse_m).round() as isize).max(1);
     let mut wt: Vec<f64> = w0.iter().map(|&v| v as f64).collect();
     let mut g = vec![f32::NAN; w * h];
@@ -42,7 +46,7 @@ pub fn fit(z: &[f32], w0: &[f32], w: usize, h: usize, cfg: &GroundConfig) -> Vec
             break;
         }
         for k in 0..w * h {
-            if w0[k] > 0.0 && g[k].is_finite() {
+            if w0[k] > 0.0 && g[k].is_finite() && road[k] < 0.5 {
                 let res = (z[k] - g[k]) as f64;
                 wt[k] = w0[k] as f64 * if res > cfg.above_m { cfg.above_weight } else { 1.0 };
             }
@@ -158,7 +162,7 @@ mod tests {
         };
         let z = surface(w, h, |x, y| hill(x, y) + drift(x, y));
         let w0 = vec![1f32; w * h];
-        let g = fit(&z, &w0, w, h, &GroundConfig::default());
+        let g = fit(&z, &w0, &vec![0f32; w * h], w, h, &GroundConfig::default());
         let mut worst: f64 = 0.0;
         for y in 5..55 {
             for x in 5..55 {
@@ -180,8 +184,21 @@ mod tests {
                 w0[k] = 1.0;
             }
         }
-        let g = fit(&z, &w0, w, h, &GroundConfig::default());
+        let g = fit(&z, &w0, &vec![0f32; w * h], w, h, &GroundConfig::default());
         assert!(g[15 * w + 29].is_nan(), "nothing observed within the window");
         assert!((g[15 * w + 10] - z[15 * w + 10]).abs() < 0.02);
+    }
+    #[test]
+    fn a_road_on_an_embankment_is_ground() {
+        // a 4 m wide road 1 m above the fields beside it
+        let (w, h) = (40, 40);
+        let on_road = |x: f64| (x - 20.0).abs() < 2.0;
+        let z = surface(w, h, |x, _| if on_road(x) { 1.0 } else if (x - 20.0).abs() < 4.0 { 1.0 - ((x - 20.0).abs() - 2.0) / 2.0 } else { 0.0 });
+        let road: Vec<f32> = (0..w * h).map(|k| if on_road((k % w) as f64) { 1.0 } else { 0.0 }).collect();
+        let g = fit(&z, &vec![1f32; w * h], &road, w, h, &GroundConfig::default());
+        let k = 20 * w + 20;
+        assert!((z[k] - g[k]).abs() < 0.2, "road {} above the ground model", z[k] - g[k]);
+        let g0 = fit(&z, &vec![1f32; w * h], &vec![0f32; w * h], w, h, &GroundConfig::default());
+        assert!(z[k] - g0[k] > 0.3, "without the road's weight it would look raised");
     }
 }

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 /// config/mapper.yaml: the mapper, the explorer, and the nodes' own settings.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct NodeConfig {
     pub mapper: MapperConfig,
     pub explore: ExploreConfig,
@@ -20,8 +20,12 @@ pub struct NodeConfig {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct NodeSettings {
+    /// The map's frame (the EKF's odom).
+    pub odom_frame: String,
+    /// Pair depth with the road mask (false: depth alone, no road evidence).
+    pub use_mask: bool,
     /// Grids recomputed and changes published at this rate (Hz).
     pub update_rate_hz: f64,
     /// Whole grids (/map/semantic_grid, /map/costmap) are re-published this often (s); between
@@ -35,7 +39,7 @@ pub struct NodeSettings {
     pub ugv_track_timeout_s: f64,
     /// Depth and mask are paired by stamp within this (s).
     pub sync_slop_s: f64,
-    /// The OctoMap is written here (.bt) on shutdown and on the ~save service... ("" = never).
+    /// The OctoMap is written here (.bt) on shutdown ("" = never).
     pub save_path: String,
     /// Explorer: a new goal is chosen at this rate (Hz).
     pub explore_rate_hz: f64,
@@ -44,9 +48,11 @@ pub struct NodeSettings {
 impl Default for NodeSettings {
     fn default() -> Self {
         NodeSettings {
+            odom_frame: "odom".into(),
+            use_mask: true,
             update_rate_hz: 2.0,
             full_grid_period_s: 5.0,
-            cloud_period_s: 2.0,
+            cloud_period_s: 10.0,
             ugv_exclusion_radius_m: 1.6,
             ugv_track_timeout_s: 1.0,
             sync_slop_s: 0.005,

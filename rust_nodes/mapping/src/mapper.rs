@@ -24,6 +24,18 @@ pub mod semantic {
     pub const DRIFT: i8 = 70;
     /// Taller than obstacle_height_m above the ground model (trees, the UGV).
     pub const OBSTACLE: i8 = 100;
+
+    /// The classes' colours in pictures and the labelled cloud: road dark grey, ground white,
+    /// drift blue, obstacle green, unexplored brown-grey.
+    pub fn colour(s: i8) -> [u8; 3] {
+        match s {
+            ROAD => [70, 70, 80],
+            GROUND => [235, 240, 250],
+            DRIFT => [80, 160, 255],
+            OBSTACLE => [20, 120, 40],
+            _ => [120, 110, 100],
+        }
+    }
 }
 
 /// Values of the costmap (/map/costmap): -1 unknown, 0..100, as costmap_2d's scaled to int8.
@@ -35,7 +47,7 @@ pub mod cost {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct CostConfig {
     /// Packed road.
     pub road: i8,
@@ -67,7 +79,7 @@ impl Default for CostConfig {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct MapperConfig {
     /// OctoMap voxel edge (m).
     pub resolution: f64,
@@ -90,8 +102,10 @@ pub struct MapperConfig {
     /// Elevation is a running mean of the hits, never weighting a new hit less than this
     /// (so a drift forming under the map shows within a few frames).
     pub elevation_alpha_min: f64,
-    /// Road evidence per hit (log-odds) from the mask, and its clamp.
+    /// Road evidence per hit (log-odds) from the mask: + for road, - for not road (smaller:
+    /// the U-Net misses road more often than it invents it), and the clamp.
     pub road_log_odds_hit: f64,
+    pub road_log_odds_miss: f64,
     pub road_log_odds_clamp: f64,
     /// A cell counts as observed after this many hits.
     pub min_hits: u16,
@@ -115,6 +129,7 @@ impl Default for MapperConfig {
             grid_resolution: 0.25,
             elevation_alpha_min: 0.15,
             road_log_odds_hit: 0.4,
+            road_log_odds_miss: 0.25,
             road_log_odds_clamp: 3.0,
             min_hits: 2,
             drift_height_m: 0.3,
@@ -260,7 +275,7 @@ impl Mapper {
         let t1 = Instant::now();
         stats.scan = self.tree.insert_scan(&self.points, [origin.x, origin.y, origin.z], c.max_range_m, c.free_tail_m, c.lazy_eval);
         stats.octree_ms = t1.elapsed().as_secs_f64() * 1e3;
-        let lo = c.road_log_odds_hit as f32;
+        let (lo, lm) = (c.road_log_odds_hit as f32, c.road_log_odds_miss as f32);
         let clamp = c.road_log_odds_clamp as f32;
         let amin = c.elevation_alpha_min as f32;
         let has_mask = mask.is_some();
@@ -277,7 +292,7 @@ impl Mapper {
             self.hits[i] = n.saturating_add(1);
             if has_mask {
                 let r = &mut self.road_log_odds[i];
-                *r = (*r + if road { lo } else { -lo }).clamp(-clamp, clamp);
+                *r = (*r + if road { lo } else { -lm }).clamp(-clamp, clamp);
             }
             self.last_seen[i] = stamp as f32;
             let (ix, iy) = (i % self.grid.width, i / self.grid.width);
@@ -344,27 +359,30 @@ impl Mapper {
         let (dw, dh) = (data.x1 - data.x0, data.y1 - data.y0);
         let mut z = vec![0f32; dw * dh];
         let mut w0 = vec![0f32; dw * dh];
+        let mut road = vec![0f32; dw * dh];
         let fw = self.grid.width;
         for cy in 0..dh {
             for cx in 0..dw {
                 let (gx, gy) = (data.x0 + cx, data.y0 + cy);
-                let (mut s, mut n) = (0f64, 0usize);
+                let (mut s, mut n, mut nr) = (0f64, 0usize, 0usize);
                 for fy in gy * fpc..((gy + 1) * fpc).min(self.grid.height) {
                     for fx in gx * fpc..((gx + 1) * fpc).min(fw) {
                         let k = fy * fw + fx;
                         if self.hits[k] >= c.min_hits {
                             s += self.elevation[k] as f64;
                             n += 1;
+                            nr += (self.road_log_odds[k] > 0.0) as usize;
                         }
                     }
                 }
                 if n > 0 {
                     z[cy * dw + cx] = (s / n as f64) as f32;
                     w0[cy * dw + cx] = n as f32 / (fpc * fpc) as f32;
+                    road[cy * dw + cx] = nr as f32 / n as f32;
                 }
             }
         }
-        let g = ground::fit(&z, &w0, dw, dh, &c.ground);
+        let g = ground::fit(&z, &w0, &road, dw, dh, &c.ground);
         for gy in band.y0..band.y1 {
             for gx in band.x0..band.x1 {
                 self.coarse_ground[gy * cw + gx] = g[(gy - data.y0) * dw + (gx - data.x0)];

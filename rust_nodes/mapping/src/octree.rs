@@ -33,7 +33,7 @@ extern "C" {
 
 /// OctoMap's sensor model (its defaults: hit 0.7, miss 0.4, clamping 0.12 / 0.97).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SensorModel {
     pub prob_hit: f64,
     pub prob_miss: f64,

@@ -3,6 +3,7 @@
 //! I/O (a rosbag v2.0 writer; reading through the `rosbag` crate with truncation checks).
 pub mod bag;
 pub mod convert;
+pub mod grid;
 pub mod sync;
 pub mod tf;
 
@@ -27,6 +28,8 @@ rosrust::rosmsg_include!(
     nav_msgs / OccupancyGrid,
     nav_msgs / MapMetaData,
     tf2_msgs / TFMessage,
+    visualization_msgs / Marker,
+    visualization_msgs / MarkerArray,
     rosgraph_msgs / Clock,
     snow_nav_msgs / DriftEvent,
     snow_nav_msgs / DriftArray,

@@ -67,6 +67,10 @@ pub struct ScenarioConfig {
     /// 0.8 m/s from 20 to 26 s, standing from 40 to 44 s; commands on /ugv/cmd_vel are
     /// overridden) and the UAV holds 25 m above it (a setpoint every second).
     pub track_course: bool,
+    /// The "survey" scenario's script (for mapping tests): the UAV flies the main road from the
+    /// UGV's start at its altitude above the start (a setpoint 30 m ahead every second); the
+    /// drifts that form do so early (drift_window_s) so that a short run sees one grow.
+    pub road_survey: bool,
 }
 
 impl Default for ScenarioConfig {
@@ -89,6 +93,7 @@ impl Default for ScenarioConfig {
             truth_rate_hz: 50.0,
             ugv_route: (0.15, 0.75),
             track_course: false,
+            road_survey: false,
         }
     }
 }
@@ -104,7 +109,12 @@ impl ScenarioConfig {
                 c.track_course = true;
             }
             "gps_outage" => c.gps.outages.push((40.0, 10.0)),
-            _ => return Err(format!("unknown scenario '{name}' (default, static, gps_outage, track)")),
+            "survey" => {
+                c.road_survey = true;
+                c.drift_window_s = (2.0, 4.0);
+                c.drift_growth_s = (3.0, 5.0);
+            }
+            _ => return Err(format!("unknown scenario '{name}' (default, static, gps_outage, track, survey)")),
         }
         Ok(c)
     }
@@ -263,6 +273,15 @@ impl Sim {
         self.world.set_time(t);
         if self.cfg.track_course {
             self.drive_course(t_prev);
+        }
+        if self.cfg.road_survey && self.steps % 100 == 1 {
+            let road = &self.world.roads[0];
+            let u = self.uav.state.p;
+            let s = road.nearest(u.x, u.y, 1.0).unwrap_or(0.0);
+            let (p, _) = road.at((s + 30.0).min(road.length()));
+            let (start, _) = road.at(self.cfg.ugv_route.0 * road.length());
+            let z = self.world.height(start[0], start[1]) + self.cfg.uav.altitude_m;
+            self.uav_setpoint(Vector3::new(p[0], p[1], z), None);
         }
         self.uav.step(DT);
         self.ugv.step(&self.world, t, DT);

@@ -293,6 +293,16 @@ pub const FIXTURES: &[FixtureSpec] = &[
         truth_rate_hz: 10.0,
         what: "3 s of the track scenario (UGV on the road, UAV above it), RGB-D 320x240 at 2 Hz, IMU, GPS, truth: for the tracker",
     },
+    FixtureSpec {
+        file: "survey_14s.bag",
+        seed: 24,
+        scenario: "survey",
+        weather: "clear",
+        duration_s: 14.0,
+        camera: Some((160, 120, 1.0)),
+        truth_rate_hz: 5.0,
+        what: "14 s of the survey scenario (UAV along the road, a drift forming ahead), RGB-D 160x120 at 1 Hz, IMU, GPS, truth: for the mapper",
+    },
 ];
 
 impl FixtureSpec {

@@ -1,0 +1,181 @@
+//! mapper_node: the semantic map from the UAV. Subscribes `depth` (32FC1 m or 16UC1 mm),
+//! `mask` (the road mask, mono8, 255 = road; from segmentation_node), `camera_info`, /tf,
+//! /tf_static and /ugv/odometry (the tracked UGV is left out of the map). Publishes
+//! /map/semantic_grid and /map/costmap (nav_msgs/OccupancyGrid, latched, every
+//! ~node/full_grid_period_s), /map/updates (snow_nav_msgs/MapUpdate: the changed cells, at
+//! ~node/update_rate_hz) and /map/octomap_cloud (the occupied voxels coloured by label, when
+//! subscribed). Writes the OctoMap as .bt to ~node/save_path on shutdown.
+//! Only the newest depth-mask pair is processed when integration is slower than the camera.
+//!
+//! Parameters: config/mapper.yaml (every field with its default).
+use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
+use snow_common::latest::Latest;
+use snow_map::NodeConfig;
+use snow_map_node::{Drop, MapperNode};
+use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry};
+use snow_msgs::msg::sensor_msgs::{CameraInfo, Image, PointCloud2};
+use snow_msgs::msg::snow_nav_msgs::MapUpdate;
+use snow_msgs::msg::tf2_msgs::TFMessage;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+fn log_drop(e: &Drop) {
+    // one log site per kind, so that one kind cannot throttle another away
+    match e {
+        Drop::BadImage(..) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::NoCameraInfo => {
+            ros_warn_throttle!(5.0, "{e}");
+        }
+        Drop::BadCameraInfo(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::Stamp(snow_msgs::sync::StampError::Zero) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+        Drop::Stamp(_) => {
+            ros_warn_throttle!(2.0, "{e}");
+        }
+        Drop::Tf(_) => {
+            ros_warn_throttle!(2.0, "{e}");
+        }
+        Drop::Frame(_) => {
+            ros_err_throttle!(2.0, "{e}");
+        }
+    }
+}
+
+fn main() {
+    snow_msgs::init_logging();
+    rosrust::init("mapper");
+    let cfg: NodeConfig = match snow_msgs::param_tree::<NodeConfig>("~") {
+        Some(Ok(c)) => c,
+        Some(Err(e)) => {
+            rosrust::ros_fatal!("parameters ({e}); see config/mapper.yaml");
+            std::process::exit(2);
+        }
+        None => NodeConfig::default(),
+    };
+    let use_mask = cfg.node.use_mask;
+    let node = match MapperNode::new(cfg.clone()) {
+        Ok(n) => Arc::new(Mutex::new(n)),
+        Err(e) => {
+            rosrust::ros_fatal!("mapper: {e}");
+            std::process::exit(2);
+        }
+    };
+    let mut sem_pub = rosrust::publish::<OccupancyGrid>("/map/semantic_grid", 1).unwrap();
+    sem_pub.set_latching(true);
+    let mut cost_pub = rosrust::publish::<OccupancyGrid>("/map/costmap", 1).unwrap();
+    cost_pub.set_latching(true);
+    let upd_pub = rosrust::publish::<MapUpdate>("/map/updates", 20).unwrap();
+    let cloud_pub = rosrust::publish::<PointCloud2>("/map/octomap_cloud", 1).unwrap();
+
+    let inbox = Arc::new(Latest::<(Image, Option<Image>)>::new());
+    let (n1, i1) = (node.clone(), inbox.clone());
+    let _depth = rosrust::subscribe("depth", 2, move |m: Image| {
+        if use_mask {
+            if let Some((d, k)) = n1.lock().unwrap().push(m, false) {
+                i1.put((d, Some(k)));
+            }
+        } else {
+            i1.put((m, None));
+        }
+    })
+    .unwrap();
+    let (n2, i2) = (node.clone(), inbox.clone());
+    let _mask = rosrust::subscribe("mask", 2, move |m: Image| {
+        if use_mask {
+            if let Some((d, k)) = n2.lock().unwrap().push(m, true) {
+                i2.put((d, Some(k)));
+            }
+        }
+    })
+    .unwrap();
+    let n3 = node.clone();
+    let _info = rosrust::subscribe("camera_info", 1, move |m: CameraInfo| {
+        if let Err(e) = n3.lock().unwrap().on_camera_info(&m) {
+            log_drop(&e);
+        }
+    })
+    .unwrap();
+    let n4 = node.clone();
+    let _ugv = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
+        if let Err(e) = n4.lock().unwrap().on_ugv(&m) {
+            ros_warn_throttle!(5.0, "{e}");
+        }
+    })
+    .unwrap();
+    let _tf: Vec<rosrust::Subscriber> = [("/tf", false), ("/tf_static", true)]
+        .into_iter()
+        .map(|(topic, is_static)| {
+            let n = node.clone();
+            rosrust::subscribe(topic, 100, move |m: TFMessage| {
+                for e in n.lock().unwrap().tf.add_message(&m, is_static) {
+                    ros_warn_throttle!(5.0, "{e}");
+                }
+            })
+            .unwrap()
+        })
+        .collect();
+    ros_info!("mapper: OctoMap {} m, grid {} m over +-{} m, mask {}, listening", cfg.mapper.resolution, cfg.mapper.grid_resolution, cfg.mapper.grid_half_m, if use_mask { "on" } else { "off" });
+
+    let s = &cfg.node;
+    let upd_period = Duration::from_secs_f64(1.0 / s.update_rate_hz.max(0.1));
+    let full_period = Duration::from_secs_f64(s.full_grid_period_s.max(0.5));
+    let cloud_period = Duration::from_secs_f64(s.cloud_period_s.max(0.5));
+    let (mut last_upd, mut last_full, mut last_cloud) = (Instant::now(), Instant::now() - full_period, Instant::now());
+    let (mut frames, mut ms_sum, mut since_prune) = (0u64, 0.0, 0u64);
+    while rosrust::is_ok() {
+        if let Some(((depth, mask), _skipped)) = inbox.take(Duration::from_millis(50)) {
+            let mut n = node.lock().unwrap();
+            // the EKF's TF may come a little after the image: wait briefly, lock released
+            for _ in 0..10 {
+                if n.camera_pose_ready(&depth.header) {
+                    break;
+                }
+                drop(n);
+                std::thread::sleep(Duration::from_millis(10));
+                n = node.lock().unwrap();
+            }
+            match n.process(&depth, mask.as_ref()) {
+                Ok(st) => {
+                    frames += 1;
+                    since_prune += 1;
+                    ms_sum += st.ms;
+                    ros_info_throttle!(30.0, "mapper: {frames} frames, {:.1} ms mean per frame, {} octree nodes", ms_sum / frames as f64, n.mapper.tree.size());
+                }
+                Err(e) => log_drop(&e),
+            }
+        }
+        if last_upd.elapsed() >= upd_period {
+            last_upd = Instant::now();
+            let mut n = node.lock().unwrap();
+            if let Some(u) = n.update() {
+                let _ = upd_pub.send(u);
+            }
+            if last_full.elapsed() >= full_period && n.mapper.frames > 0 {
+                last_full = Instant::now();
+                let _ = sem_pub.send(n.semantic_grid());
+                let _ = cost_pub.send(n.costmap());
+            }
+            if s.cloud_period_s > 0.0 && last_cloud.elapsed() >= cloud_period && cloud_pub.subscriber_count() > 0 {
+                last_cloud = Instant::now();
+                since_prune = 0;
+                let c = n.cloud();
+                let _ = cloud_pub.send(c);
+            } else if since_prune >= 300 {
+                since_prune = 0;
+                n.maintain();
+            }
+        }
+    }
+    let mut n = node.lock().unwrap();
+    if !cfg.node.save_path.is_empty() {
+        match n.save(std::path::Path::new(&cfg.node.save_path)) {
+            Ok(()) => eprintln!("mapper: OctoMap written to {}", cfg.node.save_path),
+            Err(e) => eprintln!("mapper: {e}"),
+        }
+    }
+}
