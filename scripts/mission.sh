@@ -5,9 +5,10 @@
 # What runs today: the snow_sim simulator through `roslaunch snow_nav sim.launch` (UAV flying
 # its scripted pattern, UGV waiting, drifts forming on the road) with segmentation_node (the road
 # U-Net) and the Otsu baseline segmenting the camera live, ekf_node localising the UAV, and
-# tracker_node tracking the UGV whenever the camera sees it (both segmenters' road IoU, the EKF's
-# and the tracker's error against ground truth are in the report). The mapping, planning and
-# control nodes join this launch as their issues land (issue 8).
+# tracker_node tracking the UGV whenever the camera sees it, mapper_node mapping and
+# explorer_node steering the UAV to frontiers (both segmenters' road IoU, the EKF's and the
+# tracker's error against ground truth are in the report; the OctoMap is written to map.bt).
+# The planning and control nodes join this launch as their issue lands (issue 8).
 #
 #   scripts/mission.sh [--seed N] [--duration S] [--weather W] [--out DIR]
 set -euo pipefail
@@ -35,7 +36,7 @@ trap 'kill -INT $CORE 2>/dev/null; wait $CORE 2>/dev/null || true' EXIT
 for _ in $(seq 100); do rosparam list >/dev/null 2>&1 && break; sleep 0.2; done
 echo "[mission] seed $SEED, ${DURATION} s of sim time, weather $WEATHER; recording to $OUT/mission.bag"
 roslaunch snow_nav mission_sim.launch seed:="$SEED" duration:="$DURATION" weather:="$WEATHER" \
-  bag:="$OUT/mission.bag" > "$OUT/roslaunch.log" 2>&1
+  bag:="$OUT/mission.bag" octomap:="$OUT/map.bt" > "$OUT/roslaunch.log" 2>&1
 echo "[mission] run finished; writing the report"
 snow_nav sim report --bag "$OUT/mission.bag" --out "$OUT"
 echo "[mission] report: $OUT/report.md"

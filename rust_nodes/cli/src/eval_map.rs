@@ -212,7 +212,11 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
                 }
                 if s == semantic::DRIFT {
                     drift_marked += 1;
-                    drift_marked_ok += (depth_then > 0.15 || sim.world.hits_obstacle(x, y, 0.3)) as usize;
+                    // raised snow, or the flank of a tree or rock (their footprint + a cell)
+                    let w = &sim.world;
+                    let on_object = w.trees.iter().any(|t| (t.x - x).hypot(t.y - y) < t.radius + 0.25)
+                        || w.rocks.iter().any(|o| (o.x - x).hypot(o.y - y) < o.radius + 0.25);
+                    drift_marked_ok += (depth_then > 0.15 || on_object) as usize;
                 }
             }
         }

@@ -296,7 +296,7 @@ enum BenchCmd {
     /// One 320x240 depth frame into the map on one core: the mapper's integration (decimated,
     /// ray-cast) beside liboctomap's own insertPointCloud on the full and the decimated cloud.
     Map {
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, default_value_t = 60)]
         frames: u32,
         #[arg(long, default_value_t = 1)]
         seed: u64,
