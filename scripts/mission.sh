@@ -3,7 +3,7 @@
 # report (out/mission/report.md, report.json, frame.png).
 #
 # What runs today: the snow_sim simulator through `roslaunch snow_nav sim.launch` (UAV flying
-# its scripted pattern, UGV waiting, drifts forming on the road) with segmentation_node (the road
+# frontier goals, UGV waiting, drifts forming on the road) with segmentation_node (the road
 # U-Net) and the Otsu baseline segmenting the camera live, ekf_node localising the UAV, and
 # tracker_node tracking the UGV whenever the camera sees it, mapper_node mapping and
 # explorer_node steering the UAV to frontiers (both segmenters' road IoU, the EKF's and the
