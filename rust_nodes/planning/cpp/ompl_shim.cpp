@@ -1,0 +1,271 @@
+// C interface over Debian's libompl (OMPL 1.5) for the snow_plan crate: Reeds-Shepp curves
+// (distance, segments, interpolation) and an asymptotically optimal SE(2) planner (RRT*) in
+// ReedsSheppStateSpace with state validity and cost from a costmap.
+#include <ompl/base/PlannerTerminationCondition.h>
+#include <ompl/base/ScopedState.h>
+#include <ompl/base/objectives/StateCostIntegralObjective.h>
+#include <ompl/base/spaces/ReedsSheppStateSpace.h>
+#include <ompl/geometric/PathSimplifier.h>
+#include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/rrt/RRTstar.h>
+#include <ompl/geometric/planners/rrt/InformedRRTstar.h>
+#include <ompl/util/Console.h>
+#include <ompl/util/RandomNumbers.h>
+
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+namespace ob = ompl::base;
+namespace og = ompl::geometric;
+
+extern "C" {
+
+// OMPL's Reeds-Shepp distance between two SE(2) poses for turning radius r (metres).
+double snow_rs_distance(double x0, double y0, double t0, double x1, double y1, double t1, double r) {
+  auto space = std::make_shared<ob::ReedsSheppStateSpace>(r);
+  ob::ScopedState<ob::SE2StateSpace> a(space), b(space);
+  a->setXY(x0, y0);
+  a->setYaw(t0);
+  b->setXY(x1, y1);
+  b->setYaw(t1);
+  return space->distance(a.get(), b.get());
+}
+
+// OMPL's Reeds-Shepp path: up to 5 segments, types (0 nop, 1 left, 2 straight, 3 right) and
+// signed lengths (in units of r; negative = reverse). Returns the total length in metres.
+double snow_rs_segments(double x0, double y0, double t0, double x1, double y1, double t1, double r, int* types, double* lengths) {
+  auto space = std::make_shared<ob::ReedsSheppStateSpace>(r);
+  ob::ScopedState<ob::SE2StateSpace> a(space), b(space);
+  a->setXY(x0, y0);
+  a->setYaw(t0);
+  b->setXY(x1, y1);
+  b->setYaw(t1);
+  ob::ReedsSheppStateSpace::ReedsSheppPath p = space->reedsShepp(a.get(), b.get());
+  for (int i = 0; i < 5; ++i) {
+    types[i] = (int)p.type_[i];
+    lengths[i] = p.length_[i];
+  }
+  return p.length() * r;
+}
+
+// OMPL's interpolation along the Reeds-Shepp curve at n+1 evenly spaced points (x, y, yaw).
+void snow_rs_interpolate(double x0, double y0, double t0, double x1, double y1, double t1, double r, int n, double* out) {
+  auto space = std::make_shared<ob::ReedsSheppStateSpace>(r);
+  ob::ScopedState<ob::SE2StateSpace> a(space), b(space), c(space);
+  a->setXY(x0, y0);
+  a->setYaw(t0);
+  b->setXY(x1, y1);
+  b->setYaw(t1);
+  for (int i = 0; i <= n; ++i) {
+    space->interpolate(a.get(), b.get(), (double)i / n, c.get());
+    out[3 * i] = c->getX();
+    out[3 * i + 1] = c->getY();
+    out[3 * i + 2] = c->getYaw();
+  }
+}
+
+struct SnowCostmap {
+  const signed char* data;
+  int w, h;
+  double res, ox, oy;
+  const double* circles;  // (dx, dy) in the body frame
+  int n_circles;
+  int max_cost;        // a circle centre on a cell with cost >= this is in collision
+  int allow_unknown;   // unknown cells: allowed (at unknown_cost) or not
+  double unknown_cost;
+  double cost_weight;  // state cost = 1 + cost_weight * cost / 100 (per metre)
+  inline int cell(double x, double y) const {
+    int ix = (int)std::floor((x - ox) / res), iy = (int)std::floor((y - oy) / res);
+    if (ix < 0 || iy < 0 || ix >= w || iy >= h) return -2;
+    return data[iy * w + ix];
+  }
+  bool valid(double x, double y, double yaw) const {
+    double c = std::cos(yaw), s = std::sin(yaw);
+    for (int i = 0; i < n_circles; ++i) {
+      double px = x + c * circles[2 * i] - s * circles[2 * i + 1];
+      double py = y + s * circles[2 * i] + c * circles[2 * i + 1];
+      int v = cell(px, py);
+      if (v == -2) return false;
+      if (v < 0) {
+        if (!allow_unknown) return false;
+        continue;
+      }
+      if (v >= max_cost) return false;
+    }
+    return true;
+  }
+  double cost(double x, double y) const {
+    int v = cell(x, y);
+    double c = v < 0 ? unknown_cost : (double)v;
+    return 1.0 + cost_weight * c / 100.0;
+  }
+};
+
+// Samples states on cheap cells (the road) with probability `bias`, elsewhere uniformly: RRT*
+// keeps its dense sampling of the whole space and finds the road early.
+class CheapCellSampler : public ob::StateSampler {
+ public:
+  CheapCellSampler(const ob::StateSpace* space, const SnowCostmap* m, const std::vector<int>* cells, double bias)
+      : ob::StateSampler(space), m_(m), cells_(cells), bias_(bias), uniform_(space->allocDefaultStateSampler()) {}
+  void sampleUniform(ob::State* state) override {
+    if (!cells_->empty() && rng_.uniform01() < bias_) {
+      int k = (*cells_)[rng_.uniformInt(0, (int)cells_->size() - 1)];
+      auto* se = state->as<ob::SE2StateSpace::StateType>();
+      se->setX(m_->ox + ((k % m_->w) + rng_.uniform01()) * m_->res);
+      se->setY(m_->oy + ((k / m_->w) + rng_.uniform01()) * m_->res);
+      se->setYaw(rng_.uniformReal(-M_PI, M_PI));
+    } else {
+      uniform_->sampleUniform(state);
+    }
+  }
+  void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
+    uniform_->sampleUniformNear(state, near, distance);
+  }
+  void sampleGaussian(ob::State* state, const ob::State* mean, double stdDev) override {
+    uniform_->sampleGaussian(state, mean, stdDev);
+  }
+
+ private:
+  const SnowCostmap* m_;
+  const std::vector<int>* cells_;
+  double bias_;
+  ob::StateSamplerPtr uniform_;
+};
+
+// Cost of a motion: the state costs integrated along the Reeds-Shepp curve (trapezoids every
+// half cell), the curve computed once per motion (OMPL's generic integral re-solves it at every
+// interpolated state).
+class CostmapObjective : public ob::StateCostIntegralObjective {
+ public:
+  CostmapObjective(const ob::SpaceInformationPtr& si, const SnowCostmap* m, const ob::ReedsSheppStateSpace* rs)
+      : ob::StateCostIntegralObjective(si, false), m_(m), rs_(rs) {}
+  ob::Cost stateCost(const ob::State* s) const override {
+    const auto* se = s->as<ob::SE2StateSpace::StateType>();
+    return ob::Cost(m_->cost(se->getX(), se->getY()));
+  }
+  ob::Cost motionCost(const ob::State* s1, const ob::State* s2) const override {
+    ob::ReedsSheppStateSpace::ReedsSheppPath path = rs_->reedsShepp(s1, s2);
+    double len = path.length() * rs_->getMaximumExtent() * 0 + path.length();
+    double d = rs_->distance(s1, s2);
+    (void)len;
+    int nd = std::max(1, (int)std::ceil(d / (0.5 * m_->res)));
+    ob::State* c = si_->allocState();
+    bool first = true;
+    double total = 0, prev = stateCost(s1).value();
+    for (int j = 1; j <= nd; ++j) {
+      rs_->interpolate(s1, s2, (double)j / nd, first, path, c);
+      double cur = stateCost(c).value();
+      total += 0.5 * (prev + cur) * (d / nd);
+      prev = cur;
+    }
+    si_->freeState(c);
+    return ob::Cost(total);
+  }
+
+ private:
+  const SnowCostmap* m_;
+  const ob::ReedsSheppStateSpace* rs_;
+};
+
+// Plan from start to goal (x, y, yaw) on the costmap; `out` receives up to cap poses
+// (x, y, yaw) every `step` metres along the solution (Reeds-Shepp interpolation). Returns the
+// number of poses (0: no exact solution). stats: [solve ms, path length m, path cost, exact (1/0),
+// states validity-checked].
+int snow_plan(const signed char* data, int w, int h, double res, double ox, double oy, const double* circles, int n_circles,
+              int max_cost, int allow_unknown, double unknown_cost, double cost_weight, double radius, const double* start,
+              const double* goal, double time_limit, double simplify_time, int planner_kind, unsigned int seed, double step,
+              int cheap_cost, double cheap_bias, double* out, int cap, double* stats) {
+  static bool seeded = false;
+  if (!seeded) {
+    ompl::RNG::setSeed(seed);
+    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
+    seeded = true;
+  }
+  SnowCostmap m{data, w, h, res, ox, oy, circles, n_circles, max_cost, allow_unknown, unknown_cost, cost_weight};
+  auto space = std::make_shared<ob::ReedsSheppStateSpace>(radius);
+  ob::RealVectorBounds b(2);
+  b.setLow(0, ox);
+  b.setHigh(0, ox + w * res);
+  b.setLow(1, oy);
+  b.setHigh(1, oy + h * res);
+  space->setBounds(b);
+  std::vector<int> cheap;
+  if (cheap_bias > 0) {
+    for (int k = 0; k < w * h; ++k)
+      if (data[k] >= 0 && data[k] <= cheap_cost) cheap.push_back(k);
+  }
+  space->setStateSamplerAllocator([&m, &cheap, cheap_bias](const ob::StateSpace* sp) {
+    return std::make_shared<CheapCellSampler>(sp, &m, &cheap, cheap_bias);
+  });
+  og::SimpleSetup ss(space);
+  auto si = ss.getSpaceInformation();
+  long checks = 0;
+  ss.setStateValidityChecker([&m, &checks, &si](const ob::State* s) {
+    ++checks;
+    const auto* se = s->as<ob::SE2StateSpace::StateType>();
+    return si->satisfiesBounds(s) && m.valid(se->getX(), se->getY(), se->getYaw());
+  });
+  // check motions every half cell
+  si->setStateValidityCheckingResolution(0.5 * res / space->getMaximumExtent());
+  // motions checked along the Reeds-Shepp curve computed once (OMPL's validator for this space)
+  si->setMotionValidator(std::make_shared<ob::ReedsSheppMotionValidator>(si.get()));
+  ob::ScopedState<ob::SE2StateSpace> s0(space), s1(space);
+  s0->setXY(start[0], start[1]);
+  s0->setYaw(start[2]);
+  s1->setXY(goal[0], goal[1]);
+  s1->setYaw(goal[2]);
+  ss.setStartAndGoalStates(s0, s1);
+  auto obj = std::make_shared<CostmapObjective>(si, &m, space.get());
+  ss.setOptimizationObjective(obj);
+  ob::PlannerPtr planner;
+  if (planner_kind == 1)
+    planner = std::make_shared<og::InformedRRTstar>(si);
+  else
+    planner = std::make_shared<og::RRTstar>(si);
+  ss.setPlanner(planner);
+  ss.setup();
+  auto t0 = std::chrono::steady_clock::now();
+  ob::PlannerStatus st = ss.solve(time_limit);
+  bool exact = st == ob::PlannerStatus::EXACT_SOLUTION;
+  int n = 0;
+  double len = 0, cost = 0;
+  if (exact) {
+    og::PathGeometric& p = ss.getSolutionPath();
+    if (simplify_time > 0) {
+      // cost-aware shortcuts only (SimpleSetup's simplifySolution also removes vertices by
+      // validity alone, which cuts across costly off-road)
+      og::PathSimplifier ps(si, ss.getProblemDefinition()->getGoal(), obj);
+      auto ts = std::chrono::steady_clock::now();
+      while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
+        if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
+      }
+    }
+    len = p.length();
+    cost = p.cost(obj).value();
+    // dense poses along each Reeds-Shepp piece
+    for (size_t i = 0; i + 1 < p.getStateCount() && n < cap; ++i) {
+      const ob::State* a = p.getState(i);
+      const ob::State* bb = p.getState(i + 1);
+      double d = space->distance(a, bb);
+      int k = std::max(1, (int)std::ceil(d / step));
+      ob::ScopedState<ob::SE2StateSpace> c(space);
+      for (int j = (i == 0 ? 0 : 1); j <= k && n < cap; ++j) {
+        space->interpolate(a, bb, (double)j / k, c.get());
+        out[3 * n] = c->getX();
+        out[3 * n + 1] = c->getY();
+        out[3 * n + 2] = c->getYaw();
+        ++n;
+      }
+    }
+  }
+  stats[0] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  stats[1] = len;
+  stats[2] = cost;
+  stats[3] = exact ? 1 : 0;
+  stats[4] = (double)checks;
+  return n;
+}
+
+}  // extern "C"

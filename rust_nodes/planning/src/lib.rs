@@ -1,0 +1,265 @@
+//! UGV planning (see README.md): OMPL's Reeds-Shepp state space and RRT* (Debian's libompl
+//! through a C shim) on the mapper's costmap, the path checks the re-planning needs, and the
+//! planner's state (when to re-plan). No ROS here: planner_node is the thin adapter.
+pub mod ompl;
+
+pub use ompl::{rs_distance, rs_interpolate, rs_segments, Pose2};
+use serde::{Deserialize, Serialize};
+use snow_common::GridSpec;
+
+/// The costmap's values (as mapper_node's /map/costmap).
+pub const LETHAL: i8 = 100;
+pub const INSCRIBED: i8 = 99;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlannerConfig {
+    /// The UGV's minimum turning radius (m): the simulator's is wheelbase / tan(max steer) = 1.96.
+    pub turning_radius_m: f64,
+    /// Footprint: circle centres along the body (m, body x); each circle's radius is the
+    /// costmap's inscribed inflation radius (0.6 m): two at +-0.45 m cover the 1.8 x 1.1 m UGV.
+    pub circles_x_m: Vec<f64>,
+    /// A circle centre on a cell this costly or more is a collision (99: within the inscribed
+    /// radius of a lethal cell).
+    pub max_cost: i8,
+    pub allow_unknown: bool,
+    /// Cost taken for unknown cells when they are allowed.
+    pub unknown_cost: f64,
+    /// Cost per metre = 1 + cost_weight * cell cost / 100 (road 1 -> 1.1, off-road 40 -> 5).
+    pub cost_weight: f64,
+    /// Planning time for a new goal, and for a re-plan after a map change (s).
+    pub planning_time_s: f64,
+    pub replanning_time_s: f64,
+    pub simplify_time_s: f64,
+    /// informed (InformedRRTstar) or rrtstar.
+    pub planner: String,
+    pub seed: u32,
+    /// Spacing of the path's poses (m).
+    pub step_m: f64,
+    /// Cells changed within this distance of the path make it be checked again (m).
+    pub recheck_margin_m: f64,
+    /// RRT* draws this fraction of its samples on cells costing at most road_sample_cost (the
+    /// road), the rest uniformly (it stays asymptotically optimal).
+    pub road_sample_bias: f64,
+    pub road_sample_cost: i8,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        PlannerConfig {
+            turning_radius_m: 2.0,
+            circles_x_m: vec![-0.45, 0.45],
+            max_cost: INSCRIBED,
+            allow_unknown: false,
+            unknown_cost: 60.0,
+            cost_weight: 10.0,
+            planning_time_s: 1.0,
+            replanning_time_s: 0.15,
+            simplify_time_s: 0.05,
+            planner: "rrtstar".into(),
+            seed: 1,
+            step_m: 0.25,
+            recheck_margin_m: 1.5,
+            road_sample_bias: 0.7,
+            road_sample_cost: 10,
+        }
+    }
+}
+
+/// A costmap as the planner sees it (a view of /map/costmap).
+#[derive(Clone, Copy, Debug)]
+pub struct Costmap<'a> {
+    pub grid: GridSpec,
+    pub data: &'a [i8],
+}
+
+impl Costmap<'_> {
+    /// Cost under a point (None outside the grid; -1 unknown).
+    pub fn at(&self, x: f64, y: f64) -> Option<i8> {
+        self.grid.index(x, y).map(|k| self.data[k])
+    }
+    /// Is the footprint at this pose clear (the planner's own validity rule)?
+    pub fn pose_clear(&self, p: Pose2, cfg: &PlannerConfig) -> bool {
+        let (s, c) = p[2].sin_cos();
+        cfg.circles_x_m.iter().all(|&dx| match self.at(p[0] + c * dx, p[1] + s * dx) {
+            None => false,
+            Some(v) if v < 0 => cfg.allow_unknown,
+            Some(v) => v < cfg.max_cost,
+        })
+    }
+}
+
+/// The first pose of `path` (from index `from`) whose footprint is not clear.
+pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig) -> Option<usize> {
+    (from..path.len()).find(|&i| !map.pose_clear(path[i], cfg))
+}
+
+/// Largest curvature along a dense path (|d yaw| / ds between consecutive poses, 1/m); cusps
+/// (reversals, ds ~ 0 with no turn) do not count.
+pub fn max_curvature(path: &[Pose2]) -> f64 {
+    let c = cusps(path);
+    (0..path.len().saturating_sub(1))
+        .filter(|&i| !c.iter().any(|&k| k == i || k == i + 1))
+        .filter_map(|i| {
+            let (a, b) = (path[i], path[i + 1]);
+            let ds = (b[0] - a[0]).hypot(b[1] - a[1]);
+            let dyaw = snow_common::frames::wrap_angle(b[2] - a[2]).abs();
+            (ds > 1e-3).then(|| dyaw / ds)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Indices where the path reverses (Reeds-Shepp cusps): the motion's direction against the heading flips.
+pub fn cusps(path: &[Pose2]) -> Vec<usize> {
+    let dir = |a: &Pose2, b: &Pose2| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        (dx * a[2].cos() + dy * a[2].sin()).signum()
+    };
+    let mut out = Vec::new();
+    for i in 1..path.len().saturating_sub(1) {
+        if dir(&path[i - 1], &path[i]) * dir(&path[i], &path[i + 1]) < 0.0 {
+            out.push(i);
+        }
+    }
+    out
+}
+
+/// Plan on a costmap with the config's planner.
+pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
+    if !map.pose_clear(start, cfg) {
+        return Err(format!("start ({:.1}, {:.1}) is not clear on the costmap", start[0], start[1]));
+    }
+    if !map.pose_clear(goal, cfg) {
+        return Err(format!("goal ({:.1}, {:.1}) is not clear on the costmap", goal[0], goal[1]));
+    }
+    let circles: Vec<[f64; 2]> = cfg.circles_x_m.iter().map(|&x| [x, 0.0]).collect();
+    ompl::plan(&ompl::PlanRequest {
+        data: map.data,
+        grid: map.grid,
+        circles: &circles,
+        max_cost: cfg.max_cost,
+        allow_unknown: cfg.allow_unknown,
+        unknown_cost: cfg.unknown_cost,
+        cost_weight: cfg.cost_weight,
+        turning_radius: cfg.turning_radius_m,
+        start,
+        goal,
+        time_limit_s: time_s,
+        simplify_time_s: cfg.simplify_time_s,
+        informed: cfg.planner == "informed",
+        seed: cfg.seed,
+        step: cfg.step_m,
+        cheap_cost: cfg.road_sample_cost,
+        cheap_bias: cfg.road_sample_bias,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn reeds_shepp_segments_agree_with_ompl_distance() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let r = 2.0;
+        for _ in 0..200 {
+            let a = [rng.gen_range(-20.0..20.0), rng.gen_range(-20.0..20.0), rng.gen_range(-3.1..3.1)];
+            let b = [rng.gen_range(-20.0..20.0), rng.gen_range(-20.0..20.0), rng.gen_range(-3.1..3.1)];
+            let d = rs_distance(a, b, r);
+            let (segs, total) = rs_segments(a, b, r);
+            let sum: f64 = segs.iter().map(|s| s.length.abs()).sum();
+            assert!((sum - d).abs() < 1e-6 && (total - d).abs() < 1e-6, "segments {sum} vs distance {d}");
+            assert!(d >= (a[0] - b[0]).hypot(a[1] - b[1]) - 1e-9, "no shorter than the straight line");
+            // the interpolated curve: as long as the distance, never tighter than the radius,
+            // and it ends where it should
+            let n = (d / 0.02).ceil() as usize;
+            let pts = rs_interpolate(a, b, r, n);
+            let arc: f64 = pts.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
+            assert!((arc - d).abs() < 0.01 * d + 0.02, "arc {arc} vs distance {d}");
+            assert!(max_curvature(&pts) <= 1.0 / r * 1.02, "curvature {}", max_curvature(&pts));
+            let e = pts.last().unwrap();
+            assert!((e[0] - b[0]).hypot(e[1] - b[1]) < 1e-6);
+            // cusps where the segments change direction
+            let flips = segs.windows(2).filter(|w| w[0].length.signum() != w[1].length.signum()).count();
+            assert_eq!(cusps(&pts).len(), flips, "{segs:?}");
+        }
+    }
+
+    /// A 60 x 40 m costmap at 0.25 m: an S-shaped road (cost 1, 5 m wide) through off-road
+    /// powder (40), a belt of trees (lethal, inflated) across the off-road above the road.
+    pub fn road_map() -> (GridSpec, Vec<i8>) {
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 160 };
+        let mut d = vec![40i8; g.len()];
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            let yc = 20.0 + 8.0 * (x / 60.0 * std::f64::consts::PI * 2.0).sin();
+            if (y - yc).abs() < 2.5 {
+                d[k] = 1;
+            }
+            if (x - 30.0).abs() < 1.0 && y > yc + 4.0 {
+                d[k] = LETHAL;
+            }
+        }
+        (g, d)
+    }
+
+    #[test]
+    fn plans_are_clear_within_the_turning_radius_and_keep_to_the_road() {
+        let (g, d) = road_map();
+        let map = Costmap { grid: g, data: &d };
+        let cfg = PlannerConfig::default();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let r = plan(&map, start, goal, 1.0, &cfg).unwrap();
+        assert!(r.exact, "no path in 1 s");
+        assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none(), "the path collides");
+        assert!(max_curvature(&r.poses) <= 1.0 / cfg.turning_radius_m * 1.05, "curvature {}", max_curvature(&r.poses));
+        let end = r.poses.last().unwrap();
+        assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) < 0.3);
+        let on_road = r.poses.iter().filter(|p| map.at(p[0], p[1]) == Some(1)).count() as f64 / r.poses.len() as f64;
+        eprintln!("path {:.1} m, {} poses, {:.0} % on the road, {:.0} ms", r.length_m, r.poses.len(), on_road * 100.0, r.solve_ms);
+        assert!(on_road > 0.9, "only {:.0} % of the path on the road", on_road * 100.0);
+    }
+
+    #[test]
+    fn a_drift_on_the_path_forces_a_path_around_it() {
+        let (g, mut d) = road_map();
+        let cfg = PlannerConfig::default();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let first = plan(&Costmap { grid: g, data: &d }, start, goal, 1.0, &cfg).unwrap();
+        // a drift (lethal, inflated) across the middle of the road's width at x = 30, leaving the
+        // road's lower edge and the off-road below it free
+        let mut blocked = 0;
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            let dd = (x - 30.0).hypot(y - 21.0);
+            if dd < 2.5 {
+                d[k] = LETHAL;
+                blocked += 1;
+            } else if dd < 3.1 && d[k] < INSCRIBED {
+                d[k] = INSCRIBED;
+            }
+        }
+        assert!(blocked > 0);
+        let map = Costmap { grid: g, data: &d };
+        assert!(first_blocked(&first.poses, 0, &map, &cfg).is_some(), "the drift should block the first path");
+        let second = plan(&map, start, goal, cfg.replanning_time_s.max(0.5), &cfg).unwrap();
+        assert!(second.exact);
+        assert!(first_blocked(&second.poses, 0, &map, &cfg).is_none(), "the new path collides");
+        assert!(second.poses.iter().all(|p| (p[0] - 30.0).hypot(p[1] - 21.0) > 2.5 + 0.6 - 0.2), "the new path goes through the drift");
+    }
+
+    #[test]
+    fn bad_requests_are_refused() {
+        let (g, d) = road_map();
+        let map = Costmap { grid: g, data: &d };
+        let cfg = PlannerConfig::default();
+        assert!(plan(&map, [30.0, 38.0, 0.0], [57.0, 20.0, 0.0], 0.2, &cfg).is_err(), "start in the trees");
+        assert!(plan(&map, [3.0, 20.5, 0.0], [-5.0, 20.0, 0.0], 0.2, &cfg).is_err(), "goal off the map");
+        let short = &d[..10];
+        let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0 };
+        assert!(ompl::plan(&bad).is_err());
+    }
+}
