@@ -155,7 +155,7 @@ pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &Planner
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
@@ -261,5 +261,150 @@ mod tests {
         let short = &d[..10];
         let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0 };
         assert!(ompl::plan(&bad).is_err());
+    }
+}
+
+/// Why the planner (re)planned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trigger {
+    NewGoal,
+    /// The map changed on or near the path and the path is no longer clear.
+    Blocked,
+}
+
+/// The planner's state between messages: the goal, the current path, how far along the UGV is,
+/// and the re-planning rule (the map changed near the path -> check it -> re-plan if blocked).
+#[derive(Clone, Debug, Default)]
+pub struct Planner {
+    pub cfg: PlannerConfig,
+    pub goal: Option<Pose2>,
+    pub path: Vec<Pose2>,
+    /// Index of the path pose nearest the UGV (never moves back).
+    pub progress: usize,
+    pub replans: u64,
+}
+
+#[derive(Clone, Debug)]
+pub struct PlanOutcome {
+    pub trigger: Trigger,
+    pub result: Result<ompl::PlanResult, String>,
+}
+
+impl Planner {
+    pub fn new(cfg: PlannerConfig) -> Planner {
+        Planner { cfg, ..Default::default() }
+    }
+
+    /// A new goal: plan from `from` with the full planning time.
+    pub fn set_goal(&mut self, map: &Costmap, from: Pose2, goal: Pose2) -> PlanOutcome {
+        self.goal = Some(goal);
+        self.replan(map, from, Trigger::NewGoal)
+    }
+
+    fn replan(&mut self, map: &Costmap, from: Pose2, trigger: Trigger) -> PlanOutcome {
+        let goal = self.goal.expect("replan without a goal");
+        let t = if trigger == Trigger::NewGoal { self.cfg.planning_time_s } else { self.cfg.replanning_time_s };
+        let result = plan(map, from, goal, t, &self.cfg);
+        match &result {
+            Ok(r) if r.exact => {
+                self.path = r.poses.clone();
+                self.progress = 0;
+                if trigger != Trigger::NewGoal {
+                    self.replans += 1;
+                }
+            }
+            _ => {
+                if trigger == Trigger::NewGoal {
+                    self.path.clear();
+                }
+            }
+        }
+        PlanOutcome { trigger, result }
+    }
+
+    /// Advance the progress index to the pose nearest the UGV (within the next 40 poses).
+    pub fn track(&mut self, ugv: Pose2) {
+        if self.path.is_empty() {
+            return;
+        }
+        let end = (self.progress + 40).min(self.path.len());
+        let d = |p: &Pose2| (p[0] - ugv[0]).hypot(p[1] - ugv[1]);
+        if let Some((i, _)) = (self.progress..end).map(|i| (i, d(&self.path[i]))).min_by(|a, b| a.1.total_cmp(&b.1)) {
+            self.progress = i;
+        }
+    }
+
+    /// Cells changed (indices into the map's grid): if any lies within recheck_margin_m of the
+    /// rest of the path, check the path and re-plan at once from `from` when it is blocked.
+    /// None: nothing to do.
+    pub fn on_map_change(&mut self, map: &Costmap, changed: &[u32], from: Pose2) -> Option<PlanOutcome> {
+        if self.goal.is_none() || self.path.is_empty() {
+            return None;
+        }
+        let m = self.cfg.recheck_margin_m;
+        let rest = &self.path[self.progress..];
+        // bounding box of the rest of the path, grown by the margin, to discard far changes fast
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in rest {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
+        }
+        let near = changed.iter().any(|&k| {
+            let (x, y) = map.grid.center_of(k as usize);
+            x >= x0 - m && x <= x1 + m && y >= y0 - m && y <= y1 + m && rest.iter().any(|p| (p[0] - x).hypot(p[1] - y) <= m)
+        });
+        if !near || first_blocked(&self.path, self.progress, map, &self.cfg).is_none() {
+            return None;
+        }
+        Some(self.replan(map, from, Trigger::Blocked))
+    }
+
+    /// The rest of the path is clear on this map.
+    pub fn path_clear(&self, map: &Costmap) -> bool {
+        first_blocked(&self.path, self.progress, map, &self.cfg).is_none()
+    }
+}
+
+#[cfg(test)]
+mod planner_tests {
+    use super::*;
+    #[test]
+    fn the_planner_replans_only_when_a_change_blocks_its_path() {
+        let (g, mut d) = tests::road_map();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let mut p = Planner::new(PlannerConfig::default());
+        let o = p.set_goal(&Costmap { grid: g, data: &d }, start, goal);
+        assert!(o.result.unwrap().exact);
+        assert!(!p.path.is_empty());
+        // a change far from the path: nothing
+        let far = g.index(55.0, 2.0).unwrap();
+        d[far] = LETHAL;
+        assert!(p.on_map_change(&Costmap { grid: g, data: &d }, &[far as u32], start).is_none());
+        // progress along the path
+        let mid = p.path[p.path.len() / 3];
+        p.track(p.path[10]);
+        p.track(mid);
+        assert!(p.progress > 0);
+        // a drift onto the path ahead: re-planned from the UGV's pose, around it
+        let ahead = p.path[p.path.len() * 2 / 3];
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            if (x - ahead[0]).hypot(y - ahead[1]) < 1.5 {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        let o = p.on_map_change(&map, &changed, mid).expect("the path is blocked: re-plan");
+        assert_eq!(o.trigger, Trigger::Blocked);
+        let r = o.result.unwrap();
+        assert!(r.exact, "no new path");
+        assert_eq!(p.replans, 1);
+        assert!(p.path_clear(&map));
+        assert!((p.path[0][0] - mid[0]).hypot(p.path[0][1] - mid[1]) < 1e-6, "re-planned from the UGV's pose");
     }
 }

@@ -1,0 +1,381 @@
+//! UGV control (see README.md): regulated pure pursuit as nav2's RegulatedPurePursuitController
+//! does it, for a car-like UGV on a Reeds-Shepp path with cusps, and the watchdog that stops the
+//! UGV when its inputs go stale. No ROS here: pure_pursuit_node is the thin adapter.
+use serde::{Deserialize, Serialize};
+
+pub type Pose2 = [f64; 3];
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PursuitConfig {
+    /// Cruise speed (m/s) and the UGV's limits.
+    pub desired_speed: f64,
+    pub max_speed: f64,
+    pub reverse_speed: f64,
+    pub max_yaw_rate: f64,
+    /// Lookahead = speed * lookahead_time, clamped to [min_lookahead, max_lookahead] (m).
+    pub lookahead_time: f64,
+    pub min_lookahead: f64,
+    pub max_lookahead: f64,
+    /// Below this turning radius of the path ahead the speed is scaled down by radius / this (m).
+    pub regulated_min_radius: f64,
+    /// Cost of the cell under the UGV above which the speed is scaled down (to 50 % at lethal).
+    pub cost_slowdown_from: f64,
+    /// Speed is scaled by distance / approach_distance near the goal (and near a cusp), not below
+    /// min_approach_speed; the goal is reached within goal_tolerance (m).
+    pub approach_distance: f64,
+    pub min_approach_speed: f64,
+    pub goal_tolerance: f64,
+    /// Minimum turning radius (m): the curvature command is clamped to its inverse.
+    pub turning_radius: f64,
+}
+
+impl Default for PursuitConfig {
+    fn default() -> Self {
+        PursuitConfig {
+            desired_speed: 1.5,
+            max_speed: 2.5,
+            reverse_speed: 0.8,
+            max_yaw_rate: 1.0,
+            lookahead_time: 1.5,
+            min_lookahead: 1.2,
+            max_lookahead: 4.0,
+            regulated_min_radius: 6.0,
+            cost_slowdown_from: 50.0,
+            approach_distance: 2.0,
+            min_approach_speed: 0.15,
+            goal_tolerance: 0.3,
+            turning_radius: 2.0,
+        }
+    }
+}
+
+/// One command.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Command {
+    pub linear: f64,
+    pub angular: f64,
+    /// The goal was reached (the command is zero).
+    pub done: bool,
+    /// Cross-track distance from the UGV to the path (m).
+    pub cross_track: f64,
+}
+
+/// The pursuit state: the path split at its cusps, the segment being followed.
+#[derive(Clone, Debug, Default)]
+pub struct Pursuit {
+    pub cfg: PursuitConfig,
+    segments: Vec<(Vec<Pose2>, bool)>,
+    seg: usize,
+    idx: usize,
+}
+
+/// Split a dense path at its cusps into (poses, forward) pieces.
+pub fn split_at_cusps(path: &[Pose2]) -> Vec<(Vec<Pose2>, bool)> {
+    let dir = |a: &Pose2, b: &Pose2| ((b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin()) >= 0.0;
+    let mut out: Vec<(Vec<Pose2>, bool)> = Vec::new();
+    for w in path.windows(2) {
+        let f = dir(&w[0], &w[1]);
+        match out.last_mut() {
+            Some((poses, fw)) if *fw == f => poses.push(w[1]),
+            _ => out.push((vec![w[0], w[1]], f)),
+        }
+    }
+    if out.is_empty() && !path.is_empty() {
+        out.push((vec![path[0]], true));
+    }
+    out
+}
+
+fn dist(a: &Pose2, b: &Pose2) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+impl Pursuit {
+    pub fn new(cfg: PursuitConfig) -> Pursuit {
+        Pursuit { cfg, ..Default::default() }
+    }
+
+    /// A new path (the planner's, or a TEB trajectory's poses): following restarts at its start.
+    pub fn set_path(&mut self, path: &[Pose2]) {
+        self.segments = split_at_cusps(path);
+        self.seg = 0;
+        self.idx = 0;
+    }
+
+    pub fn has_path(&self) -> bool {
+        !self.segments.is_empty()
+    }
+
+    /// Distance from a point to the current piece's polyline (m), and the nearest index.
+    fn nearest(&self, p: &Pose2) -> (usize, f64) {
+        let poses = &self.segments[self.seg].0;
+        let mut best = (self.idx, f64::MAX);
+        let end = (self.idx + 80).min(poses.len());
+        for i in self.idx..end {
+            let d = if i + 1 < poses.len() { point_segment(p, &poses[i], &poses[i + 1]) } else { dist(p, &poses[i]) };
+            if d < best.1 {
+                best = (i, d);
+            }
+        }
+        best
+    }
+
+    /// The command for the UGV at `pose` moving at `speed` (m/s, signed), with the cost of the
+    /// cell under it (`cost`, None unknown).
+    pub fn command(&mut self, pose: Pose2, speed: f64, cost: Option<f64>) -> Command {
+        let c = self.cfg.clone();
+        if self.segments.is_empty() {
+            return Command { done: true, ..Default::default() };
+        }
+        let (i, xt) = self.nearest(&pose);
+        self.idx = i;
+        let (poses, forward) = (&self.segments[self.seg].0, self.segments[self.seg].1);
+        let end = *poses.last().unwrap();
+        let last_piece = self.seg + 1 == self.segments.len();
+        let to_end = dist(&pose, &end);
+        // the end of a piece: the goal, or a cusp where the UGV stops and changes direction
+        let along_end = {
+            let (s, co) = end[2].sin_cos();
+            let (dx, dy) = (end[0] - pose[0], end[1] - pose[1]);
+            (dx * co + dy * s) * if forward { 1.0 } else { -1.0 }
+        };
+        if to_end < c.goal_tolerance || (along_end < 0.0 && to_end < 1.0) {
+            if last_piece {
+                return Command { done: true, cross_track: xt, ..Default::default() };
+            }
+            self.seg += 1;
+            self.idx = 0;
+            return Command { cross_track: xt, ..Default::default() };
+        }
+        // lookahead point: the first pose at least L ahead along the piece (or its end)
+        let l = (speed.abs() * c.lookahead_time).clamp(c.min_lookahead, c.max_lookahead);
+        let mut target = end;
+        let mut acc = 0.0;
+        for k in i..poses.len().saturating_sub(1) {
+            acc += dist(&poses[k], &poses[k + 1]);
+            if dist(&pose, &poses[k + 1]) >= l || acc >= 2.0 * l {
+                target = poses[k + 1];
+                break;
+            }
+        }
+        // the arc through the lookahead point, in the body frame (heading flipped when reversing)
+        let (s, co) = pose[2].sin_cos();
+        let (dx, dy) = (target[0] - pose[0], target[1] - pose[1]);
+        let (mut x, y) = (dx * co + dy * s, -dx * s + dy * co);
+        if !forward {
+            x = -x;
+        }
+        let d2 = (x * x + y * y).max(1e-6);
+        let kappa_max = 1.0 / c.turning_radius;
+        let kappa = (2.0 * y / d2).clamp(-kappa_max, kappa_max);
+        // regulated speed: curvature, cost, approach to the piece's end
+        let mut v = if forward { c.desired_speed } else { c.reverse_speed };
+        let radius = 1.0 / kappa.abs().max(1e-9);
+        if radius < c.regulated_min_radius {
+            v *= radius / c.regulated_min_radius;
+        }
+        if let Some(cost) = cost {
+            if cost > c.cost_slowdown_from {
+                v *= 1.0 - 0.5 * ((cost - c.cost_slowdown_from) / (100.0 - c.cost_slowdown_from)).clamp(0.0, 1.0);
+            }
+        }
+        if to_end < c.approach_distance {
+            v *= to_end / c.approach_distance;
+        }
+        v = v.max(c.min_approach_speed).min(c.max_speed);
+        let signed_v = if forward { v } else { -v };
+        // the yaw rate that follows the arc at that speed (reversing: w = v kappa with v < 0)
+        let w = (signed_v * kappa * if forward { 1.0 } else { -1.0 }).clamp(-c.max_yaw_rate, c.max_yaw_rate);
+        Command { linear: signed_v, angular: w, done: false, cross_track: xt }
+    }
+}
+
+fn point_segment(p: &Pose2, a: &Pose2, b: &Pose2) -> f64 {
+    let (vx, vy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = vx * vx + vy * vy;
+    let t = if l2 < 1e-12 { 0.0 } else { (((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / l2).clamp(0.0, 1.0) };
+    (p[0] - a[0] - t * vx).hypot(p[1] - a[1] - t * vy)
+}
+
+/// Cross-track distance from a point to a whole path polyline (m).
+pub fn cross_track(path: &[Pose2], p: &Pose2) -> f64 {
+    if path.len() == 1 {
+        return dist(p, &path[0]);
+    }
+    path.windows(2).map(|w| point_segment(p, &w[0], &w[1])).fold(f64::INFINITY, f64::min)
+}
+
+/// The safety watchdog: the command is zero when any input is stale (older than `timeout`) or
+/// the track is reported lost.
+#[derive(Clone, Debug)]
+pub struct Watchdog {
+    pub timeout: f64,
+    /// Last time (s) each input was heard: odometry, trajectory/path, link heartbeat.
+    pub odom: Option<f64>,
+    pub path: Option<f64>,
+    pub link: Option<f64>,
+    /// The link is required (a heartbeat topic exists); without it only odometry and path count.
+    pub need_link: bool,
+    pub tracking: bool,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StopReason {
+    NoOdometry,
+    StaleOdometry,
+    NoPath,
+    StalePath,
+    LinkDown,
+    TrackLost,
+}
+
+impl Watchdog {
+    pub fn new(timeout: f64, need_link: bool) -> Watchdog {
+        Watchdog { timeout, odom: None, path: None, link: None, need_link, tracking: true }
+    }
+    /// None: drive; Some(reason): stop.
+    pub fn check(&self, now: f64) -> Option<StopReason> {
+        let stale = |t: Option<f64>| t.map(|t| now - t > self.timeout);
+        match stale(self.odom) {
+            None => return Some(StopReason::NoOdometry),
+            Some(true) => return Some(StopReason::StaleOdometry),
+            _ => {}
+        }
+        if !self.tracking {
+            return Some(StopReason::TrackLost);
+        }
+        match stale(self.path) {
+            None => return Some(StopReason::NoPath),
+            Some(true) => return Some(StopReason::StalePath),
+            _ => {}
+        }
+        if self.need_link && stale(self.link) != Some(false) {
+            return Some(StopReason::LinkDown);
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use snow_common::frames::wrap_angle;
+
+    /// Drive a kinematic car (min radius 1.96 m) with the controller along a path.
+    fn drive(path: &[Pose2], start: Pose2, steps: usize) -> (Pose2, f64, f64, bool) {
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(path);
+        let (mut s, mut v) = (start, 0.0);
+        let (mut sum2, mut n, mut worst) = (0.0f64, 0.0f64, 0.0f64);
+        let dt = 0.05;
+        for _ in 0..steps {
+            let c = p.command(s, v, Some(1.0));
+            if c.done {
+                return (s, (sum2 / n.max(1.0)).sqrt(), worst, true);
+            }
+            // acceleration limit 1 m/s^2, yaw rate from the bicycle's steering limit
+            v += (c.linear - v).clamp(-dt, dt);
+            let w = if c.linear.abs() > 1e-6 { c.angular / c.linear * v } else { 0.0 };
+            let w = w.clamp(-v.abs() / 1.96, v.abs() / 1.96);
+            s = [s[0] + v * s[2].cos() * dt, s[1] + v * s[2].sin() * dt, wrap_angle(s[2] + w * dt)];
+            let e = cross_track(path, &s);
+            sum2 += e * e;
+            n += 1.0;
+            worst = worst.max(e);
+        }
+        (s, (sum2 / n).sqrt(), worst, false)
+    }
+
+    fn arc_path() -> Vec<Pose2> {
+        // straight 10 m, then a 8 m radius left turn of 90 degrees, then straight 10 m
+        let mut v = Vec::new();
+        for i in 0..=40 {
+            v.push([i as f64 * 0.25, 0.0, 0.0]);
+        }
+        for i in 1..=50 {
+            let a = i as f64 / 50.0 * std::f64::consts::FRAC_PI_2;
+            v.push([10.0 + 8.0 * a.sin(), 8.0 - 8.0 * a.cos(), a]);
+        }
+        for i in 1..=40 {
+            v.push([18.0, 8.0 + i as f64 * 0.25, std::f64::consts::FRAC_PI_2]);
+        }
+        v
+    }
+
+    #[test]
+    fn follows_a_curved_path_and_stops_at_the_goal() {
+        let path = arc_path();
+        let (end, rms, max, done) = drive(&path, [0.0, 0.3, 0.0], 2000);
+        assert!(done, "did not reach the goal");
+        assert!(dist(&end, path.last().unwrap()) < 0.35);
+        assert!(rms < 0.15 && max < 0.4, "cross-track rms {rms:.3} max {max:.3}");
+    }
+
+    #[test]
+    fn reverses_at_a_cusp() {
+        // forward 6 m along x, then back 4 m (a cusp), heading unchanged
+        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        assert_eq!(split_at_cusps(&path).len(), 2);
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        let c = p.command([0.0, 0.0, 0.0], 0.0, None);
+        assert!(c.linear > 0.0);
+        let (end, _, _, done) = drive(&path, [0.0, 0.0, 0.0], 2000);
+        assert!(done);
+        assert!((end[0] - 2.0).abs() < 0.4, "ended at {:?}", end);
+        // reversing command on the second piece
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        p.command([6.0, 0.0, 0.0], 0.0, None);
+        let c = p.command([5.9, 0.0, 0.0], 0.0, None);
+        assert!(c.linear < 0.0, "should back up: {c:?}");
+    }
+
+    #[test]
+    fn slows_for_curvature_cost_and_the_goal() {
+        let path = arc_path();
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        let straight = p.command([2.0, 0.0, 0.0], 1.5, Some(1.0)).linear;
+        let costly = p.command([2.0, 0.0, 0.0], 1.5, Some(95.0)).linear;
+        assert!(costly < straight * 0.7, "{costly} vs {straight}");
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        p.command([9.0, 0.0, 0.0], 1.5, Some(1.0));
+        let turning = p.command([12.0, 0.6, 0.5], 1.5, Some(1.0)).linear;
+        assert!(turning < straight, "{turning} vs {straight}");
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        for k in 0..path.len() - 3 {
+            p.command(path[k], 1.0, None);
+        }
+        let near_goal = p.command(path[path.len() - 3], 1.0, None).linear;
+        assert!(near_goal < 0.5, "{near_goal}");
+    }
+
+    #[test]
+    fn watchdog_stops_on_stale_or_lost_inputs() {
+        let mut w = Watchdog::new(0.5, true);
+        assert_eq!(w.check(0.0), Some(StopReason::NoOdometry));
+        w.odom = Some(1.0);
+        assert_eq!(w.check(1.0), Some(StopReason::NoPath));
+        w.path = Some(1.0);
+        assert_eq!(w.check(1.0), Some(StopReason::LinkDown));
+        w.link = Some(1.0);
+        assert_eq!(w.check(1.2), None);
+        assert_eq!(w.check(1.6), Some(StopReason::StaleOdometry));
+        w.odom = Some(1.6);
+        assert_eq!(w.check(1.6), Some(StopReason::StalePath));
+        w.path = Some(1.6);
+        assert_eq!(w.check(1.6), Some(StopReason::LinkDown));
+        w.link = Some(1.6);
+        w.tracking = false;
+        assert_eq!(w.check(1.6), Some(StopReason::TrackLost));
+        let mut nl = Watchdog::new(0.5, false);
+        nl.odom = Some(0.0);
+        nl.path = Some(0.0);
+        assert_eq!(nl.check(0.4), None);
+    }
+}
