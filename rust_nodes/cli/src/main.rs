@@ -8,6 +8,7 @@ use snow_common::seed::parse_range;
 use snow_sim::dataset::{frames_for_seeds, DatasetConfig};
 use std::path::{Path, PathBuf};
 
+mod eval_drive;
 mod eval_ekf;
 mod eval_map;
 mod eval_seg;
@@ -238,6 +239,21 @@ enum EvalCmd {
         /// Write the first run's semantic grid beside the truth (PNG).
         #[arg(long)]
         examples: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Closed-loop drives (slip on): the OMPL Reeds-Shepp planner on a costmap from the ground
+    /// truth, pure pursuit on the true UGV pose, start to goal along the road while drifts form
+    /// on it (re-planning when they block the path).
+    Drive {
+        #[arg(long, default_value = "1..4")]
+        seeds: String,
+        /// Longest drive (s).
+        #[arg(long, default_value_t = 300.0)]
+        max_time: f64,
+        /// Costmap resolution (m).
+        #[arg(long, default_value_t = 0.25)]
+        resolution: f64,
         #[arg(long)]
         json: bool,
     },
@@ -518,6 +534,21 @@ fn main() -> Result<()> {
                 println!("mean: road coverage {:.3}, road IoU {:.3}, drift recall {:.3}, flight {:.0} s; {:.1} ms/frame integration, {:.1} ms grid update",
                     r["road_coverage"].as_f64().unwrap_or(f64::NAN), r["grid_road_iou"].as_f64().unwrap_or(f64::NAN), r["drift_recall"].as_f64().unwrap_or(f64::NAN),
                     r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
+            }
+        }
+        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, json }) => {
+            let o = eval_drive::DriveOpts { max_time_s: max_time, planner: Default::default(), pursuit: Default::default(), cost: Default::default(), resolution };
+            let r = eval_drive::eval(&seeds(&s)?, &o, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("closed-loop drives, {} runs (planner + pure pursuit, truth pose and costmap, slip on)", r["n_runs"]);
+                for run in r["runs"].as_array().unwrap() {
+                    println!("  seed {:>4}: {} in {:.0} s, cross-track RMS {:.3} m max {:.3} m, {} re-plans", run["seed"], run["reason"].as_str().unwrap_or("?"),
+                        run["time_s"].as_f64().unwrap_or(f64::NAN), run["cross_track_rms_m"].as_f64().unwrap_or(f64::NAN), run["cross_track_max_m"].as_f64().unwrap_or(f64::NAN), run["replans"]);
+                }
+                println!("reached {:.0} %, cross-track RMS {:.3} m, max {:.3} m, re-plan {} ms (median)", 100.0 * r["reached_rate"].as_f64().unwrap(),
+                    r["cross_track_rms_m"].as_f64().unwrap(), r["cross_track_max_m"].as_f64().unwrap(), r["replan_ms"]);
             }
         }
         Cmd::Bench(BenchCmd::Map { frames, seed, spacing, config, json }) => {

@@ -45,7 +45,7 @@ impl Default for PursuitConfig {
             approach_distance: 2.0,
             min_approach_speed: 0.15,
             goal_tolerance: 0.3,
-            turning_radius: 2.0,
+            turning_radius: 1.96,
         }
     }
 }
@@ -140,7 +140,9 @@ impl Pursuit {
             let (dx, dy) = (end[0] - pose[0], end[1] - pose[1]);
             (dx * co + dy * s) * if forward { 1.0 } else { -1.0 }
         };
-        if to_end < c.goal_tolerance || (along_end < 0.0 && to_end < 1.0) {
+        // reached, or passed (the nearest pose is the piece's last ones, or the end is behind)
+        let at_last = i + 2 >= poses.len();
+        if to_end < c.goal_tolerance || ((along_end < 0.0 || at_last) && to_end < c.max_lookahead) {
             if last_piece {
                 return Command { done: true, cross_track: xt, ..Default::default() };
             }
@@ -185,8 +187,9 @@ impl Pursuit {
         }
         v = v.max(c.min_approach_speed).min(c.max_speed);
         let signed_v = if forward { v } else { -v };
-        // the yaw rate that follows the arc at that speed (reversing: w = v kappa with v < 0)
-        let w = (signed_v * kappa * if forward { 1.0 } else { -1.0 }).clamp(-c.max_yaw_rate, c.max_yaw_rate);
+        // the yaw rate that follows the arc at that speed: w = v kappa (reversing, v < 0: the
+        // target's side seen along the motion is the other one, which the sign of v gives)
+        let w = (signed_v * kappa).clamp(-c.max_yaw_rate, c.max_yaw_rate);
         Command { linear: signed_v, angular: w, done: false, cross_track: xt }
     }
 }
@@ -331,6 +334,18 @@ mod tests {
         p.command([6.0, 0.0, 0.0], 0.0, None);
         let c = p.command([5.9, 0.0, 0.0], 0.0, None);
         assert!(c.linear < 0.0, "should back up: {c:?}");
+    }
+
+    #[test]
+    fn follows_a_curved_path_in_reverse() {
+        // the arc path driven backwards: the same poses (headings unchanged), the order reversed
+        let mut path = arc_path();
+        path.reverse();
+        let start = path[0];
+        let (end, rms, max, done) = drive(&path, [start[0] + 0.2, start[1], start[2]], 3000);
+        assert!(done, "did not reach the goal");
+        assert!(dist(&end, path.last().unwrap()) < 0.4);
+        assert!(rms < 0.2 && max < 0.5, "reverse cross-track rms {rms:.3} max {max:.3}");
     }
 
     #[test]

@@ -76,6 +76,8 @@ struct SnowCostmap {
   int allow_unknown;   // unknown cells: allowed (at unknown_cost) or not
   double unknown_cost;
   double cost_weight;  // state cost = 1 + cost_weight * cost / 100 (per metre)
+  double reverse_factor;
+  double cusp_penalty;
   inline int cell(double x, double y) const {
     int ix = (int)std::floor((x - ox) / res), iy = (int)std::floor((y - oy) / res);
     if (ix < 0 || iy < 0 || ix >= w || iy >= h) return -2;
@@ -145,23 +147,40 @@ class CostmapObjective : public ob::StateCostIntegralObjective {
     const auto* se = s->as<ob::SE2StateSpace::StateType>();
     return ob::Cost(m_->cost(se->getX(), se->getY()));
   }
+  // reversing costs reverse_factor times more, and each change of direction cusp_penalty (m)
   ob::Cost motionCost(const ob::State* s1, const ob::State* s2) const override {
     ob::ReedsSheppStateSpace::ReedsSheppPath path = rs_->reedsShepp(s1, s2);
-    double len = path.length() * rs_->getMaximumExtent() * 0 + path.length();
+    double total_len = path.length();  // in units of the turning radius
     double d = rs_->distance(s1, s2);
-    (void)len;
     int nd = std::max(1, (int)std::ceil(d / (0.5 * m_->res)));
     ob::State* c = si_->allocState();
-    bool first = true;
+    bool first = false;  // the path is computed already
     double total = 0, prev = stateCost(s1).value();
+    int cusps = 0, last_sign = 0;
+    for (int i = 0; i < 5; ++i) {
+      if (std::fabs(path.length_[i]) < 1e-9) continue;
+      int sg = path.length_[i] > 0 ? 1 : -1;
+      if (last_sign != 0 && sg != last_sign) ++cusps;
+      last_sign = sg;
+    }
     for (int j = 1; j <= nd; ++j) {
       rs_->interpolate(s1, s2, (double)j / nd, first, path, c);
       double cur = stateCost(c).value();
-      total += 0.5 * (prev + cur) * (d / nd);
+      // direction of the piece at the middle of this step
+      double sm = ((j - 0.5) / nd) * total_len, acc = 0;
+      double factor = 1.0;
+      for (int i = 0; i < 5; ++i) {
+        acc += std::fabs(path.length_[i]);
+        if (sm <= acc + 1e-12) {
+          if (path.length_[i] < 0) factor = m_->reverse_factor;
+          break;
+        }
+      }
+      total += 0.5 * (prev + cur) * (d / nd) * factor;
       prev = cur;
     }
     si_->freeState(c);
-    return ob::Cost(total);
+    return ob::Cost(total + cusps * m_->cusp_penalty);
   }
 
  private:
@@ -176,14 +195,14 @@ class CostmapObjective : public ob::StateCostIntegralObjective {
 int snow_plan(const signed char* data, int w, int h, double res, double ox, double oy, const double* circles, int n_circles,
               int max_cost, int allow_unknown, double unknown_cost, double cost_weight, double radius, const double* start,
               const double* goal, double time_limit, double simplify_time, int planner_kind, unsigned int seed, double step,
-              int cheap_cost, double cheap_bias, double* out, int cap, double* stats) {
+              int cheap_cost, double cheap_bias, double reverse_factor, double cusp_penalty, double* out, int cap, double* stats) {
   static bool seeded = false;
   if (!seeded) {
     ompl::RNG::setSeed(seed);
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
     seeded = true;
   }
-  SnowCostmap m{data, w, h, res, ox, oy, circles, n_circles, max_cost, allow_unknown, unknown_cost, cost_weight};
+  SnowCostmap m{data, w, h, res, ox, oy, circles, n_circles, max_cost, allow_unknown, unknown_cost, cost_weight, reverse_factor, cusp_penalty};
   auto space = std::make_shared<ob::ReedsSheppStateSpace>(radius);
   ob::RealVectorBounds b(2);
   b.setLow(0, ox);

@@ -14,7 +14,8 @@ pub const INSCRIBED: i8 = 99;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlannerConfig {
-    /// The UGV's minimum turning radius (m): the simulator's is wheelbase / tan(max steer) = 1.96.
+    /// Turning radius of the paths (m): the UGV can do 1.96 (wheelbase / tan(max steer)); the
+    /// margin is for slip in snow (the controller clamps to the vehicle's own).
     pub turning_radius_m: f64,
     /// Footprint: circle centres along the body (m, body x); each circle's radius is the
     /// costmap's inscribed inflation radius (0.6 m): two at +-0.45 m cover the 1.8 x 1.1 m UGV.
@@ -42,12 +43,16 @@ pub struct PlannerConfig {
     /// road), the rest uniformly (it stays asymptotically optimal).
     pub road_sample_bias: f64,
     pub road_sample_cost: i8,
+    /// Reversing costs this many times more than driving forward; a change of direction costs
+    /// cusp_penalty_m (as that many metres of road).
+    pub reverse_factor: f64,
+    pub cusp_penalty_m: f64,
 }
 
 impl Default for PlannerConfig {
     fn default() -> Self {
         PlannerConfig {
-            turning_radius_m: 2.0,
+            turning_radius_m: 2.5,
             circles_x_m: vec![-0.45, 0.45],
             max_cost: INSCRIBED,
             allow_unknown: false,
@@ -62,6 +67,8 @@ impl Default for PlannerConfig {
             recheck_margin_m: 1.5,
             road_sample_bias: 0.7,
             road_sample_cost: 10,
+            reverse_factor: 3.0,
+            cusp_penalty_m: 10.0,
         }
     }
 }
@@ -151,6 +158,8 @@ pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &Planner
         step: cfg.step_m,
         cheap_cost: cfg.road_sample_cost,
         cheap_bias: cfg.road_sample_bias,
+        reverse_factor: cfg.reverse_factor,
+        cusp_penalty: cfg.cusp_penalty_m,
     })
 }
 
@@ -259,7 +268,7 @@ pub(crate) mod tests {
         assert!(plan(&map, [30.0, 38.0, 0.0], [57.0, 20.0, 0.0], 0.2, &cfg).is_err(), "start in the trees");
         assert!(plan(&map, [3.0, 20.5, 0.0], [-5.0, 20.0, 0.0], 0.2, &cfg).is_err(), "goal off the map");
         let short = &d[..10];
-        let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0 };
+        let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0, reverse_factor: 1.0, cusp_penalty: 0.0 };
         assert!(ompl::plan(&bad).is_err());
     }
 }

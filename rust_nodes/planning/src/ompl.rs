@@ -9,7 +9,7 @@ extern "C" {
     fn snow_plan(
         data: *const i8, w: c_int, h: c_int, res: f64, ox: f64, oy: f64, circles: *const f64, n_circles: c_int, max_cost: c_int,
         allow_unknown: c_int, unknown_cost: f64, cost_weight: f64, radius: f64, start: *const f64, goal: *const f64, time_limit: f64,
-        simplify_time: f64, planner_kind: c_int, seed: c_uint, step: f64, cheap_cost: c_int, cheap_bias: f64, out: *mut f64, cap: c_int,
+        simplify_time: f64, planner_kind: c_int, seed: c_uint, step: f64, cheap_cost: c_int, cheap_bias: f64, reverse_factor: f64, cusp_penalty: f64, out: *mut f64, cap: c_int,
         stats: *mut f64,
     ) -> c_int;
 }
@@ -75,6 +75,10 @@ pub struct PlanRequest<'a> {
     /// RRT* samples cells of at most this cost (the road) with probability `cheap_bias`.
     pub cheap_cost: i8,
     pub cheap_bias: f64,
+    /// Reversing costs this many times more; each change of direction within a motion adds
+    /// cusp_penalty (m of road).
+    pub reverse_factor: f64,
+    pub cusp_penalty: f64,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -127,6 +131,8 @@ pub fn plan(r: &PlanRequest) -> Result<PlanResult, String> {
             r.step,
             r.cheap_cost as c_int,
             r.cheap_bias,
+            r.reverse_factor,
+            r.cusp_penalty,
             out.as_mut_ptr(),
             cap as c_int,
             stats.as_mut_ptr(),

@@ -1,0 +1,192 @@
+//! `snow_nav eval drive`: closed-loop drives in the simulator (slip on): the OMPL planner
+//! (planner_node's library) on a costmap made from the simulator's ground truth (as the issue
+//! allows: the mapper's costmap rules, the truth's heights), pure pursuit (pure_pursuit_node's
+//! library) on the true UGV pose, the UGV from its start to the scenario's goal along the road
+//! while drifts form on it, re-planning when they block the path.
+use anyhow::{bail, Result};
+use serde_json::{json, Value};
+use snow_common::GridSpec;
+use snow_control::{cross_track, Pursuit, PursuitConfig};
+use snow_map::mapper::{inflate, CostConfig};
+use snow_plan::{Costmap, Planner, PlannerConfig};
+use snow_sim::scenario::{ScenarioConfig, Sim};
+use snow_sim::world::{World, ROCK, TREE};
+use std::time::Instant;
+
+use crate::eval_seg::median;
+
+pub struct DriveOpts {
+    pub max_time_s: f64,
+    pub planner: PlannerConfig,
+    pub pursuit: PursuitConfig,
+    pub cost: CostConfig,
+    pub resolution: f64,
+}
+
+/// The base cost of a cell from the truth, by the mapper's rules (road / off-road, raised snow
+/// ramping to lethal, trees and rocks lethal).
+fn base_cost(w: &World, x: f64, y: f64, c: &CostConfig) -> i8 {
+    if !w.contains(x, y) {
+        return -1;
+    }
+    let k = w.cell(y) * w.n + w.cell(x);
+    if w.class[k] == TREE || w.class[k] == ROCK {
+        return 100;
+    }
+    let hag = w.drift_depth(x, y);
+    let road = w.road_edge_distance(x, y) < 0.0;
+    let floor = if road { c.road } else { c.off_road } as f64;
+    if hag >= c.lethal_height_m {
+        100
+    } else if hag > c.raise_start_m {
+        (floor + (hag - c.raise_start_m) / (c.lethal_height_m - c.raise_start_m) * (90.0 - floor)).round() as i8
+    } else {
+        floor as i8
+    }
+}
+
+/// The inflated costmap over a cell rectangle [x0, x1) x [y0, y1) (with the inflation margin read around it).
+fn costmap_region(w: &World, g: &GridSpec, c: &CostConfig, out: &mut [i8], rect: (usize, usize, usize, usize)) -> Vec<u32> {
+    let m = (c.inflation_radius_m / g.resolution).ceil() as usize;
+    let (x0, y0) = (rect.0.saturating_sub(m), rect.1.saturating_sub(m));
+    let (x1, y1) = ((rect.2 + m).min(g.width), (rect.3 + m).min(g.height));
+    let (rw, rh) = (x1 - x0, y1 - y0);
+    let mut base = vec![0i8; rw * rh];
+    for yy in 0..rh {
+        for xx in 0..rw {
+            let (x, y) = g.center(x0 + xx, y0 + yy);
+            base[yy * rw + xx] = base_cost(w, x, y, c);
+        }
+    }
+    let inf = inflate(&base, rw, rh, c, g.resolution);
+    let mut changed = Vec::new();
+    for yy in 0..rh {
+        for xx in 0..rw {
+            let (ix, iy) = (x0 + xx, y0 + yy);
+            // the margin cells only fed the inflation of the rectangle
+            if ix < rect.0 || iy < rect.1 || ix >= rect.2 || iy >= rect.3 {
+                continue;
+            }
+            let k = iy * g.width + ix;
+            let v = inf[yy * rw + xx];
+            if out[k] != v {
+                out[k] = v;
+                changed.push(k as u32);
+            }
+        }
+    }
+    changed
+}
+
+pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
+    if !(o.resolution > 0.0) {
+        bail!("resolution must be > 0");
+    }
+    let pb = crate::progress((seeds.len() as f64 * o.max_time_s) as u64, "driving", quiet);
+    let mut runs = Vec::new();
+    let (mut all_xt, mut replan_ms) = (Vec::new(), Vec::new());
+    for &seed in seeds {
+        let sc = ScenarioConfig { duration_s: o.max_time_s + 5.0, ..ScenarioConfig::named("default").map_err(anyhow::Error::msg)? };
+        let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
+        sim.set_render(false);
+        let g = GridSpec::square(sim.world.half + 10.0, o.resolution);
+        let mut cost = vec![-1i8; g.len()];
+        costmap_region(&sim.world, &g, &o.cost, &mut cost, (0, 0, g.width, g.height));
+        let u = sim.ugv.state;
+        let start = [u.x, u.y, u.yaw];
+        let goal = [sim.goal.0[0], sim.goal.0[1], sim.goal.1];
+        let mut planner = Planner::new(o.planner.clone());
+        let first = planner.set_goal(&Costmap { grid: g, data: &cost }, start, goal);
+        let r0 = first.result.map_err(anyhow::Error::msg)?;
+        if !r0.exact {
+            runs.push(json!({"seed": seed, "reached": false, "reason": "no first path"}));
+            continue;
+        }
+        let mut pursuit = Pursuit::new(o.pursuit.clone());
+        pursuit.set_path(&planner.path);
+        let (mut xt, mut replans, mut reached, mut reason) = (Vec::new(), 0u32, false, "timeout");
+        let mut next_ctrl = 0.0;
+        let mut next_map = 1.0;
+        let mut driven = 0.0;
+        let mut last = (u.x, u.y);
+        while sim.time() < o.max_time_s {
+            sim.step();
+            let t = sim.time();
+            let s = sim.ugv.state;
+            driven += (s.x - last.0).hypot(s.y - last.1);
+            last = (s.x, s.y);
+            if s.collided {
+                reason = "collision";
+                break;
+            }
+            if s.stuck {
+                reason = "stuck";
+                break;
+            }
+            if t + 1e-9 >= next_map {
+                next_map = t + 1.0;
+                // the drifts forming now, re-costed where they are
+                let mut changed = Vec::new();
+                for d in sim.world.drifts.iter().filter(|d| !d.is_initial() && d.height_at(t) > 0.0 && d.height_at(t - 1.0) < d.full_height) {
+                    let r = d.r_major + o.cost.inflation_radius_m;
+                    let (Some(a), Some(b)) = (g.cell(d.x - r, d.y - r), g.cell(d.x + r, d.y + r)) else { continue };
+                    changed.extend(costmap_region(&sim.world, &g, &o.cost, &mut cost, (a.0, a.1, b.0 + 1, b.1 + 1)));
+                }
+                if !changed.is_empty() {
+                    let t0 = Instant::now();
+                    let map = Costmap { grid: g, data: &cost };
+                    if let Some(out) = planner.on_map_change(&map, &changed, [s.x, s.y, s.yaw]) {
+                        let ms = t0.elapsed().as_secs_f64() * 1e3;
+                        if matches!(&out.result, Ok(r) if r.exact) {
+                            replan_ms.push(ms);
+                            replans += 1;
+                            pursuit.set_path(&planner.path);
+                        }
+                    }
+                }
+            }
+            if t + 1e-9 >= next_ctrl {
+                next_ctrl = t + 0.1;
+                let pose = [s.x, s.y, s.yaw];
+                planner.track(pose);
+                let here = g.index(s.x, s.y).map(|k| cost[k] as f64);
+                let c = pursuit.command(pose, s.speed, here);
+                if c.done {
+                    reached = (s.x - goal[0]).hypot(s.y - goal[1]) < 1.0;
+                    reason = if reached { "reached" } else { "stopped away from the goal" };
+                    break;
+                }
+                sim.ugv.command(c.linear, c.angular, t);
+                let e = cross_track(&planner.path[planner.progress.saturating_sub(5)..], &pose);
+                xt.push(e);
+                if std::env::var("SNOW_DRIVE_DEBUG").is_ok() && e > 0.4 {
+                    eprintln!("t {t:.1} ugv ({:.1}, {:.1}, {:.2}) v {:.2} cmd ({:.2}, {:.2}) xt {e:.2} full {:.2} progress {}/{}", s.x, s.y, s.yaw, s.speed, c.linear, c.angular, cross_track(&planner.path, &pose), planner.progress, planner.path.len());
+                }
+            }
+            if sim.steps % 100 == 0 {
+                pb.inc(1);
+            }
+        }
+        let rms = (xt.iter().map(|e| e * e).sum::<f64>() / xt.len().max(1) as f64).sqrt();
+        let max = xt.iter().copied().fold(0.0, f64::max);
+        all_xt.extend(xt.iter().copied());
+        runs.push(json!({
+            "seed": seed, "reached": reached, "reason": reason, "time_s": sim.time(),
+            "path_length_m": r0.length_m, "driven_m": driven, "first_plan_ms": r0.solve_ms,
+            "cross_track_rms_m": rms, "cross_track_max_m": max, "replans": replans,
+        }));
+    }
+    pb.finish_and_clear();
+    let n = runs.len();
+    let reached = runs.iter().filter(|r| r["reached"].as_bool() == Some(true)).count();
+    let rms = (all_xt.iter().map(|e| e * e).sum::<f64>() / all_xt.len().max(1) as f64).sqrt();
+    let max = all_xt.iter().copied().fold(0.0, f64::max);
+    Ok(json!({
+        "reached_rate": reached as f64 / n.max(1) as f64,
+        "cross_track_rms_m": rms, "cross_track_max_m": max,
+        "replan_ms": if replan_ms.is_empty() { Value::Null } else { json!(median(&mut replan_ms)) },
+        "teb_ms": Value::Null,
+        "n_runs": n, "runs": runs,
+        "local_trajectory": "none (pure pursuit on the global path; the TEB is not built yet)",
+    }))
+}
