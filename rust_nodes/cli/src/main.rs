@@ -33,7 +33,7 @@ enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
-    /// Print a component's default configuration as YAML: sim (scenario), ekf or mapper.
+    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit.
     Config {
         what: String,
         #[arg(long, default_value = "default")]
@@ -595,7 +595,9 @@ fn print_config(what: &str, scenario: &str) -> Result<()> {
         "sim" => serde_yaml::to_string(&snow_sim::scenario::ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)?)?,
         "ekf" => serde_yaml::to_string(&snow_ekf::EkfConfig::default())?,
         "mapper" => serde_yaml::to_string(&snow_map::NodeConfig::default())?,
-        other => bail!("no configuration '{other}' (sim, ekf, mapper)"),
+        "planner" => serde_yaml::to_string(&snow_plan_node::PlannerParams::default())?,
+        "pursuit" => serde_yaml::to_string(&snow_control_node::PursuitParams::default())?,
+        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit)"),
     };
     print!("{yaml}");
     Ok(())

@@ -135,3 +135,57 @@ mod tests {
         assert_eq!(spec_of(&occupancy_grid(&spec, &sem, Header::default())).unwrap(), spec);
     }
 }
+
+/// SE(2) poses (x, y, yaw) as nav_msgs/Path in `header`'s frame (z = 0).
+pub fn path_msg(poses: &[[f64; 3]], header: Header) -> crate::msg::nav_msgs::Path {
+    use crate::msg::geometry_msgs::PoseStamped;
+    crate::msg::nav_msgs::Path {
+        poses: poses
+            .iter()
+            .map(|p| {
+                let (s, c) = (p[2] / 2.0).sin_cos();
+                PoseStamped { header: header.clone(), pose: Pose { position: Point { x: p[0], y: p[1], z: 0.0 }, orientation: Quaternion { x: 0.0, y: 0.0, z: s, w: c } } }
+            })
+            .collect(),
+        header,
+    }
+}
+
+/// Yaw of a quaternion (rad), None when it is not finite or not normalisable.
+pub fn yaw_of(q: &Quaternion) -> Option<f64> {
+    let n = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
+    if !(n.is_finite() && n > 1e-9) {
+        return None;
+    }
+    Some((2.0 * (q.w * q.z + q.x * q.y)).atan2(q.w * q.w + q.x * q.x - q.y * q.y - q.z * q.z))
+}
+
+/// nav_msgs/Path back to SE(2) poses; Err on a non-finite pose.
+pub fn path_poses(p: &crate::msg::nav_msgs::Path) -> Result<Vec<[f64; 3]>, String> {
+    p.poses
+        .iter()
+        .map(|s| {
+            let (x, y) = (s.pose.position.x, s.pose.position.y);
+            match yaw_of(&s.pose.orientation) {
+                Some(yaw) if x.is_finite() && y.is_finite() => Ok([x, y, yaw]),
+                _ => Err("path pose is not finite".to_string()),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod path_tests {
+    use super::*;
+    #[test]
+    fn paths_round_trip() {
+        let poses = vec![[1.0, 2.0, 0.5], [3.0, -1.0, -2.9]];
+        let back = path_poses(&path_msg(&poses, Header::default())).unwrap();
+        for (a, b) in poses.iter().zip(&back) {
+            assert!((a[0] - b[0]).abs() < 1e-12 && (a[2] - b[2]).abs() < 1e-9);
+        }
+        let mut m = path_msg(&poses, Header::default());
+        m.poses[0].pose.orientation = Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 0.0 };
+        assert!(path_poses(&m).is_err());
+    }
+}

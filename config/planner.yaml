@@ -1,0 +1,38 @@
+# planner_node parameters, with their defaults (launch/planner.launch loads them; a test keeps this
+# file equal to the code's defaults; `snow_nav config planner` prints them). rust_nodes/planning/README.md.
+#   planner.turning_radius_m   radius of the Reeds-Shepp paths (the UGV: 1.96 m; the margin is for slip)
+#   planner.circles_x_m        footprint circles along the body; radius = the costmap's inscribed 0.6 m
+#   planner.max_cost           a circle centre on a cell this costly (99: inscribed) collides
+#   planner.allow_unknown, unknown_cost   unknown cells: allowed at this cost, or not
+#   planner.cost_weight        cost per metre = 1 + cost_weight * cell cost / 100
+#   planner.planning_time_s, replanning_time_s, simplify_time_s   RRT* time for a goal / after a
+#                              blocking map change; cost-aware shortcuts after it
+#   planner.planner            rrtstar or informed (InformedRRTstar)
+#   planner.seed               OMPL's random seed (set once per process)
+#   planner.step_m             spacing of the path's poses
+#   planner.recheck_margin_m   changes within this of the rest of the path make it be checked
+#   planner.road_sample_bias, road_sample_cost   share of RRT* samples drawn on cells this cheap
+#   planner.reverse_factor, cusp_penalty_m       reversing costs more; each cusp as metres of road
+#   node.odom_frame            frame of costmap, odometry, goals and path
+planner:
+  turning_radius_m: 2.5
+  circles_x_m:
+  - -0.45
+  - 0.45
+  max_cost: 99
+  allow_unknown: false
+  unknown_cost: 60.0
+  cost_weight: 10.0
+  planning_time_s: 1.0
+  replanning_time_s: 0.15
+  simplify_time_s: 0.05
+  planner: rrtstar
+  seed: 1
+  step_m: 0.25
+  recheck_margin_m: 1.5
+  road_sample_bias: 0.7
+  road_sample_cost: 10
+  reverse_factor: 3.0
+  cusp_penalty_m: 10.0
+node:
+  odom_frame: odom

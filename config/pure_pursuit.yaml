@@ -1,0 +1,29 @@
+# pure_pursuit_node parameters, with their defaults (launch/pure_pursuit.launch loads them; a test
+# keeps this file equal to the code's defaults; `snow_nav config pursuit` prints them).
+#   pursuit.desired_speed, max_speed, reverse_speed, max_yaw_rate   m/s, rad/s
+#   pursuit.lookahead_time, min_lookahead, max_lookahead   lookahead = speed * time, clamped (m)
+#   pursuit.regulated_min_radius   tighter path ahead: speed scaled by radius / this
+#   pursuit.cost_slowdown_from     costlier cell under the UGV: speed down to 50 % at lethal
+#   pursuit.approach_distance, min_approach_speed, goal_tolerance   slow-down to the goal and cusps
+#   pursuit.turning_radius         the vehicle's own minimum (curvature command clamp)
+#   node.rate_hz, timeout_s        command rate; inputs older than timeout stop the UGV
+#   node.need_link                 also require /link/heartbeat
+pursuit:
+  desired_speed: 1.5
+  max_speed: 2.5
+  reverse_speed: 0.8
+  max_yaw_rate: 1.0
+  lookahead_time: 1.5
+  min_lookahead: 1.2
+  max_lookahead: 4.0
+  regulated_min_radius: 6.0
+  cost_slowdown_from: 50.0
+  approach_distance: 2.0
+  min_approach_speed: 0.15
+  goal_tolerance: 0.3
+  turning_radius: 1.96
+node:
+  odom_frame: odom
+  rate_hz: 10.0
+  timeout_s: 0.5
+  need_link: false

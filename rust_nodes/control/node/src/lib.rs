@@ -1,0 +1,189 @@
+//! pure_pursuit_node's message-level logic, testable without a master: the path, the UGV's
+//! odometry, /ugv/tracking and the link heartbeat in; the velocity command and why it is zero out.
+use snow_control::{Pursuit, PursuitConfig, StopReason, Watchdog};
+use snow_msgs::grid::{path_poses, yaw_of, GridMirror};
+use snow_msgs::msg::geometry_msgs::{Twist, Vector3};
+use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
+use snow_msgs::msg::snow_nav_msgs::MapUpdate;
+
+/// config/pure_pursuit.yaml.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PursuitParams {
+    pub pursuit: PursuitConfig,
+    pub node: PursuitNodeSettings,
+}
+
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PursuitNodeSettings {
+    pub odom_frame: String,
+    /// Command rate (Hz).
+    pub rate_hz: f64,
+    /// Inputs older than this stop the UGV (s).
+    pub timeout_s: f64,
+    /// Require the link's heartbeat (/link/heartbeat) as well.
+    pub need_link: bool,
+}
+
+impl Default for PursuitNodeSettings {
+    fn default() -> Self {
+        PursuitNodeSettings { odom_frame: "odom".into(), rate_hz: 10.0, timeout_s: 0.5, need_link: false }
+    }
+}
+
+pub struct ControllerNode {
+    pub params: PursuitParams,
+    pub pursuit: Pursuit,
+    pub watchdog: Watchdog,
+    pub map: GridMirror,
+    pose: Option<([f64; 3], f64)>,
+    pub done: bool,
+}
+
+impl ControllerNode {
+    pub fn new(params: PursuitParams) -> ControllerNode {
+        ControllerNode {
+            pursuit: Pursuit::new(params.pursuit.clone()),
+            watchdog: Watchdog::new(params.node.timeout_s, params.node.need_link),
+            params,
+            map: GridMirror::default(),
+            pose: None,
+            done: false,
+        }
+    }
+
+    /// A new path (received at `now`, s); an empty path stops the UGV (goal cancelled).
+    pub fn on_path(&mut self, p: &Path, now: f64) -> Result<(), String> {
+        if p.header.frame_id != self.params.node.odom_frame {
+            return Err(format!("path in '{}', not '{}': ignored", p.header.frame_id, self.params.node.odom_frame));
+        }
+        let poses = path_poses(p)?;
+        self.pursuit.set_path(&poses);
+        self.done = poses.is_empty();
+        self.watchdog.path = Some(now);
+        Ok(())
+    }
+
+    pub fn on_odometry(&mut self, o: &Odometry, now: f64) -> Result<(), String> {
+        let p = &o.pose.pose.position;
+        let v = o.twist.twist.linear.x;
+        match yaw_of(&o.pose.pose.orientation) {
+            Some(yaw) if p.x.is_finite() && p.y.is_finite() && v.is_finite() && o.header.frame_id == self.params.node.odom_frame => {
+                self.pose = Some(([p.x, p.y, yaw], v));
+                self.watchdog.odom = Some(now);
+                Ok(())
+            }
+            _ => Err(format!("UGV odometry not finite or not in '{}': ignored", self.params.node.odom_frame)),
+        }
+    }
+
+    pub fn on_tracking(&mut self, tracking: bool) {
+        self.watchdog.tracking = tracking;
+    }
+    pub fn on_link(&mut self, now: f64) {
+        self.watchdog.link = Some(now);
+    }
+    pub fn on_costmap(&mut self, g: &OccupancyGrid) -> Result<(), String> {
+        self.map.full(g, false)
+    }
+    pub fn on_update(&mut self, u: &MapUpdate) -> Result<(), String> {
+        self.map.update(u).map(|_| ())
+    }
+
+    /// The command at `now` (s): zero, with the reason, when the watchdog says stop; zero and
+    /// `done` at the goal.
+    pub fn step(&mut self, now: f64) -> (Twist, Option<StopReason>) {
+        let zero = Twist { linear: Vector3::default(), angular: Vector3::default() };
+        if let Some(r) = self.watchdog.check(now) {
+            return (zero, Some(r));
+        }
+        let Some((pose, v)) = self.pose else { return (zero, Some(StopReason::NoOdometry)) };
+        if self.done || !self.pursuit.has_path() {
+            return (zero, None);
+        }
+        let cost = self.map.spec.and_then(|g| g.index(pose[0], pose[1])).map(|k| self.map.cost[k]).filter(|&c| c >= 0).map(|c| c as f64);
+        let c = self.pursuit.command(pose, v, cost);
+        if c.done {
+            self.done = true;
+            return (zero, None);
+        }
+        (Twist { linear: Vector3 { x: c.linear, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: c.angular } }, None)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use snow_msgs::grid::path_msg;
+    use snow_msgs::msg::std_msgs::Header;
+
+    fn odom(x: f64, now: f64) -> Odometry {
+        let mut o = Odometry::default();
+        o.header = Header { seq: 0, stamp: rosrust::Time::from_nanos((now * 1e9) as i64), frame_id: "odom".into() };
+        o.pose.pose.position.x = x;
+        o.pose.pose.orientation.w = 1.0;
+        o
+    }
+
+    #[test]
+    fn drives_then_stops_when_inputs_go_stale_or_the_track_is_lost() {
+        let mut n = ControllerNode::new(PursuitParams::default());
+        let poses: Vec<[f64; 3]> = (0..80).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let path = path_msg(&poses, Header { frame_id: "odom".into(), ..Default::default() });
+        assert_eq!(n.step(0.0).1, Some(StopReason::NoOdometry));
+        n.on_odometry(&odom(0.0, 0.0), 0.0).unwrap();
+        assert_eq!(n.step(0.0).1, Some(StopReason::NoPath));
+        n.on_path(&path, 0.0).unwrap();
+        let (t, r) = n.step(0.1);
+        assert_eq!(r, None);
+        assert!(t.linear.x > 0.0);
+        // odometry silent for more than 0.5 s: zero within 0.5 s
+        let (t, r) = n.step(0.61);
+        assert_eq!((t.linear.x, r), (0.0, Some(StopReason::StaleOdometry)));
+        n.on_odometry(&odom(0.5, 0.7), 0.7);
+        n.on_path(&path, 0.7).unwrap();
+        assert!(n.step(0.75).0.linear.x > 0.0);
+        n.on_tracking(false);
+        assert_eq!(n.step(0.8), (Twist::default(), Some(StopReason::TrackLost)));
+        n.on_tracking(true);
+        assert!(n.step(0.8).0.linear.x > 0.0, "resumes when the track is back");
+        // bad input is refused and changes nothing
+        let mut bad = odom(f64::NAN, 0.8);
+        assert!(n.on_odometry(&bad, 0.8).is_err());
+        bad = odom(1.0, 0.8);
+        bad.header.frame_id = "map".into();
+        assert!(n.on_odometry(&bad, 0.8).is_err());
+        let mut bp = path.clone();
+        bp.header.frame_id = "map".into();
+        assert!(n.on_path(&bp, 0.8).is_err());
+        // the goal: zero
+        n.on_odometry(&odom(19.9, 0.9), 0.9).unwrap();
+        n.on_path(&path, 0.9).unwrap();
+        let mut last = n.step(0.9).0;
+        for k in 0..5 {
+            last = n.step(0.9 + k as f64 * 0.01).0;
+        }
+        assert_eq!(last.linear.x, 0.0);
+        assert!(n.done);
+    }
+
+    #[test]
+    fn link_watchdog() {
+        let mut n = ControllerNode::new(PursuitParams { node: PursuitNodeSettings { need_link: true, ..Default::default() }, ..Default::default() });
+        let poses: Vec<[f64; 3]> = (0..80).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        n.on_odometry(&odom(0.0, 0.0), 0.0).unwrap();
+        n.on_path(&path_msg(&poses, Header { frame_id: "odom".into(), ..Default::default() }), 0.0).unwrap();
+        assert_eq!(n.step(0.1).1, Some(StopReason::LinkDown));
+        n.on_link(0.1);
+        assert_eq!(n.step(0.2).1, None);
+    }
+
+    #[test]
+    fn config_file_documents_the_defaults() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/pure_pursuit.yaml");
+        let text = std::fs::read_to_string(path).unwrap();
+        let p: PursuitParams = serde_yaml::from_str(&text).unwrap();
+        assert_eq!(p, PursuitParams::default(), "config/pure_pursuit.yaml is out of date (snow_nav config pursuit)");
+    }
+}

@@ -1,0 +1,97 @@
+//! planner_node: the global planner of the UGV. Subscribes /map/costmap and /map/updates
+//! (mapper_node), /ugv/odometry (tracker_node), goals on /move_base_simple/goal (rviz's 2D Nav
+//! Goal) and /ugv/goal (geometry_msgs/PoseStamped in odom). Plans with OMPL's RRT* in the
+//! Reeds-Shepp state space (planner.planning_time_s) and publishes /ugv/global_path
+//! (nav_msgs/Path, latched); when an update touches the rest of the path and blocks it, it
+//! re-plans at once from the UGV's pose (planner.replanning_time_s) and logs the latency from
+//! the update's arrival to the new path.
+//!
+//! Parameters: config/planner.yaml (every field with its default).
+use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
+use snow_msgs::msg::geometry_msgs::PoseStamped;
+use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
+use snow_msgs::msg::snow_nav_msgs::MapUpdate;
+use snow_plan_node::{PlannerNode, PlannerParams};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+fn main() {
+    snow_msgs::init_logging();
+    rosrust::init("planner");
+    let params: PlannerParams = match snow_msgs::param_tree::<PlannerParams>("~") {
+        Some(Ok(p)) => p,
+        Some(Err(e)) => {
+            rosrust::ros_fatal!("parameters ({e}); see config/planner.yaml");
+            std::process::exit(2);
+        }
+        None => PlannerParams::default(),
+    };
+    let node = Arc::new(Mutex::new(PlannerNode::new(params.clone())));
+    let mut path_pub = rosrust::publish::<Path>("/ugv/global_path", 1).unwrap();
+    path_pub.set_latching(true);
+    let path_pub = Arc::new(path_pub);
+    let n1 = node.clone();
+    let _c = rosrust::subscribe("/map/costmap", 1, move |m: OccupancyGrid| {
+        if let Err(e) = n1.lock().unwrap().on_costmap(&m) {
+            ros_warn_throttle!(5.0, "planner: costmap: {e}");
+        }
+    })
+    .unwrap();
+    let (n2, p2) = (node.clone(), path_pub.clone());
+    let _u = rosrust::subscribe("/map/updates", 20, move |m: MapUpdate| {
+        let t0 = Instant::now();
+        let mut n = n2.lock().unwrap();
+        match n.on_update(&m) {
+            Ok(Some(out)) => match out.result {
+                Ok(r) if r.exact => {
+                    let _ = p2.send(n.path());
+                    ros_info!("planner: the map blocked the path: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms)", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms);
+                }
+                Ok(_) => {
+                    ros_warn!("planner: the map blocked the path and no new path was found in {} s", n.params.planner.replanning_time_s);
+                }
+                Err(e) => {
+                    ros_warn!("planner: re-plan failed: {e}");
+                }
+            },
+            Ok(None) => {}
+            Err(e) => {
+                ros_warn_throttle!(5.0, "planner: map update ignored: {e}");
+            }
+        }
+    })
+    .unwrap();
+    let n3 = node.clone();
+    let _o = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
+        if let Err(e) = n3.lock().unwrap().on_odometry(&m) {
+            ros_warn_throttle!(5.0, "planner: {e}");
+        }
+    })
+    .unwrap();
+    let goal_cb = |node: Arc<Mutex<PlannerNode>>, pub_: Arc<rosrust::Publisher<Path>>| {
+        move |g: PoseStamped| {
+            let mut n = node.lock().unwrap();
+            match n.on_goal(&g) {
+                Ok(out) => match out.result {
+                    Ok(r) if r.exact => {
+                        let _ = pub_.send(n.path());
+                        ros_info!("planner: goal ({:.1}, {:.1}): path {:.1} m, cost {:.1}, {:.0} ms", g.pose.position.x, g.pose.position.y, r.length_m, r.cost, r.solve_ms);
+                    }
+                    Ok(_) => {
+                    ros_warn!("planner: no path to ({:.1}, {:.1}) in {} s", g.pose.position.x, g.pose.position.y, n.params.planner.planning_time_s);
+                }
+                    Err(e) => {
+                        ros_err_throttle!(2.0, "planner: {e}");
+                    }
+                },
+                Err(e) => {
+                    ros_err_throttle!(2.0, "planner: {e}");
+                }
+            }
+        }
+    };
+    let _g1 = rosrust::subscribe("/move_base_simple/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
+    let _g2 = rosrust::subscribe("/ugv/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
+    ros_info!("planner: Reeds-Shepp radius {} m, RRT* {} s ({} s to re-plan), listening", params.planner.turning_radius_m, params.planner.planning_time_s, params.planner.replanning_time_s);
+    rosrust::spin();
+}
