@@ -105,6 +105,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         let mut pursuit = Pursuit::new(o.pursuit.clone());
         pursuit.set_path(&planner.path);
         let (mut xt, mut replans, mut reached, mut reason) = (Vec::new(), 0u32, false, "timeout");
+        let mut failed_replans = 0u32;
         let mut next_ctrl = 0.0;
         let mut next_map = 1.0;
         let mut driven = 0.0;
@@ -132,7 +133,15 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                     let (Some(a), Some(b)) = (g.cell(d.x - r, d.y - r), g.cell(d.x + r, d.y + r)) else { continue };
                     changed.extend(costmap_region(&sim.world, &g, &o.cost, &mut cost, (a.0, a.1, b.0 + 1, b.1 + 1)));
                 }
-                if !changed.is_empty() {
+                if planner.path.is_empty() {
+                    // the last re-plan failed (the UGV stands): try again
+                    if let Some(out) = planner.retry(&Costmap { grid: g, data: &cost }, [s.x, s.y, s.yaw]) {
+                        if matches!(&out.result, Ok(r) if r.exact) {
+                            replans += 1;
+                            pursuit.set_path(&planner.path);
+                        }
+                    }
+                } else if !changed.is_empty() {
                     let t0 = Instant::now();
                     let map = Costmap { grid: g, data: &cost };
                     if let Some(out) = planner.on_map_change(&map, &changed, [s.x, s.y, s.yaw]) {
@@ -140,8 +149,11 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                         if matches!(&out.result, Ok(r) if r.exact) {
                             replan_ms.push(ms);
                             replans += 1;
-                            pursuit.set_path(&planner.path);
+                        } else {
+                            failed_replans += 1;
                         }
+                        // the new path, or none (stop) when no path was found
+                        pursuit.set_path(&planner.path);
                     }
                 }
             }
@@ -150,6 +162,10 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 let pose = [s.x, s.y, s.yaw];
                 planner.track(pose);
                 let here = g.index(s.x, s.y).map(|k| cost[k] as f64);
+                if planner.path.is_empty() {
+                    sim.ugv.command(0.0, 0.0, t);
+                    continue;
+                }
                 let c = pursuit.command(pose, s.speed, here);
                 if c.done {
                     reached = (s.x - goal[0]).hypot(s.y - goal[1]) < 1.0;
@@ -173,7 +189,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         runs.push(json!({
             "seed": seed, "reached": reached, "reason": reason, "time_s": sim.time(),
             "path_length_m": r0.length_m, "driven_m": driven, "first_plan_ms": r0.solve_ms,
-            "cross_track_rms_m": rms, "cross_track_max_m": max, "replans": replans,
+            "cross_track_rms_m": rms, "cross_track_max_m": max, "replans": replans, "failed_replans": failed_replans,
         }));
     }
     pb.finish_and_clear();

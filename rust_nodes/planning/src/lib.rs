@@ -52,13 +52,13 @@ pub struct PlannerConfig {
 impl Default for PlannerConfig {
     fn default() -> Self {
         PlannerConfig {
-            turning_radius_m: 2.5,
+            turning_radius_m: 3.0,
             circles_x_m: vec![-0.45, 0.45],
             max_cost: INSCRIBED,
             allow_unknown: false,
             unknown_cost: 60.0,
             cost_weight: 10.0,
-            planning_time_s: 1.0,
+            planning_time_s: 2.0,
             replanning_time_s: 0.15,
             simplify_time_s: 0.05,
             planner: "rrtstar".into(),
@@ -322,13 +322,15 @@ impl Planner {
                     self.replans += 1;
                 }
             }
-            _ => {
-                if trigger == Trigger::NewGoal {
-                    self.path.clear();
-                }
-            }
+            // no path: none is published, the controller stops (the old one is blocked)
+            _ => self.path.clear(),
         }
         PlanOutcome { trigger, result }
+    }
+
+    /// With a goal and no path (the last re-plan failed), try again from `from`.
+    pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
+        (self.goal.is_some() && self.path.is_empty()).then(|| self.replan(map, from, Trigger::Blocked))
     }
 
     /// Advance the progress index to the pose nearest the UGV (within the next 40 poses).
