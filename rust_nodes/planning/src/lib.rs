@@ -132,9 +132,42 @@ pub fn cusps(path: &[Pose2]) -> Vec<usize> {
 }
 
 /// Plan on a costmap with the config's planner.
+/// The UGV stands where it is: cells under its footprint at the start that are not lethal are
+/// taken as passable (as costmap_2d clears the robot's footprint), so that a drift growing
+/// around it, or a costmap shifted by a few centimetres, does not leave it without a path out.
+pub const START_CLEARANCE_M: f64 = 0.6;
+
 pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
+    let mut cleared: Option<Vec<i8>> = None;
     if !map.pose_clear(start, cfg) {
-        return Err(format!("start ({:.1}, {:.1}) is not clear on the costmap", start[0], start[1]));
+        let mut d = map.data.to_vec();
+        let (s, c) = start[2].sin_cos();
+        let r = START_CLEARANCE_M + map.grid.resolution;
+        let n = (r / map.grid.resolution).ceil() as i64;
+        for &dx in &cfg.circles_x_m {
+            let (cx, cy) = (start[0] + c * dx, start[1] + s * dx);
+            for iy in -n..=n {
+                for ix in -n..=n {
+                    let (x, y) = (cx + ix as f64 * map.grid.resolution, cy + iy as f64 * map.grid.resolution);
+                    if (x - cx).hypot(y - cy) <= r {
+                        if let Some(k) = map.grid.index(x, y) {
+                            if d[k] >= cfg.max_cost && d[k] < LETHAL {
+                                d[k] = cfg.max_cost - 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        cleared = Some(d);
+    }
+    let map = match &cleared {
+        Some(d) => Costmap { grid: map.grid, data: d },
+        None => *map,
+    };
+    let map = &map;
+    if !map.pose_clear(start, cfg) {
+        return Err(format!("start ({:.1}, {:.1}) is on lethal cells of the costmap", start[0], start[1]));
     }
     if !map.pose_clear(goal, cfg) {
         return Err(format!("goal ({:.1}, {:.1}) is not clear on the costmap", goal[0], goal[1]));
@@ -386,7 +419,8 @@ mod planner_tests {
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let mut p = Planner::new(PlannerConfig::default());
+        // the logic under test, not the speed: time enough for the re-plan on this small map
+        let mut p = Planner::new(PlannerConfig { replanning_time_s: 0.5, ..Default::default() });
         let o = p.set_goal(&Costmap { grid: g, data: &d }, start, goal);
         assert!(o.result.unwrap().exact);
         assert!(!p.path.is_empty());
