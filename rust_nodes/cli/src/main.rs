@@ -325,6 +325,14 @@ enum BenchCmd {
         #[arg(long)]
         json: bool,
     },
+    /// One optimisation of a 50-pose timed elastic band (20 m of road, two obstacles beside it),
+    /// one core: median ms over the runs (each from the same initial band).
+    Teb {
+        #[arg(long, default_value_t = 200)]
+        runs: u32,
+        #[arg(long)]
+        json: bool,
+    },
     /// RGB-D rendering speed on one core (frames per second).
     Render {
         #[arg(long, default_value_t = 1)]
@@ -564,6 +572,29 @@ fn main() -> Result<()> {
                 println!("  mapper (decimation {}, {} rays, free space over the last {} m): {:.1} ms (p90 {:.1})", r["decimation"], r["rays_ours"], r["free_tail_m"], r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_p90"].as_f64().unwrap());
                 println!("  liboctomap insertPointCloud, full cloud ({} rays): {:.1} ms; discretized: {:.1} ms; decimated cloud: {:.1} ms",
                     r["rays_full"], r["insert_point_cloud_full_ms"].as_f64().unwrap(), r["insert_point_cloud_full_discretized_ms"].as_f64().unwrap(), r["insert_point_cloud_decimated_ms"].as_f64().unwrap());
+            }
+        }
+        Cmd::Bench(BenchCmd::Teb { runs, json }) => {
+            let cfg = snow_plan::teb::TebConfig::default();
+            let (band0, obs) = snow_plan::teb::bench_band(&cfg);
+            let mut ms = Vec::new();
+            let mut last = None;
+            for _ in 0..runs.max(1) {
+                let mut b = band0.clone();
+                let t0 = std::time::Instant::now();
+                let st = snow_plan::teb::optimize(&mut b, &obs, &cfg);
+                ms.push(t0.elapsed().as_secs_f64() * 1e3);
+                last = Some((st, b));
+            }
+            let (st, b) = last.unwrap();
+            let (h, rmin, vmax, wmax, clear, ..) = snow_plan::teb::check(&b, &obs);
+            let r = json!({"poses": st.poses, "iterations": st.iterations, "runs": runs, "teb_ms": eval_seg::median(&mut ms), "teb_ms_p90": eval_seg::p90(&mut ms),
+                "cost_before": st.cost_before, "cost_after": st.cost_after, "max_nonholonomic_m": h, "min_radius_m": rmin, "max_vel": vmax, "max_yaw_rate": wmax, "min_clearance_m": clear});
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("TEB: one optimisation of a {}-pose band ({} LM iterations): median {:.2} ms (p90 {:.2}) over {} runs; cost {:.2} -> {:.2}, clearance {:.2} m, min radius {:.2} m",
+                    st.poses, st.iterations, r["teb_ms"].as_f64().unwrap(), r["teb_ms_p90"].as_f64().unwrap(), runs, st.cost_before, st.cost_after, clear, rmin);
             }
         }
         Cmd::Bench(BenchCmd::Ekf { cycles, json }) => {

@@ -2,6 +2,7 @@
 //! through a C shim) on the mapper's costmap, the path checks the re-planning needs, and the
 //! planner's state (when to re-plan). No ROS here: planner_node is the thin adapter.
 pub mod ompl;
+pub mod teb;
 
 pub use ompl::{rs_distance, rs_interpolate, rs_segments, Pose2};
 use serde::{Deserialize, Serialize};
