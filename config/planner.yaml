@@ -15,7 +15,7 @@
 #   planner.reverse_factor, cusp_penalty_m       reversing costs more; each cusp as metres of road
 #   node.odom_frame            frame of costmap, odometry, goals and path
 planner:
-  turning_radius_m: 2.5
+  turning_radius_m: 3.0
   circles_x_m:
   - -0.45
   - 0.45
@@ -23,7 +23,7 @@ planner:
   allow_unknown: false
   unknown_cost: 60.0
   cost_weight: 10.0
-  planning_time_s: 1.0
+  planning_time_s: 2.0
   replanning_time_s: 0.15
   simplify_time_s: 0.05
   planner: rrtstar

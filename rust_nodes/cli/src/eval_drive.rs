@@ -17,6 +17,10 @@ use crate::eval_seg::median;
 
 pub struct DriveOpts {
     pub max_time_s: f64,
+    /// Follow a timed elastic band over the next teb_window_m of the global path (re-optimised
+    /// at 5 Hz) instead of the global path itself.
+    pub teb: Option<snow_plan::teb::TebConfig>,
+    pub teb_window_m: f64,
     pub planner: PlannerConfig,
     pub pursuit: PursuitConfig,
     pub cost: CostConfig,
@@ -84,7 +88,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
     }
     let pb = crate::progress((seeds.len() as f64 * o.max_time_s) as u64, "driving", quiet);
     let mut runs = Vec::new();
-    let (mut all_xt, mut replan_ms) = (Vec::new(), Vec::new());
+    let (mut all_xt, mut replan_ms, mut teb_ms) = (Vec::new(), Vec::new(), Vec::new());
     for &seed in seeds {
         let sc = ScenarioConfig { duration_s: o.max_time_s + 5.0, ..ScenarioConfig::named("default").map_err(anyhow::Error::msg)? };
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
@@ -107,6 +111,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         let (mut xt, mut replans, mut reached, mut reason) = (Vec::new(), 0u32, false, "timeout");
         let mut failed_replans = 0u32;
         let mut next_ctrl = 0.0;
+        let mut next_teb = 0.0;
         let mut next_map = 1.0;
         let mut driven = 0.0;
         let mut last = (u.x, u.y);
@@ -161,12 +166,62 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 next_ctrl = t + 0.1;
                 let pose = [s.x, s.y, s.yaw];
                 planner.track(pose);
+                if let (Some(tc), false) = (&o.teb, planner.path.is_empty()) {
+                    if t + 1e-9 >= next_teb {
+                        next_teb = t + 0.2;
+                        // the band from the UGV over the next window of the global path
+                        // (up to the next cusp: the band is optimised for one direction)
+                        let rest = &planner.path[planner.progress..];
+                        let cusp = snow_plan::cusps(rest).first().copied().unwrap_or(rest.len() - 1);
+                        let mut win = vec![pose];
+                        let mut acc = 0.0;
+                        for w in rest[..=cusp.min(rest.len() - 1)].windows(2) {
+                            acc += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+                            win.push(w[1]);
+                            if acc >= o.teb_window_m {
+                                break;
+                            }
+                        }
+                        let reverse = rest.len() > 1 && {
+                            let (a, b) = (rest[0], rest[1]);
+                            (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() < 0.0
+                        };
+                        if win.len() < 3 || acc < 2.0 || reverse {
+                            // near a cusp or the goal, or backing up: the global path's piece itself
+                            pursuit.set_path(rest);
+                        } else {
+                            let mut band = snow_plan::teb::Band::from_path(&win, tc);
+                            band.resize(tc);
+                            let clear = snow_plan::teb::CostmapClearance { map: Costmap { grid: g, data: &cost }, lethal: 100, reach: 1.5 };
+                            let t0 = Instant::now();
+                            snow_plan::teb::optimize(&mut band, &clear, tc);
+                            teb_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+                            // dense poses along the band for the controller
+                            let mut dense = Vec::new();
+                            for w in band.poses.windows(2) {
+                                let k = (((w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])) / 0.1).ceil().max(1.0) as usize;
+                                for j in 0..k {
+                                    let f = j as f64 / k as f64;
+                                    dense.push([w[0][0] + f * (w[1][0] - w[0][0]), w[0][1] + f * (w[1][1] - w[0][1]), w[0][2] + f * snow_common::frames::wrap_angle(w[1][2] - w[0][2])]);
+                                }
+                            }
+                            dense.push(*band.poses.last().unwrap());
+                            pursuit.set_path(&dense);
+                        }
+                    }
+                }
                 let here = g.index(s.x, s.y).map(|k| cost[k] as f64);
                 if planner.path.is_empty() {
                     sim.ugv.command(0.0, 0.0, t);
                     continue;
                 }
                 let c = pursuit.command(pose, s.speed, here);
+                if c.done && o.teb.is_some() && (s.x - goal[0]).hypot(s.y - goal[1]) > 1.0 {
+                    // the end of a band, not the goal: the next band comes at the next tick
+                    sim.ugv.command(0.0, 0.0, t);
+                    next_teb = t;
+                    continue;
+                }
                 if c.done {
                     reached = (s.x - goal[0]).hypot(s.y - goal[1]) < 1.0;
                     reason = if reached { "reached" } else { "stopped away from the goal" };
@@ -175,7 +230,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 sim.ugv.command(c.linear, c.angular, t);
                 let e = cross_track(&planner.path[planner.progress.saturating_sub(5)..], &pose);
                 xt.push(e);
-                if std::env::var("SNOW_DRIVE_DEBUG").is_ok() && e > 0.4 {
+                if std::env::var("SNOW_DRIVE_DEBUG").is_ok() && (t * 10.0).round() as i64 % 50 == 0 {
                     eprintln!("t {t:.1} ugv ({:.1}, {:.1}, {:.2}) v {:.2} cmd ({:.2}, {:.2}) xt {e:.2} full {:.2} progress {}/{}", s.x, s.y, s.yaw, s.speed, c.linear, c.angular, cross_track(&planner.path, &pose), planner.progress, planner.path.len());
                 }
             }
@@ -201,8 +256,8 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         "reached_rate": reached as f64 / n.max(1) as f64,
         "cross_track_rms_m": rms, "cross_track_max_m": max,
         "replan_ms": if replan_ms.is_empty() { Value::Null } else { json!(median(&mut replan_ms)) },
-        "teb_ms": Value::Null,
+        "teb_ms": if teb_ms.is_empty() { Value::Null } else { json!(median(&mut teb_ms)) },
         "n_runs": n, "runs": runs,
-        "local_trajectory": "none (pure pursuit on the global path; the TEB is not built yet)",
+        "local_trajectory": if o.teb.is_some() { "teb" } else { "none (pure pursuit on the global path)" },
     }))
 }

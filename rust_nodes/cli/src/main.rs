@@ -254,6 +254,10 @@ enum EvalCmd {
         /// Costmap resolution (m).
         #[arg(long, default_value_t = 0.25)]
         resolution: f64,
+        /// Local trajectory: none (pure pursuit on the global path) or teb (a timed elastic band
+        /// over the next 12 m of it, re-optimised at 5 Hz, followed by pure pursuit).
+        #[arg(long, default_value = "none")]
+        local: String,
         #[arg(long)]
         json: bool,
     },
@@ -544,8 +548,13 @@ fn main() -> Result<()> {
                     r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
             }
         }
-        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, json }) => {
-            let o = eval_drive::DriveOpts { max_time_s: max_time, planner: Default::default(), pursuit: Default::default(), cost: Default::default(), resolution };
+        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, json }) => {
+            let teb = match local.as_str() {
+                "teb" => Some(snow_plan::teb::TebConfig::default()),
+                "none" => None,
+                other => bail!("--local must be teb or none, not '{other}'"),
+            };
+            let o = eval_drive::DriveOpts { max_time_s: max_time, teb, teb_window_m: 12.0, planner: Default::default(), pursuit: Default::default(), cost: Default::default(), resolution };
             let r = eval_drive::eval(&seeds(&s)?, &o, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);

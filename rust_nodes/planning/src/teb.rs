@@ -127,6 +127,38 @@ impl Clearance for DistanceField {
     }
 }
 
+/// Clearance looked up on a costmap: the nearest cell at least `lethal` within `reach` m
+/// (beyond: `reach`); unknown cells are not obstacles.
+pub struct CostmapClearance<'a> {
+    pub map: crate::Costmap<'a>,
+    pub lethal: i8,
+    pub reach: f64,
+}
+
+impl Clearance for CostmapClearance<'_> {
+    fn distance(&self, x: f64, y: f64) -> f64 {
+        let g = &self.map.grid;
+        let Some((cx, cy)) = g.cell(x, y) else { return 0.0 };
+        let r = (self.reach / g.resolution).ceil() as isize;
+        let mut best = self.reach;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (a, b) = (cx as isize + dx, cy as isize + dy);
+                if a < 0 || b < 0 || a >= g.width as isize || b >= g.height as isize {
+                    continue;
+                }
+                if self.map.data[b as usize * g.width + a as usize] >= self.lethal {
+                    let (ox, oy) = g.center(a as usize, b as usize);
+                    // distance to the cell's nearest edge, not its centre
+                    let d = ((ox - x).abs() - g.resolution / 2.0).max(0.0).hypot(((oy - y).abs() - g.resolution / 2.0).max(0.0));
+                    best = best.min(d);
+                }
+            }
+        }
+        best
+    }
+}
+
 /// The band: poses and the time intervals between them.
 #[derive(Clone, Debug)]
 pub struct Band {
