@@ -4,7 +4,5 @@ use snow_ekf::EkfConfig;
 #[test]
 fn config_file_lists_the_defaults() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../config/ekf.yaml");
-    let text = std::fs::read_to_string(path).unwrap();
-    let file: EkfConfig = serde_yaml::from_str(&text).unwrap();
-    assert_eq!(file, EkfConfig::default(), "config/ekf.yaml is out of date: regenerate with `snow_nav config ekf`");
+    snow_common::config::check_documents_defaults::<EkfConfig>(std::path::Path::new(path), "snow_nav config ekf").unwrap();
 }

@@ -70,6 +70,39 @@ pub fn param_tree<T: serde::de::DeserializeOwned>(name: &str) -> Option<Result<T
     Some(serde_json::from_value(xml_to_json(&raw)).map_err(|e| format!("{name}: {e}")))
 }
 
+/// A node's private parameters as one config struct (`param_tree("~")`), or the defaults when
+/// none are set; on a bad parameter it logs a fatal message naming the config file and exits.
+pub fn node_params<T: serde::de::DeserializeOwned + Default>(config_file: &str) -> T {
+    match param_tree::<T>("~") {
+        Some(Ok(p)) => p,
+        Some(Err(e)) => {
+            rosrust::ros_fatal!("parameters ({e}); see {config_file}");
+            std::process::exit(2);
+        }
+        None => T::default(),
+    }
+}
+
+/// Subscribe /tf and /tf_static, handing each message (and whether it is static) to `add`,
+/// which returns the problems to log (rate-limited).
+pub fn subscribe_tf<F>(add: F) -> Vec<rosrust::Subscriber>
+where
+    F: Fn(&msg::tf2_msgs::TFMessage, bool) -> Vec<tf::TfError> + Send + Sync + Clone + 'static,
+{
+    [("/tf", false), ("/tf_static", true)]
+        .into_iter()
+        .map(|(topic, is_static)| {
+            let add = add.clone();
+            rosrust::subscribe(topic, 100, move |m: msg::tf2_msgs::TFMessage| {
+                for e in add(&m, is_static) {
+                    rosrust::ros_warn_throttle!(5.0, "{e}");
+                }
+            })
+            .expect("subscribe /tf")
+        })
+        .collect()
+}
+
 /// An XML-RPC value as JSON (integers and doubles as numbers, structs as objects).
 pub fn xml_to_json(v: &xml_rpc::Value) -> serde_json::Value {
     use xml_rpc::Value as X;

@@ -182,8 +182,6 @@ mod tests {
     #[test]
     fn config_file_documents_the_defaults() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/pure_pursuit.yaml");
-        let text = std::fs::read_to_string(path).unwrap();
-        let p: PursuitParams = serde_yaml::from_str(&text).unwrap();
-        assert_eq!(p, PursuitParams::default(), "config/pure_pursuit.yaml is out of date (snow_nav config pursuit)");
+        snow_common::config::check_documents_defaults::<PursuitParams>(std::path::Path::new(path), "snow_nav config pursuit").unwrap();
     }
 }

@@ -21,14 +21,7 @@ fn now() -> f64 {
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("pure_pursuit");
-    let params: PursuitParams = match snow_msgs::param_tree::<PursuitParams>("~") {
-        Some(Ok(p)) => p,
-        Some(Err(e)) => {
-            rosrust::ros_fatal!("parameters ({e}); see config/pure_pursuit.yaml");
-            std::process::exit(2);
-        }
-        None => PursuitParams::default(),
-    };
+    let params: PursuitParams = snow_msgs::node_params("config/pure_pursuit.yaml");
     let node = Arc::new(Mutex::new(ControllerNode::new(params.clone())));
     let cmd_pub = rosrust::publish::<Twist>("/ugv/cmd_vel", 2).unwrap();
     let n1 = node.clone();

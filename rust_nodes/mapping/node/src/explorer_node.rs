@@ -19,14 +19,7 @@ use std::sync::{Arc, Mutex};
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("explorer");
-    let cfg: NodeConfig = match snow_msgs::param_tree::<NodeConfig>("~") {
-        Some(Ok(c)) => c,
-        Some(Err(e)) => {
-            rosrust::ros_fatal!("parameters ({e}); see config/mapper.yaml");
-            std::process::exit(2);
-        }
-        None => NodeConfig::default(),
-    };
+    let cfg: NodeConfig = snow_msgs::node_params("config/mapper.yaml");
     let node = Arc::new(Mutex::new(ExplorerNode::new(cfg.explore.clone(), &cfg.node.odom_frame)));
     let sp_pub = rosrust::publish::<PoseStamped>("/uav/setpoint", 2).unwrap();
     let mk_pub = rosrust::publish::<Marker>("/explore/frontiers", 1).unwrap();

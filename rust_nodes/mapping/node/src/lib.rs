@@ -439,8 +439,6 @@ mod config_file {
     #[test]
     fn config_file_documents_the_defaults() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/mapper.yaml");
-        let text = std::fs::read_to_string(path).unwrap();
-        let p: snow_map::NodeConfig = serde_yaml::from_str(&text).unwrap();
-        assert_eq!(p, snow_map::NodeConfig::default(), "config/mapper.yaml is out of date (snow_nav config mapper)");
+        snow_common::config::check_documents_defaults::<snow_map::NodeConfig>(std::path::Path::new(path), "snow_nav config mapper").unwrap();
     }
 }

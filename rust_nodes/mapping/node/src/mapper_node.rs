@@ -15,7 +15,6 @@ use snow_map_node::{Drop, MapperNode};
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry};
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image, PointCloud2};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
-use snow_msgs::msg::tf2_msgs::TFMessage;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -49,14 +48,7 @@ fn log_drop(e: &Drop) {
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("mapper");
-    let cfg: NodeConfig = match snow_msgs::param_tree::<NodeConfig>("~") {
-        Some(Ok(c)) => c,
-        Some(Err(e)) => {
-            rosrust::ros_fatal!("parameters ({e}); see config/mapper.yaml");
-            std::process::exit(2);
-        }
-        None => NodeConfig::default(),
-    };
+    let cfg: NodeConfig = snow_msgs::node_params("config/mapper.yaml");
     let use_mask = cfg.node.use_mask;
     let node = match MapperNode::new(cfg.clone()) {
         Ok(n) => Arc::new(Mutex::new(n)),
@@ -107,18 +99,8 @@ fn main() {
         }
     })
     .unwrap();
-    let _tf: Vec<rosrust::Subscriber> = [("/tf", false), ("/tf_static", true)]
-        .into_iter()
-        .map(|(topic, is_static)| {
-            let n = node.clone();
-            rosrust::subscribe(topic, 100, move |m: TFMessage| {
-                for e in n.lock().unwrap().tf.add_message(&m, is_static) {
-                    ros_warn_throttle!(5.0, "{e}");
-                }
-            })
-            .unwrap()
-        })
-        .collect();
+    let tf_node = node.clone();
+    let _tf = snow_msgs::subscribe_tf(move |m, is_static| tf_node.lock().unwrap().tf.add_message(m, is_static));
     ros_info!("mapper: OctoMap {} m, grid {} m over +-{} m, mask {}, listening", cfg.mapper.resolution, cfg.mapper.grid_resolution, cfg.mapper.grid_half_m, if use_mask { "on" } else { "off" });
 
     let s = &cfg.node;

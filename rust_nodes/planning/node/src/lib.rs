@@ -156,8 +156,6 @@ mod tests {
     #[test]
     fn config_file_documents_the_defaults() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/planner.yaml");
-        let text = std::fs::read_to_string(path).unwrap();
-        let p: PlannerParams = serde_yaml::from_str(&text).unwrap();
-        assert_eq!(p, PlannerParams::default(), "config/planner.yaml is out of date (snow_nav config planner)");
+        snow_common::config::check_documents_defaults::<PlannerParams>(std::path::Path::new(path), "snow_nav config planner").unwrap();
     }
 }

@@ -18,14 +18,7 @@ use std::time::Instant;
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("planner");
-    let params: PlannerParams = match snow_msgs::param_tree::<PlannerParams>("~") {
-        Some(Ok(p)) => p,
-        Some(Err(e)) => {
-            rosrust::ros_fatal!("parameters ({e}); see config/planner.yaml");
-            std::process::exit(2);
-        }
-        None => PlannerParams::default(),
-    };
+    let params: PlannerParams = snow_msgs::node_params("config/planner.yaml");
     let node = Arc::new(Mutex::new(PlannerNode::new(params.clone())));
     let mut path_pub = rosrust::publish::<Path>("/ugv/global_path", 1).unwrap();
     path_pub.set_latching(true);

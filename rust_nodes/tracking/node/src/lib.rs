@@ -380,8 +380,6 @@ mod tests {
     #[test]
     fn config_file_documents_the_defaults() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/tracker.yaml");
-        let text = std::fs::read_to_string(path).unwrap();
-        let p: TrackerParams = serde_yaml::from_str(&text).unwrap();
-        assert_eq!(p, TrackerParams::default(), "config/tracker.yaml is out of date");
+        snow_common::config::check_documents_defaults::<TrackerParams>(std::path::Path::new(path), "the defaults of TrackerParams in rust_nodes/tracking/node/src/lib.rs").unwrap();
     }
 }

@@ -111,18 +111,8 @@ fn main() {
         }
     })
     .unwrap();
-    let _tf: Vec<rosrust::Subscriber> = [("/tf", false), ("/tf_static", true)]
-        .into_iter()
-        .map(|(topic, is_static)| {
-            let t = tracker.clone();
-            rosrust::subscribe(topic, 100, move |m: TFMessage| {
-                for e in t.lock().unwrap().tf.add_message(&m, is_static) {
-                    ros_warn_throttle!(5.0, "{e}");
-                }
-            })
-            .unwrap()
-        })
-        .collect();
+    let tf_node = tracker.clone();
+    let _tf = snow_msgs::subscribe_tf(move |m, is_static| tf_node.lock().unwrap().tf.add_message(m, is_static));
     ros_info!("tracker: model {}, {} threads, conf {}, listening", model.display(), p.threads, p.conf);
 
     let period = Duration::from_secs_f64(1.0 / p.frequency.max(0.5));
