@@ -170,43 +170,17 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                     if t + 1e-9 >= next_teb {
                         next_teb = t + 0.2;
                         // the band from the UGV over the next window of the global path
-                        // (up to the next cusp: the band is optimised for one direction)
                         let rest = &planner.path[planner.progress..];
-                        let cusp = snow_plan::cusps(rest).first().copied().unwrap_or(rest.len() - 1);
-                        let mut win = vec![pose];
-                        let mut acc = 0.0;
-                        for w in rest[..=cusp.min(rest.len() - 1)].windows(2) {
-                            acc += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
-                            win.push(w[1]);
-                            if acc >= o.teb_window_m {
-                                break;
+                        match snow_plan::teb::local_band(rest, pose, o.teb_window_m, tc) {
+                            Some(mut band) => {
+                                let clear = snow_plan::teb::CostmapClearance { map: Costmap { grid: g, data: &cost }, lethal: 100, reach: 1.5 };
+                                let t0 = Instant::now();
+                                snow_plan::teb::optimize(&mut band, &clear, tc);
+                                teb_ms.push(t0.elapsed().as_secs_f64() * 1e3);
+                                pursuit.set_path(&snow_plan::teb::densify(&band, 0.1));
                             }
-                        }
-                        let reverse = rest.len() > 1 && {
-                            let (a, b) = (rest[0], rest[1]);
-                            (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() < 0.0
-                        };
-                        if win.len() < 3 || acc < 2.0 || reverse {
                             // near a cusp or the goal, or backing up: the global path's piece itself
-                            pursuit.set_path(rest);
-                        } else {
-                            let mut band = snow_plan::teb::Band::from_path(&win, tc);
-                            band.resize(tc);
-                            let clear = snow_plan::teb::CostmapClearance { map: Costmap { grid: g, data: &cost }, lethal: 100, reach: 1.5 };
-                            let t0 = Instant::now();
-                            snow_plan::teb::optimize(&mut band, &clear, tc);
-                            teb_ms.push(t0.elapsed().as_secs_f64() * 1e3);
-                            // dense poses along the band for the controller
-                            let mut dense = Vec::new();
-                            for w in band.poses.windows(2) {
-                                let k = (((w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])) / 0.1).ceil().max(1.0) as usize;
-                                for j in 0..k {
-                                    let f = j as f64 / k as f64;
-                                    dense.push([w[0][0] + f * (w[1][0] - w[0][0]), w[0][1] + f * (w[1][1] - w[0][1]), w[0][2] + f * snow_common::frames::wrap_angle(w[1][2] - w[0][2])]);
-                                }
-                            }
-                            dense.push(*band.poses.last().unwrap());
-                            pursuit.set_path(&dense);
+                            None => pursuit.set_path(rest),
                         }
                     }
                 }

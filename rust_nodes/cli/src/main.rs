@@ -33,7 +33,7 @@ enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
-    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit.
+    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit, teb.
     Config {
         what: String,
         #[arg(long, default_value = "default")]
@@ -637,7 +637,8 @@ fn print_config(what: &str, scenario: &str) -> Result<()> {
         "mapper" => serde_yaml::to_string(&snow_map::NodeConfig::default())?,
         "planner" => serde_yaml::to_string(&snow_plan_node::PlannerParams::default())?,
         "pursuit" => serde_yaml::to_string(&snow_control_node::PursuitParams::default())?,
-        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit)"),
+        "teb" => serde_yaml::to_string(&snow_plan_node::local::TebParams::default())?,
+        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit, teb)"),
     };
     print!("{yaml}");
     Ok(())

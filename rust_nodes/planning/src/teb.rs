@@ -476,6 +476,52 @@ fn band_solve(a: &mut [f64], b: &[f64], n: usize, bw: usize) -> Option<Vec<f64>>
     Some(x)
 }
 
+/// The band the UGV follows next: from its pose over the next `window_m` of the rest of the
+/// global path, up to the path's next cusp (the band is optimised for one direction). None near
+/// a cusp or the goal (less than 2 m left) or when the path backs up first: then the global
+/// path's piece itself is followed.
+pub fn local_band(rest: &[Pose2], pose: Pose2, window_m: f64, cfg: &TebConfig) -> Option<Band> {
+    if rest.len() < 2 {
+        return None;
+    }
+    let (a, b) = (rest[0], rest[1]);
+    if (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() < 0.0 {
+        return None;
+    }
+    let cusp = crate::cusps(rest).first().copied().unwrap_or(rest.len() - 1);
+    let mut win = vec![pose];
+    let mut acc = 0.0;
+    for w in rest[..=cusp].windows(2) {
+        acc += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        win.push(w[1]);
+        if acc >= window_m {
+            break;
+        }
+    }
+    if win.len() < 3 || acc < 2.0 {
+        return None;
+    }
+    let mut band = Band::from_path(&win, cfg);
+    band.resize(cfg);
+    Some(band)
+}
+
+/// Poses every `step` m along a band (linear between its poses), for the controller.
+pub fn densify(band: &Band, step: f64) -> Vec<Pose2> {
+    let mut dense = Vec::new();
+    for w in band.poses.windows(2) {
+        let k = ((w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) / step).ceil().max(1.0) as usize;
+        for j in 0..k {
+            let f = j as f64 / k as f64;
+            dense.push([w[0][0] + f * (w[1][0] - w[0][0]), w[0][1] + f * (w[1][1] - w[0][1]), w[0][2] + f * wrap_angle(w[1][2] - w[0][2])]);
+        }
+    }
+    if let Some(l) = band.poses.last() {
+        dense.push(*l);
+    }
+    dense
+}
+
 /// A 50-pose band along `length` m of straight road with an obstacle beside it (the
 /// benchmark's problem).
 pub fn bench_band(cfg: &TebConfig) -> (Band, PointObstacles) {
