@@ -141,7 +141,7 @@ mod tests {
         // odometry silent for more than 0.5 s: zero within 0.5 s
         let (t, r) = n.step(0.61);
         assert_eq!((t.linear.x, r), (0.0, Some(StopReason::StaleOdometry)));
-        n.on_odometry(&odom(0.5, 0.7), 0.7);
+        n.on_odometry(&odom(0.5, 0.7), 0.7).unwrap();
         n.on_path(&path, 0.7).unwrap();
         assert!(n.step(0.75).0.linear.x > 0.0);
         n.on_tracking(false);
