@@ -262,6 +262,13 @@ mod tests {
         let mut short = ok.clone();
         short.data.truncate(100);
         assert!(matches!(n.process(&short, None), Err(Drop::BadImage("depth", _))));
+        // an empty image
+        let mut empty = ok.clone();
+        empty.width = 0;
+        empty.height = 0;
+        empty.step = 0;
+        empty.data.clear();
+        assert!(matches!(n.process(&empty, None), Err(Drop::BadImage("depth", _))));
         // mask of the wrong encoding or size
         let mut m = mono_to_msg(&MonoImage::new(320, 240), hdr(1_000_000_000, frames::UAV_CAMERA_OPTICAL));
         m.encoding = "rgb8".into();
