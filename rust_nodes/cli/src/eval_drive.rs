@@ -204,9 +204,6 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 sim.ugv.command(c.linear, c.angular, t);
                 let e = cross_track(&planner.path[planner.progress.saturating_sub(5)..], &pose);
                 xt.push(e);
-                if std::env::var("SNOW_DRIVE_DEBUG").is_ok() && (t * 10.0).round() as i64 % 50 == 0 {
-                    eprintln!("t {t:.1} ugv ({:.1}, {:.1}, {:.2}) v {:.2} cmd ({:.2}, {:.2}) xt {e:.2} full {:.2} progress {}/{}", s.x, s.y, s.yaw, s.speed, c.linear, c.angular, cross_track(&planner.path, &pose), planner.progress, planner.path.len());
-                }
             }
             if sim.steps % 100 == 0 {
                 pb.inc(1);
