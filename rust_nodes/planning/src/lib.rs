@@ -307,6 +307,14 @@ pub(crate) mod tests {
     }
 }
 
+/// Progress along a path: the index of the pose nearest `ugv` among the next 40 from `from`
+/// (never moving back).
+pub fn advance(path: &[Pose2], from: usize, ugv: Pose2) -> usize {
+    let end = (from + 40).min(path.len());
+    let d = |p: &Pose2| (p[0] - ugv[0]).hypot(p[1] - ugv[1]);
+    (from..end).map(|i| (i, d(&path[i]))).min_by(|a, b| a.1.total_cmp(&b.1)).map_or(from, |(i, _)| i)
+}
+
 /// Why the planner (re)planned.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Trigger {
@@ -369,14 +377,7 @@ impl Planner {
 
     /// Advance the progress index to the pose nearest the UGV (within the next 40 poses).
     pub fn track(&mut self, ugv: Pose2) {
-        if self.path.is_empty() {
-            return;
-        }
-        let end = (self.progress + 40).min(self.path.len());
-        let d = |p: &Pose2| (p[0] - ugv[0]).hypot(p[1] - ugv[1]);
-        if let Some((i, _)) = (self.progress..end).map(|i| (i, d(&self.path[i]))).min_by(|a, b| a.1.total_cmp(&b.1)) {
-            self.progress = i;
-        }
+        self.progress = advance(&self.path, self.progress, ugv);
     }
 
     /// Cells changed (indices into the map's grid): if any lies within recheck_margin_m of the

@@ -215,15 +215,7 @@ pub mod local {
                 Some(yaw) if p.x.is_finite() && p.y.is_finite() && o.header.frame_id == self.params.odom_frame => {
                     let u = [p.x, p.y, yaw];
                     self.ugv = Some(u);
-                    // progress along the path: the nearest pose within the next 40
-                    let end = (self.progress + 40).min(self.path.len());
-                    if let Some(i) = (self.progress..end).min_by(|&a, &b| {
-                        let da = (self.path[a][0] - u[0]).hypot(self.path[a][1] - u[1]);
-                        let db = (self.path[b][0] - u[0]).hypot(self.path[b][1] - u[1]);
-                        da.total_cmp(&db)
-                    }) {
-                        self.progress = i;
-                    }
+                    self.progress = snow_plan::advance(&self.path, self.progress, u);
                     Ok(())
                 }
                 _ => Err(format!("UGV odometry not finite or not in '{}': ignored", self.params.odom_frame)),
