@@ -102,15 +102,12 @@ pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerCo
     (from..path.len()).find(|&i| !map.pose_clear(path[i], cfg))
 }
 
-/// Largest curvature along a dense path (|d yaw| / ds between consecutive poses, 1/m). The
-/// steps next to a cusp do not count: the one that straddles the reversal (forward a little,
-/// back a little) has a short chord for its turn, and where the motion's direction is nearly
-/// perpendicular to the heading the cusp may be found one pose off, so two steps either side
-/// are left out.
+/// Largest curvature along a dense path (|d yaw| / ds between consecutive poses, 1/m); cusps
+/// (reversals, ds ~ 0 with no turn) do not count.
 pub fn max_curvature(path: &[Pose2]) -> f64 {
     let c = cusps(path);
     (0..path.len().saturating_sub(1))
-        .filter(|&i| !c.iter().any(|&k| i + 2 >= k && i <= k + 1))
+        .filter(|&i| !c.iter().any(|&k| k == i || k == i + 1))
         .filter_map(|i| {
             let (a, b) = (path[i], path[i + 1]);
             let ds = (b[0] - a[0]).hypot(b[1] - a[1]);
