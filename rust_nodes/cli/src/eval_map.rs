@@ -5,7 +5,7 @@ use anyhow::{bail, Result};
 use nalgebra::{Isometry3, Translation3, Vector3};
 use serde_json::{json, Value};
 use snow_common::{frames, GridSpec, MonoImage, RgbImage};
-use snow_map::mapper::{self, semantic, Mapper, MapperConfig};
+use snow_map::mapper::{semantic, Mapper, MapperConfig};
 use snow_map::{ExploreConfig, Explorer};
 use snow_sim::scenario::{Output, ScenarioConfig, Sim};
 use snow_sim::world::World;
@@ -314,10 +314,19 @@ pub fn bench(frames: u32, cfg: &MapperConfig, seed: u64, spacing_s: f64) -> Resu
     }
     let cloud = |d: &snow_common::DepthImage, pose: &Isometry3<f64>, step: usize| -> Vec<[f64; 3]> {
         let mut v = Vec::new();
-        mapper::for_each_return(d, &cam, pose, step, cfg.min_range_m, cfg.max_range_m, |_, p| {
-            v.push([p.x, p.y, p.z]);
-            true
-        });
+        for y in (step / 2..d.height as usize).step_by(step) {
+            for x in (step / 2..d.width as usize).step_by(step) {
+                let z = d.data[y * d.width as usize + x];
+                if z.is_finite() && z > 0.0 {
+                    let po = cam.back_project(x as f64 + 0.5, y as f64 + 0.5, z as f64);
+                    let r = po.coords.norm();
+                    if r >= cfg.min_range_m && r <= cfg.max_range_m {
+                        let p = pose * po;
+                        v.push([p.x, p.y, p.z]);
+                    }
+                }
+            }
+        }
         v
     };
     let mut m = Mapper::new(cfg.clone()).map_err(anyhow::Error::msg)?;

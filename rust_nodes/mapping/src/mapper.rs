@@ -276,20 +276,33 @@ impl Mapper {
         self.points.clear();
         self.cells.clear();
         let mut stats = FrameStats::default();
-        let (points, cells, grid) = (&mut self.points, &mut self.cells, &self.grid);
-        let (rays, dropped) = for_each_return(depth, cam, odom_from_optical, c.decimation, c.min_range_m, c.max_range_m, |k, p| {
-            if exclude.iter().any(|&(ex, ey, r)| (p.x - ex).powi(2) + (p.y - ey).powi(2) < r * r) {
-                return false;
+        let s = c.decimation;
+        for v in (s / 2..h).step_by(s) {
+            for u in (s / 2..w).step_by(s) {
+                let z = depth.data[v * w + u];
+                stats.rays += 1;
+                if !(z.is_finite() && z > 0.0) {
+                    stats.dropped += 1;
+                    continue;
+                }
+                let po = cam.back_project(u as f64 + 0.5, v as f64 + 0.5, z as f64);
+                let range = po.coords.norm();
+                if range < c.min_range_m || range > c.max_range_m {
+                    stats.dropped += 1;
+                    continue;
+                }
+                let p = odom_from_optical * po;
+                if exclude.iter().any(|&(ex, ey, r)| (p.x - ex).powi(2) + (p.y - ey).powi(2) < r * r) {
+                    stats.dropped += 1;
+                    continue;
+                }
+                self.points.push([p.x, p.y, p.z]);
+                if let Some(i) = self.grid.index(p.x, p.y) {
+                    let road = mask.is_some_and(|m| m.data[v * w + u] >= 128);
+                    self.cells.push((i as u32, p.z as f32, road));
+                }
             }
-            points.push([p.x, p.y, p.z]);
-            if let Some(i) = grid.index(p.x, p.y) {
-                let road = mask.is_some_and(|m| m.data[k] >= 128);
-                cells.push((i as u32, p.z as f32, road));
-            }
-            true
-        });
-        stats.rays = rays;
-        stats.dropped = dropped;
+        }
         let t1 = Instant::now();
         stats.scan = self.tree.insert_scan(&self.points, [origin.x, origin.y, origin.z], c.max_range_m, c.free_tail_m, c.lazy_eval);
         stats.octree_ms = t1.elapsed().as_secs_f64() * 1e3;
@@ -487,34 +500,6 @@ impl Mapper {
             .filter_map(|l| self.voxel_label([l.x, l.y, l.z]).map(|s| ([l.x, l.y, l.z], s)))
             .collect()
     }
-}
-
-/// The returns of every `step`-th pixel of a depth image (0/NaN/inf dropped, and ranges outside
-/// [min_range, max_range]), back-projected with `cam` and put in odom with `pose`: `f(pixel
-/// index, point)` is called for each and returns whether it kept the point. Returns (rays looked
-/// at, rays dropped, including those `f` refused).
-pub fn for_each_return(
-    depth: &DepthImage, cam: &PinholeCamera, pose: &Isometry3<f64>, step: usize, min_range: f64, max_range: f64,
-    mut f: impl FnMut(usize, Point3<f64>) -> bool,
-) -> (usize, usize) {
-    let (w, h) = (depth.width as usize, depth.height as usize);
-    let (mut rays, mut dropped) = (0, 0);
-    for v in (step / 2..h).step_by(step) {
-        for u in (step / 2..w).step_by(step) {
-            let z = depth.data[v * w + u];
-            rays += 1;
-            if !(z.is_finite() && z > 0.0) {
-                dropped += 1;
-                continue;
-            }
-            let po = cam.back_project(u as f64 + 0.5, v as f64 + 0.5, z as f64);
-            let range = po.coords.norm();
-            if range < min_range || range > max_range || !f(v * w + u, pose * po) {
-                dropped += 1;
-            }
-        }
-    }
-    (rays, dropped)
 }
 
 /// costmap_2d's inflation: lethal cells stay 100, cells within the inscribed radius of one get
