@@ -124,8 +124,6 @@ pub struct Explorer {
     pub cfg: ExploreConfig,
     pub goal: Option<(f64, f64)>,
     pub blacklist: Vec<(f64, f64)>,
-    /// The frontier clusters found by the last update (blacklisted ones included), cheapest first.
-    pub frontiers: Vec<Frontier>,
     best_dist: f64,
     progress_t: f64,
     pub done: bool,
@@ -139,8 +137,10 @@ impl Explorer {
     /// Choose the goal for the UAV at `from` at time `t` on this grid; None when nothing is left
     /// to explore (then `done`).
     pub fn update(&mut self, sem: &[i8], grid: &GridSpec, from: (f64, f64), t: f64) -> Option<(f64, f64)> {
-        self.frontiers = frontiers(sem, grid, self.cfg.area, from, &self.cfg);
-        let fr: Vec<Frontier> = self.frontiers.iter().filter(|f| !self.blacklisted(f.goal)).cloned().collect();
+        let fr: Vec<Frontier> = frontiers(sem, grid, self.cfg.area, from, &self.cfg)
+            .into_iter()
+            .filter(|f| !self.blacklisted(f.goal))
+            .collect();
         if fr.is_empty() {
             self.goal = None;
             // nothing mapped yet is not "explored": wait for the first frames

@@ -332,7 +332,7 @@ mod tests {
 /// explorer_node's logic: the grid mirrored from the mapper, the UAV's position from the EKF,
 /// a goal from `snow_map::Explorer`, the setpoint and the frontier markers as messages.
 pub mod explore {
-    use snow_map::frontier::Explorer;
+    use snow_map::frontier::{frontiers, Explorer};
     use snow_map::ExploreConfig;
     use snow_msgs::grid::GridMirror;
     use snow_msgs::msg::geometry_msgs::{Point, Pose, PoseStamped, Quaternion, Vector3};
@@ -393,9 +393,8 @@ pub mod explore {
                 color: ColorRGBA { r: 0.1, g: 0.8, b: 0.2, a: 0.9 },
                 ..Default::default()
             };
-            let (Some(_), Some((_, _, z))) = (self.grid.spec, self.uav) else { return m };
-            // the clusters the last step chose from
-            for f in &self.explorer.frontiers {
+            let (Some(spec), Some((x, y, z))) = (self.grid.spec, self.uav) else { return m };
+            for f in frontiers(&self.grid.semantic, &spec, self.explorer.cfg.area, (x, y), &self.explorer.cfg) {
                 let chosen = self.explorer.goal == Some(f.goal);
                 m.points.push(Point { x: f.goal.0, y: f.goal.1, z });
                 m.colors.push(if chosen { ColorRGBA { r: 1.0, g: 0.1, b: 0.1, a: 1.0 } } else { ColorRGBA { r: 0.1, g: 0.8, b: 0.2, a: 0.9 } });
