@@ -465,6 +465,12 @@ impl Mapper {
         changed
     }
 
+    /// Height above the ground model at cell k (None where unknown).
+    pub fn height_above_ground(&self, k: usize) -> Option<f64> {
+        let g = self.ground[k];
+        (self.hits[k] >= self.cfg.min_hits && g.is_finite()).then(|| (self.elevation[k] - g) as f64)
+    }
+
     fn classify(&self, k: usize, gnd: Option<f64>) -> (i8, i8) {
         let c = &self.cfg;
         if self.hits[k] < c.min_hits {
@@ -499,6 +505,19 @@ impl Mapper {
             .into_iter()
             .filter_map(|l| self.voxel_label([l.x, l.y, l.z]).map(|s| ([l.x, l.y, l.z], s)))
             .collect()
+    }
+
+    /// The observed fraction of the grid inside the square [-half, half]^2.
+    pub fn observed_fraction(&self, half: f64) -> f64 {
+        let (mut n, mut seen) = (0usize, 0usize);
+        for k in 0..self.grid.len() {
+            let (x, y) = self.grid.center_of(k);
+            if x.abs() < half && y.abs() < half {
+                n += 1;
+                seen += (self.semantic[k] != semantic::UNEXPLORED) as usize;
+            }
+        }
+        seen as f64 / n.max(1) as f64
     }
 }
 
