@@ -45,11 +45,6 @@ pub fn median(v: &mut [f64]) -> f64 {
 }
 
 /// 90th percentile (sorts `v`).
-/// Root mean square (NaN for none).
-pub fn rms(v: &[f64]) -> f64 {
-    if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() }
-}
-
 pub fn p90(v: &mut [f64]) -> f64 {
     if v.is_empty() {
         return f64::NAN;

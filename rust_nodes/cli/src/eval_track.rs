@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::eval_seg::{median, p90, rms};
+use crate::eval_seg::{median, p90};
 
 /// Boxes less than this fraction inside the image are not labelled (as the exported labels).
 const MIN_VISIBLE: f64 = 0.4;
@@ -47,6 +47,7 @@ struct PoseErr {
 
 impl PoseErr {
     fn json(&self) -> Value {
+        let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
         let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
         json!({"pos_rms_m": rms(&self.pos), "pos_max_m": max(&self.pos), "yaw_rms_deg": rms(&self.yaw).to_degrees(), "yaw_max_deg": max(&self.yaw).to_degrees(),
                "n_pose": self.pos.len(), "n_yaw": self.yaw.len(), "failed": self.failed,
@@ -278,6 +279,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         let refs: Vec<&snow_common::RgbImage> = shown.iter().collect();
         snow_common::image::hstack(&refs, 4).save_png(path)?;
     }
+    let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
     let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
     Ok(json!({
         "pos_rms_m": rms(&pos), "pos_max_m": max(&pos),
