@@ -49,12 +49,6 @@ pub fn pose(p: Vector3<f64>, roll: f64, pitch: f64, yaw: f64) -> Isometry3<f64> 
 }
 
 /// Wrap an angle to (-pi, pi].
-/// How far pose `b` lies ahead of pose `a` along `a`'s heading (m; negative: behind, i.e. the
-/// motion from a to b is reversing). Poses are [x, y, yaw].
-pub fn along_heading(a: &[f64; 3], b: &[f64; 3]) -> f64 {
-    (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin()
-}
-
 pub fn wrap_angle(a: f64) -> f64 {
     let two_pi = 2.0 * std::f64::consts::PI;
     let mut r = a.rem_euclid(two_pi);

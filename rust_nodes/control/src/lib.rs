@@ -72,7 +72,7 @@ pub struct Pursuit {
 
 /// Split a dense path at its cusps into (poses, forward) pieces.
 pub fn split_at_cusps(path: &[Pose2]) -> Vec<(Vec<Pose2>, bool)> {
-    let dir = |a: &Pose2, b: &Pose2| snow_common::frames::along_heading(a, b) >= 0.0;
+    let dir = |a: &Pose2, b: &Pose2| ((b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin()) >= 0.0;
     let mut out: Vec<(Vec<Pose2>, bool)> = Vec::new();
     for w in path.windows(2) {
         let f = dir(&w[0], &w[1]);

@@ -119,7 +119,10 @@ pub fn max_curvature(path: &[Pose2]) -> f64 {
 
 /// Indices where the path reverses (Reeds-Shepp cusps): the motion's direction against the heading flips.
 pub fn cusps(path: &[Pose2]) -> Vec<usize> {
-    let dir = |a: &Pose2, b: &Pose2| snow_common::frames::along_heading(a, b).signum();
+    let dir = |a: &Pose2, b: &Pose2| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        (dx * a[2].cos() + dy * a[2].sin()).signum()
+    };
     let mut out = Vec::new();
     for i in 1..path.len().saturating_sub(1) {
         if dir(&path[i - 1], &path[i]) * dir(&path[i], &path[i + 1]) < 0.0 {

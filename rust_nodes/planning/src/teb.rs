@@ -167,17 +167,12 @@ pub struct Band {
 }
 
 fn seg_dir(a: &Pose2, b: &Pose2) -> f64 {
-    if snow_common::frames::along_heading(a, b) >= 0.0 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    if dx * a[2].cos() + dy * a[2].sin() >= 0.0 {
         1.0
     } else {
         -1.0
     }
-}
-
-/// teb's non-holonomic residual: zero when both poses of a segment lie on one arc (m).
-fn nonholonomic(a: &Pose2, b: &Pose2) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    (a[2].cos() + b[2].cos()) * dy - (a[2].sin() + b[2].sin()) * dx
 }
 
 fn penalty_above(v: f64, limit: f64) -> f64 {
@@ -257,7 +252,8 @@ fn segment_residuals(p: &[Pose2], dt: &[f64], i: usize, cfg: &TebConfig, out: &m
     out.push(cfg.weight_vel.sqrt() * penalty_above(v.abs(), vmax));
     out.push(cfg.weight_vel.sqrt() * penalty_above(w.abs(), cfg.max_yaw_rate));
     // non-holonomic: both poses on one arc
-    out.push(cfg.weight_kinematics.sqrt() * nonholonomic(&a, &b));
+    let h = (a[2].cos() + b[2].cos()) * dy - (a[2].sin() + b[2].sin()) * dx;
+    out.push(cfg.weight_kinematics.sqrt() * h);
     // turning radius (teb: radius = d / (2 sin(dth / 2)), ~ d / dth)
     let r = if dth.abs() > 1e-6 { d / (2.0 * (dth.abs() / 2.0).sin()) } else { f64::INFINITY };
     out.push(cfg.weight_turning_radius.sqrt() * penalty_above(cfg.min_turning_radius, r.min(1e6)));
@@ -488,7 +484,8 @@ pub fn local_band(rest: &[Pose2], pose: Pose2, window_m: f64, cfg: &TebConfig) -
     if rest.len() < 2 {
         return None;
     }
-    if snow_common::frames::along_heading(&rest[0], &rest[1]) < 0.0 {
+    let (a, b) = (rest[0], rest[1]);
+    if (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() < 0.0 {
         return None;
     }
     let cusp = crate::cusps(rest).first().copied().unwrap_or(rest.len() - 1);
@@ -550,7 +547,7 @@ pub fn check(band: &Band, obs: &dyn Clearance) -> (f64, f64, f64, f64, f64, f64,
         let (a, b) = (w[0], w[1]);
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let d = dx.hypot(dy);
-        h = h.max(nonholonomic(&a, &b).abs());
+        h = h.max(((a[2].cos() + b[2].cos()) * dy - (a[2].sin() + b[2].sin()) * dx).abs());
         let dth = wrap_angle(b[2] - a[2]);
         if dth.abs() > 1e-3 {
             rmin = rmin.min(d / (2.0 * (dth.abs() / 2.0).sin()));
