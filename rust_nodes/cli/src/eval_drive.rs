@@ -37,7 +37,16 @@ fn base_cost(w: &World, x: f64, y: f64, c: &CostConfig) -> i8 {
     if w.class[k] == TREE || w.class[k] == ROCK {
         return 100;
     }
-    c.base_cost(w.drift_depth(x, y), w.road_edge_distance(x, y) < 0.0)
+    let hag = w.drift_depth(x, y);
+    let road = w.road_edge_distance(x, y) < 0.0;
+    let floor = if road { c.road } else { c.off_road } as f64;
+    if hag >= c.lethal_height_m {
+        100
+    } else if hag > c.raise_start_m {
+        (floor + (hag - c.raise_start_m) / (c.lethal_height_m - c.raise_start_m) * (90.0 - floor)).round() as i8
+    } else {
+        floor as i8
+    }
 }
 
 /// The inflated costmap over a cell rectangle [x0, x1) x [y0, y1) (with the inflation margin read around it).

@@ -78,22 +78,6 @@ impl Default for CostConfig {
     }
 }
 
-impl CostConfig {
-    /// The uninflated cost of ground `hag` m above the ground model, on road or not: the floor,
-    /// ramping from raise_start_m to 90, lethal from lethal_height_m.
-    pub fn base_cost(&self, hag: f64, road: bool) -> i8 {
-        let floor = if road { self.road } else { self.off_road } as f64;
-        if hag >= self.lethal_height_m {
-            cost::LETHAL
-        } else if hag > self.raise_start_m {
-            let t = (hag - self.raise_start_m) / (self.lethal_height_m - self.raise_start_m);
-            (floor + t * (90.0 - floor)).round() as i8
-        } else {
-            floor as i8
-        }
-    }
-}
-
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MapperConfig {
@@ -152,21 +136,6 @@ impl Default for MapperConfig {
             obstacle_height_m: 1.5,
             ground: GroundConfig::default(),
             cost: CostConfig::default(),
-        }
-    }
-}
-
-impl MapperConfig {
-    /// The semantic class of observed ground `hag` m above the ground model, on road or not.
-    pub fn semantic_of(&self, hag: f64, road: bool) -> i8 {
-        if hag > self.obstacle_height_m {
-            semantic::OBSTACLE
-        } else if hag > self.drift_height_m {
-            semantic::DRIFT
-        } else if road {
-            semantic::ROAD
-        } else {
-            semantic::GROUND
         }
     }
 }
@@ -478,7 +447,26 @@ impl Mapper {
         }
         let hag = gnd.map(|g| self.elevation[k] as f64 - g).unwrap_or(0.0);
         let road = self.road_log_odds[k] > 0.0;
-        (c.semantic_of(hag, road), c.cost.base_cost(hag, road))
+        let s = if hag > c.obstacle_height_m {
+            semantic::OBSTACLE
+        } else if hag > c.drift_height_m {
+            semantic::DRIFT
+        } else if road {
+            semantic::ROAD
+        } else {
+            semantic::GROUND
+        };
+        let cc = &c.cost;
+        let floor = if road { cc.road } else { cc.off_road } as f64;
+        let b = if hag >= cc.lethal_height_m {
+            cost::LETHAL
+        } else if hag > cc.raise_start_m {
+            let t = (hag - cc.raise_start_m) / (cc.lethal_height_m - cc.raise_start_m);
+            (floor + t * (90.0 - floor)).round() as i8
+        } else {
+            floor as i8
+        };
+        (s, b)
     }
 
     /// The base (uninflated) cost of a cell as it stands (for cells outside an update's band).
@@ -495,7 +483,15 @@ impl Mapper {
         let k = self.grid.index(p[0], p[1])?;
         let g = self.ground[k];
         let hag = if g.is_finite() { p[2] - g as f64 } else { 0.0 };
-        Some(self.cfg.semantic_of(hag, self.road_log_odds[k] > 0.0))
+        Some(if hag > self.cfg.obstacle_height_m {
+            semantic::OBSTACLE
+        } else if hag > self.cfg.drift_height_m {
+            semantic::DRIFT
+        } else if self.road_log_odds[k] > 0.0 {
+            semantic::ROAD
+        } else {
+            semantic::GROUND
+        })
     }
 
     /// Occupied voxels with their labels (for the labelled cloud of rviz).
