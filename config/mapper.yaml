@@ -28,6 +28,9 @@
 #   potential_scale, gain_scale  cost = potential_scale * distance - gain_scale * size (m)
 #   switch_margin_m      a new goal must be this much cheaper to replace the current one
 #   progress_timeout_s, blacklist_radius_m  no progress for this long: the goal is blacklisted
+#   target_scale, road_gain  only with a target on /explore/target (the mission's first phase):
+#                        + target_scale * (distance to the target), - road_gain for a frontier cell
+#                        touching the mapped road (m); a cluster's goal is then its cheapest cell
 # node:
 #   odom_frame, use_mask (false: depth alone), update_rate_hz (grids and /map/updates),
 #   full_grid_period_s (whole grids re-published), cloud_period_s (/map/octomap_cloud when
@@ -82,6 +85,8 @@ explore:
   switch_margin_m: 10.0
   progress_timeout_s: 30.0
   blacklist_radius_m: 3.0
+  target_scale: 1.0
+  road_gain: 20.0
 node:
   odom_frame: odom
   use_mask: true

@@ -24,6 +24,10 @@
 #   track.lost_after   seconds without a fix before the track is lost (/ugv/tracking false)
 #   track.flip_after   front cues in a row against the heading, backed by motion, to turn it round
 #   track.flip_speed   speed (m/s) above which motion backs such a cue
+#   track.reacquire_radius_m, track.reacquire_speed  a lost track restarts only within this radius
+#                      of where it was lost, growing at this speed while lost (<= 0: anywhere);
+#                      a detection beyond is a false one (the mission's controller stops the UGV
+#                      while it is not tracked, so launch/mission.launch lowers the speed)
 model: ""
 threads: 2
 conf: 0.25
@@ -52,3 +56,5 @@ track:
   lost_after: 1.0
   flip_after: 5
   flip_speed: 0.6
+  reacquire_radius_m: 6.0
+  reacquire_speed: 2.0

@@ -7,7 +7,10 @@
 //! (a car-like UGV starts forward; afterwards reversing at a cusp keeps the heading and turns the
 //! velocity round, which continuity follows). Position fixes beyond a Mahalanobis gate are
 //! rejected (a false detection). Without fixes it predicts for `lost_after` seconds, then the
-//! track is lost and is started afresh by the next fix.
+//! track is lost and is started afresh by the next fix, if that fix lies within
+//! `reacquire_radius_m + reacquire_speed * (time lost)` of where the track was lost (the UGV
+//! cannot have gone farther; a detection beyond is a false one on the terrain). With
+//! `reacquire_radius_m` <= 0 any fix restarts it.
 use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 use snow_common::frames::wrap_angle;
 use std::f64::consts::PI;
@@ -33,11 +36,15 @@ pub struct TrackConfig {
     pub flip_after: u32,
     /// Speed (m/s) above which the direction of motion may back a front cue against the heading.
     pub flip_speed: f64,
+    /// A lost track restarts only within this radius (m) of where it was lost, growing at
+    /// `reacquire_speed` (m/s) while lost; <= 0: anywhere.
+    pub reacquire_radius_m: f64,
+    pub reacquire_speed: f64,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6, reacquire_radius_m: 6.0, reacquire_speed: 2.0 }
     }
 }
 
@@ -62,6 +69,8 @@ pub enum FixOutcome {
     Accepted,
     /// Beyond the gate (standard deviations).
     Gated(f64),
+    /// A lost track's restart this far (m) from where it was lost: beyond reach.
+    TooFar(f64),
     /// Stamp before the filter's time, or not finite.
     Rejected(&'static str),
 }
@@ -78,11 +87,13 @@ pub struct Track {
     pending_axis: Option<f64>,
     active: bool,
     disagree: u32,
+    /// Where and when the last track was last fixed (None: never tracked).
+    lost_at: Option<(Vector2<f64>, f64)>,
 }
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0 }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None }
     }
 
     pub fn is_active(&self) -> bool {
@@ -129,12 +140,19 @@ impl Track {
         }
         let r = Matrix2::identity() * position_sigma.powi(2);
         if !self.active {
+            if let Some((p, t0)) = self.lost_at.filter(|_| self.cfg.reacquire_radius_m > 0.0) {
+                let d = (pos - p).norm();
+                if d > self.cfg.reacquire_radius_m + self.cfg.reacquire_speed.max(0.0) * (t - t0).max(0.0) {
+                    return FixOutcome::TooFar(d);
+                }
+            }
             self.t = t;
             self.x = Vector4::new(pos.x, pos.y, 0.0, 0.0);
             self.p = Matrix4::from_diagonal(&Vector4::new(r[(0, 0)], r[(1, 1)], 4.0, 4.0));
             self.yaw = None;
             self.pending_axis = yaw_mod_pi;
             self.last_fix = t;
+            self.lost_at = Some((pos, t));
             self.active = true;
             self.disagree = 0;
             if let Some(y) = yaw_full {
@@ -160,6 +178,7 @@ impl Track {
         let ikh = Matrix4::identity() - k * h;
         self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
         self.last_fix = t;
+        self.lost_at = Some((Vector2::new(self.x[0], self.x[1]), t));
         if let (Some(full), Some((yaw, rate))) = (yaw_full, self.yaw) {
             if wrap_angle(full - yaw).abs() > PI / 2.0 {
                 // count only cues the motion backs: the UGV clearly driving the way the cue
@@ -368,8 +387,14 @@ mod tests {
         let p = tr.state_at(3.5).expect("still predicting");
         assert!((p.position.x - 3.4).abs() < 0.2, "{:?}", p.position);
         assert!(tr.state_at(4.2).is_none());
-        // a fix after the loss starts a new track there
-        assert_eq!(tr.fix(5.0, Vector2::new(-7.0, 2.0), None, 0.15), FixOutcome::Started);
-        assert!((tr.state_at(5.0).unwrap().position - Vector2::new(-7.0, 2.0)).norm() < 1e-9);
+        // a fix after the loss starts a new track there, if the UGV can have got there: lost
+        // near x = 3 at t = 3, at t = 5 it is within 6 + 2 * 2 = 10 m
+        assert!(matches!(tr.fix(5.0, Vector2::new(-8.0, 2.0), None, 0.15), FixOutcome::TooFar(d) if d > 10.0));
+        assert_eq!(tr.fix(5.0, Vector2::new(-5.0, 2.0), None, 0.15), FixOutcome::Started);
+        assert!((tr.state_at(5.0).unwrap().position - Vector2::new(-5.0, 2.0)).norm() < 1e-9);
+        // without the reach limit, anywhere
+        let mut tr = Track::new(TrackConfig { reacquire_radius_m: 0.0, ..Default::default() });
+        drive(&mut tr, 0.0, 3.0, Vector2::zeros(), 1.0, 0.0, false);
+        assert_eq!(tr.fix(5.0, Vector2::new(-70.0, 2.0), None, 0.15), FixOutcome::Started);
     }
 }

@@ -4,6 +4,8 @@
 //! frontier cluster on /uav/setpoint (geometry_msgs/PoseStamped, at the altitude the UAV had when
 //! exploration started), the frontiers on /explore/frontiers (visualization_msgs/Marker) and
 //! /explore/done (std_msgs/Bool, latched: true once no frontier is left in ~explore/area).
+//! A target on /explore/target (geometry_msgs/PoseStamped in odom) turns on directed
+//! exploration: frontiers towards it, along the mapped road, come first (snow_map::frontier).
 //!
 //! Parameters: config/mapper.yaml's `explore` and `node` sections (the same file as mapper_node).
 use rosrust::{ros_info, ros_warn_throttle};
@@ -43,6 +45,18 @@ fn main() {
     let _o = rosrust::subscribe("odometry", 5, move |m: Odometry| {
         if let Err(e) = n3.lock().unwrap().on_odometry(&m) {
             ros_warn_throttle!(5.0, "explorer: {e}");
+        }
+    })
+    .unwrap();
+    let n4 = node.clone();
+    let _t = rosrust::subscribe("/explore/target", 1, move |m: PoseStamped| {
+        match n4.lock().unwrap().on_target(&m) {
+            Ok(()) => {
+                ros_info!("explorer: directed to ({:.1}, {:.1})", m.pose.position.x, m.pose.position.y);
+            }
+            Err(e) => {
+                ros_warn_throttle!(5.0, "explorer: {e}");
+            }
         }
     })
     .unwrap();

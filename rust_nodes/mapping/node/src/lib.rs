@@ -369,6 +369,19 @@ pub mod explore {
             self.hold_z.get_or_insert(p.z);
             Ok(())
         }
+        /// Directed exploration's target (/explore/target, in odom): frontiers towards it, along
+        /// the road, are preferred.
+        pub fn on_target(&mut self, t: &PoseStamped) -> Result<(), String> {
+            let p = &t.pose.position;
+            if t.header.frame_id != self.odom_frame {
+                return Err(format!("target in '{}', not '{}': ignored", t.header.frame_id, self.odom_frame));
+            }
+            if !(p.x.is_finite() && p.y.is_finite()) {
+                return Err("target is not finite: ignored".into());
+            }
+            self.explorer.target = Some((p.x, p.y));
+            Ok(())
+        }
         /// The next setpoint at time t (s), None while there is no grid or pose yet, or when
         /// exploration is over (`explorer.done`).
         pub fn step(&mut self, t: f64, stamp: rosrust::Time) -> Option<PoseStamped> {
@@ -394,7 +407,7 @@ pub mod explore {
                 ..Default::default()
             };
             let (Some(spec), Some((x, y, z))) = (self.grid.spec, self.uav) else { return m };
-            for f in frontiers(&self.grid.semantic, &spec, self.explorer.cfg.area, (x, y), &self.explorer.cfg) {
+            for f in frontiers(&self.grid.semantic, &spec, self.explorer.cfg.area, (x, y), self.explorer.target, &self.explorer.cfg) {
                 let chosen = self.explorer.goal == Some(f.goal);
                 m.points.push(Point { x: f.goal.0, y: f.goal.1, z });
                 m.colors.push(if chosen { ColorRGBA { r: 1.0, g: 0.1, b: 0.1, a: 1.0 } } else { ColorRGBA { r: 0.1, g: 0.8, b: 0.2, a: 0.9 } });
@@ -437,6 +450,16 @@ pub mod explore {
             assert!(n.explorer.done);
             o.pose.pose.position.x = f64::NAN;
             assert!(n.on_odometry(&o).is_err());
+            // a target: in odom and finite, or dropped
+            let mut t = PoseStamped { header: Header { frame_id: "map".into(), ..Default::default() }, ..Default::default() };
+            assert!(n.on_target(&t).is_err());
+            t.header.frame_id = "odom".into();
+            t.pose.position.x = f64::INFINITY;
+            assert!(n.on_target(&t).is_err());
+            assert_eq!(n.explorer.target, None);
+            t.pose.position.x = 12.0;
+            n.on_target(&t).unwrap();
+            assert_eq!(n.explorer.target, Some((12.0, 0.0)));
         }
     }
 }
