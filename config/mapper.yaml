@@ -85,7 +85,7 @@ explore:
   switch_margin_m: 10.0
   progress_timeout_s: 30.0
   blacklist_radius_m: 3.0
-  target_scale: 1.0
+  target_scale: 3.0
   road_gain: 20.0
 node:
   odom_frame: odom

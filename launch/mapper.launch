@@ -15,6 +15,7 @@
   <arg name="use_mask" default="true"/>
   <arg name="save_path" default=""/>
   <arg name="explore" default="true"/>
+  <arg name="setpoint" default="/uav/setpoint"/>  <!-- where the explorer's goals go (mission.launch: /explore/setpoint, for mission_node) -->
   <node pkg="snow_nav" type="mapper_node" name="mapper" output="screen">
     <rosparam command="load" file="$(arg config)"/>
     <param name="node/use_mask" value="$(arg use_mask)"/>
@@ -26,5 +27,6 @@
   <node if="$(arg explore)" pkg="snow_nav" type="explorer_node" name="explorer" output="screen">
     <rosparam command="load" file="$(arg config)"/>
     <remap from="odometry" to="$(arg odometry)"/>
+    <remap from="/uav/setpoint" to="$(arg setpoint)"/>
   </node>
 </launch>

@@ -6,8 +6,9 @@
   <arg name="config" default="$(find snow_nav)/config/segmentation.yaml"/>
   <arg name="model" default="$(find snow_nav)/models/road_unet.onnx"/>
   <arg name="threads" default="2"/>
+  <arg name="respawn" default="false"/>  <!-- restart the node if it dies (mission.launch) -->
   <arg name="overlay" default="false"/>
-  <node pkg="snow_nav" type="segmentation_node" name="segmentation" output="screen">
+  <node pkg="snow_nav" type="segmentation_node" name="segmentation" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="model" value="$(arg model)"/>
     <param name="threads" value="$(arg threads)"/>

@@ -15,6 +15,7 @@
   <arg name="rviz" default="false"/>         <!-- rviz with rviz/sim.rviz (needs a display) -->
   <arg name="record" default="false"/>
   <arg name="bag" default="$(env HOME)/.ros/snow_sim.bag"/>
+  <arg name="record_exclude" default="/rosout(.*)"/>  <!-- regex of topics left out of the bag -->
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="snow_nav" type="sim_node" name="snow_sim" output="screen" required="true">
@@ -32,5 +33,5 @@
   <include file="$(find snow_nav)/launch/include/static_tf.launch"/>
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find snow_nav)/rviz/sim.rviz"/>
   <node if="$(arg record)" pkg="rosbag" type="record" name="record_sim"
-        args="-O $(arg bag) -a -x '/rosout(.*)'"/>
+        args="-O $(arg bag) -a -x '$(arg record_exclude)'"/>
 </launch>

@@ -10,7 +10,8 @@
   <arg name="config" default="$(find snow_nav)/config/tracker.yaml"/>
   <arg name="model" default="$(find snow_nav)/models/ugv_yolov5n.onnx"/>
   <arg name="threads" default="2"/>
-  <node pkg="snow_nav" type="tracker_node" name="tracker" output="screen">
+  <arg name="respawn" default="false"/>  <!-- restart the node if it dies (mission.launch) -->
+  <node pkg="snow_nav" type="tracker_node" name="tracker" output="screen" respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="model" value="$(arg model)"/>
     <param name="threads" value="$(arg threads)"/>

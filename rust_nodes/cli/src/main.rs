@@ -13,6 +13,8 @@ mod eval_ekf;
 mod eval_map;
 mod eval_seg;
 mod eval_track;
+mod mission;
+mod render;
 mod report;
 
 #[derive(Parser)]
@@ -33,11 +35,55 @@ enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
-    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit, teb.
+    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit, teb, mission, link.
     Config {
         what: String,
         #[arg(long, default_value = "default")]
         scenario: String,
+    },
+    /// Run the whole mission (launch/mission.launch) under a private roscore, headless, recorded,
+    /// and write its report (report.json, report.md, map.png, errors.png, link.png) to --out.
+    Mission {
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        #[command(flatten)]
+        m: MissionArgs,
+        #[arg(long, default_value = "out/mission")]
+        out: PathBuf,
+        /// Print the report as one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Missions over many seeds (one report each under --out/seed_N) and their aggregate
+    /// (batch.json, batch.md).
+    Batch {
+        #[arg(long, default_value = "1..21")]
+        seeds: String,
+        #[command(flatten)]
+        m: MissionArgs,
+        #[arg(long, default_value = "out/batch")]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// rviz under Xvfb with a config, against a bag or a live mission, and PNG screenshots.
+    Render {
+        /// The bag (played a few seconds up to each time); without it, the live master of
+        /// ROS_MASTER_URI.
+        #[arg(long)]
+        bag: Option<PathBuf>,
+        #[arg(long, default_value = "rviz/snow_nav.rviz")]
+        config: PathBuf,
+        /// Times: seconds from the bag's start, or wall seconds from now (live). Comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "10")]
+        at: Vec<f64>,
+        /// Seconds of bag played before each time.
+        #[arg(long, default_value_t = 6.0)]
+        window: f64,
+        #[arg(long, default_value = "out/render")]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
     },
     /// Regenerate the fixture bags of tests/fixtures (or --check them).
     Fixtures {
@@ -47,6 +93,67 @@ enum Cmd {
         #[arg(long)]
         check: bool,
     },
+}
+
+#[derive(Args, Clone)]
+struct MissionArgs {
+    #[arg(long, default_value = "default")]
+    scenario: String,
+    #[arg(long, default_value = "clear")]
+    weather: String,
+    /// Sim seconds at most (the mission ends when the UGV is at the goal).
+    #[arg(long, default_value_t = 400.0)]
+    duration: f64,
+    /// Sim seconds per wall second.
+    #[arg(long, default_value_t = 1.0)]
+    rate: f64,
+    /// Link outages START:DURATION (sim s), repeatable.
+    #[arg(long = "link-outage", value_parser = parse_pair)]
+    link_outages: Vec<(f64, f64)>,
+    /// Kill a node NAME@SECONDS (wall time after the launch); the launch respawns it. Repeatable.
+    #[arg(long = "kill")]
+    kills: Vec<String>,
+    /// Extra roslaunch arguments name:=value, repeatable.
+    #[arg(long = "arg")]
+    launch_args: Vec<String>,
+    /// Keep the camera images in the bag (large).
+    #[arg(long)]
+    full_bag: bool,
+    /// Delete the bag after the report (batch runs).
+    #[arg(long)]
+    drop_bag: bool,
+}
+
+fn parse_pair(s: &str) -> std::result::Result<(f64, f64), String> {
+    let (a, b) = s.split_once(':').ok_or("expected START:DURATION")?;
+    Ok((a.parse().map_err(|e| format!("{e}"))?, b.parse().map_err(|e| format!("{e}"))?))
+}
+
+impl MissionArgs {
+    fn opts(&self, seed: u64, out: &Path, quiet: bool, keep_bag: bool) -> Result<mission::MissionOpts> {
+        let kills = self
+            .kills
+            .iter()
+            .map(|k| {
+                let (n, t) = k.split_once('@').context("--kill NAME@SECONDS")?;
+                Ok((n.to_string(), t.parse::<f64>()?))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(mission::MissionOpts {
+            seed,
+            scenario: self.scenario.clone(),
+            weather: self.weather.clone(),
+            duration: self.duration,
+            rate: self.rate,
+            out: out.to_path_buf(),
+            link_outages: self.link_outages.iter().map(|&(a, b)| [a, b]).collect(),
+            kills,
+            launch_args: self.launch_args.clone(),
+            full_bag: self.full_bag,
+            keep_bag: keep_bag && !self.drop_bag,
+            quiet,
+        })
+    }
 }
 
 #[derive(Args, Clone)]
@@ -623,6 +730,33 @@ fn main() -> Result<()> {
                     camera.width, camera.height, weather, r["render_fps"].as_f64().unwrap(), r["ms_per_frame_median"].as_f64().unwrap(), frames);
             }
         }
+        Cmd::Mission { seed, m, out, json } => {
+            let r = mission::run(&m.opts(seed, &out, json, true)?)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                eprintln!("[mission] {}: report in {}/report.md", if r["success"].as_bool() == Some(true) { "success" } else { "FAILED" }, out.display());
+            }
+        }
+        Cmd::Batch { seeds: s, m, out, json } => {
+            let seeds = seeds(&s)?;
+            let r = mission::batch(&seeds, &m.opts(0, &out, json, false)?, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                eprintln!("[batch] success rate {:.2}; {}/batch.md", r["success_rate"].as_f64().unwrap_or(0.0), out.display());
+            }
+        }
+        Cmd::Render { bag, config, at, window, out, json } => {
+            let r = render::render(&render::RenderOpts { bag, config, at, window_s: window, out: out.clone(), size: (1400, 900) })?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                for s in r["screenshots"].as_array().unwrap() {
+                    eprintln!("[render] {} ({} colours)", s["png"].as_str().unwrap_or(""), s["colours"]);
+                }
+            }
+        }
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
         Cmd::Config { what, scenario } => print_config(&what, &scenario)?,
     }
@@ -638,7 +772,9 @@ fn print_config(what: &str, scenario: &str) -> Result<()> {
         "planner" => serde_yaml::to_string(&snow_plan_node::PlannerParams::default())?,
         "pursuit" => serde_yaml::to_string(&snow_control_node::PursuitParams::default())?,
         "teb" => serde_yaml::to_string(&snow_plan_node::local::TebParams::default())?,
-        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit, teb)"),
+        "mission" => serde_yaml::to_string(&snow_mission_node::MissionParams::default())?,
+        "link" => serde_yaml::to_string(&snow_mission_node::LinkParams::default())?,
+        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit, teb, mission, link)"),
     };
     print!("{yaml}");
     Ok(())

@@ -12,6 +12,7 @@ pub mod msg {
 rosrust::rosmsg_include!(
     std_msgs / Header,
     std_msgs / Bool,
+    std_msgs / String,
     sensor_msgs / Image,
     sensor_msgs / CameraInfo,
     sensor_msgs / Imu,
@@ -34,7 +35,8 @@ rosrust::rosmsg_include!(
     snow_nav_msgs / DriftEvent,
     snow_nav_msgs / DriftArray,
     snow_nav_msgs / UgvStatus,
-    snow_nav_msgs / MapUpdate
+    snow_nav_msgs / MapUpdate,
+    snow_nav_msgs / LinkStats
 );
 }
 

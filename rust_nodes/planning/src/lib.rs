@@ -132,34 +132,44 @@ pub fn cusps(path: &[Pose2]) -> Vec<usize> {
     out
 }
 
-/// Plan on a costmap with the config's planner.
-/// The UGV stands where it is: cells under its footprint at the start that are not lethal are
-/// taken as passable (as costmap_2d clears the robot's footprint), so that a drift growing
-/// around it, or a costmap shifted by a few centimetres, does not leave it without a path out.
+/// The UGV stands where it is: the cells under its footprint (its circles, START_CLEARANCE_M
+/// round) are taken as passable, as costmap_2d clears the robot's footprint: what is mapped
+/// there is the vehicle itself (seen before the tracker had it, so not left out of the map), or
+/// a costmap shifted by a few centimetres, or a drift growing round it; none may leave it
+/// without a path out. Returns whether any cell changed.
 pub const START_CLEARANCE_M: f64 = 0.6;
 
-pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
-    let mut cleared: Option<Vec<i8>> = None;
-    if !map.pose_clear(start, cfg) {
-        let mut d = map.data.to_vec();
-        let (s, c) = start[2].sin_cos();
-        let r = START_CLEARANCE_M + map.grid.resolution;
-        let n = (r / map.grid.resolution).ceil() as i64;
-        for &dx in &cfg.circles_x_m {
-            let (cx, cy) = (start[0] + c * dx, start[1] + s * dx);
-            for iy in -n..=n {
-                for ix in -n..=n {
-                    let (x, y) = (cx + ix as f64 * map.grid.resolution, cy + iy as f64 * map.grid.resolution);
-                    if (x - cx).hypot(y - cy) <= r {
-                        if let Some(k) = map.grid.index(x, y) {
-                            if d[k] >= cfg.max_cost && d[k] < LETHAL {
-                                d[k] = cfg.max_cost - 1;
-                            }
+pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_m: &[f64], max_cost: i8) -> bool {
+    let (s, c) = pose[2].sin_cos();
+    let r = START_CLEARANCE_M + grid.resolution;
+    let n = (r / grid.resolution).ceil() as i64;
+    let mut changed = false;
+    for &dx in circles_x_m {
+        let (cx, cy) = (pose[0] + c * dx, pose[1] + s * dx);
+        for iy in -n..=n {
+            for ix in -n..=n {
+                let (x, y) = (cx + ix as f64 * grid.resolution, cy + iy as f64 * grid.resolution);
+                if (x - cx).hypot(y - cy) <= r {
+                    if let Some(k) = grid.index(x, y) {
+                        // lethal, inscribed, or unknown (the mapper leaves out the tracked UGV)
+                        if data[k] >= max_cost || data[k] < 0 {
+                            data[k] = max_cost - 1;
+                            changed = true;
                         }
                     }
                 }
             }
         }
+    }
+    changed
+}
+
+/// Plan on a costmap with the config's planner (the start's footprint cleared first).
+pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
+    let mut cleared: Option<Vec<i8>> = None;
+    if !map.pose_clear(start, cfg) {
+        let mut d = map.data.to_vec();
+        clear_footprint(&mut d, &map.grid, start, &cfg.circles_x_m, cfg.max_cost);
         cleared = Some(d);
     }
     let map = match &cleared {
@@ -168,7 +178,7 @@ pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &Planner
     };
     let map = &map;
     if !map.pose_clear(start, cfg) {
-        return Err(format!("start ({:.1}, {:.1}) is on lethal cells of the costmap", start[0], start[1]));
+        return Err(format!("start ({:.1}, {:.1}) is not clear of the costmap's obstacles", start[0], start[1]));
     }
     if !map.pose_clear(goal, cfg) {
         return Err(format!("goal ({:.1}, {:.1}) is not clear on the costmap", goal[0], goal[1]));

@@ -84,6 +84,13 @@ impl PlannerNode {
         Ok(self.planner.on_map_change(&Costmap { grid, data: &self.map.cost }, &u.cells, from))
     }
 
+    /// With a goal and no path (the last re-plan failed): try again (None: nothing to do).
+    pub fn retry(&mut self) -> Option<PlanOutcome> {
+        let from = self.ugv?;
+        let grid = self.map.spec?;
+        self.planner.retry(&Costmap { grid, data: &self.map.cost }, from)
+    }
+
     pub fn path(&self) -> Path {
         path_msg(&self.planner.path, Header { seq: 0, stamp: self.stamp, frame_id: self.params.node.odom_frame.clone() })
     }
@@ -241,7 +248,11 @@ pub mod local {
             let cfg = &self.params.teb;
             let (poses, times, stats) = match local_band(rest, pose, self.params.window_m, cfg) {
                 Some(mut band) => {
-                    let clear = CostmapClearance { map: Costmap { grid, data: &self.map.cost }, lethal: 100, reach: 1.5 };
+                    // the UGV's own footprint is not an obstacle (snow_plan::clear_footprint)
+                    let mut cost = self.map.cost.clone();
+                    let pc = snow_plan::PlannerConfig::default();
+                    snow_plan::clear_footprint(&mut cost, &grid, pose, &pc.circles_x_m, pc.max_cost);
+                    let clear = CostmapClearance { map: Costmap { grid, data: &cost }, lethal: 100, reach: 1.5 };
                     let st = optimize(&mut band, &clear, cfg);
                     let mut t = vec![0.0];
                     for d in &band.dts {

@@ -11,6 +11,7 @@ use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
+use snow_plan::PlanOutcome;
 use snow_plan_node::{PlannerNode, PlannerParams};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -41,10 +42,13 @@ fn main() {
                     ros_info!("planner: the map blocked the path: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms)", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms);
                 }
                 Ok(_) => {
-                    ros_warn!("planner: the map blocked the path and no new path was found in {} s", n.params.planner.replanning_time_s);
+                    // the old path is blocked: an empty one stops the controller until a retry finds one
+                    let _ = p2.send(n.path());
+                    ros_warn!("planner: the map blocked the path and no new path was found in {} s; retrying every second", n.params.planner.replanning_time_s);
                 }
                 Err(e) => {
-                    ros_warn!("planner: re-plan failed: {e}");
+                    let _ = p2.send(n.path());
+                    ros_warn!("planner: re-plan failed: {e}; retrying every second");
                 }
             },
             Ok(None) => {}
@@ -86,5 +90,20 @@ fn main() {
     let _g1 = rosrust::subscribe("/move_base_simple/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
     let _g2 = rosrust::subscribe("/ugv/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
     ros_info!("planner: Reeds-Shepp radius {} m, RRT* {} s ({} s to re-plan), listening", params.planner.turning_radius_m, params.planner.planning_time_s, params.planner.replanning_time_s);
-    rosrust::spin();
+    // a goal without a path (a re-plan failed): try again every second
+    let rate = rosrust::rate(1.0);
+    while rosrust::is_ok() {
+        rate.sleep();
+        let mut n = node.lock().unwrap();
+        match n.retry() {
+            Some(PlanOutcome { result: Ok(r), .. }) if r.exact => {
+                let _ = path_pub.send(n.path());
+                ros_info!("planner: retry: new path {:.1} m ({:.0} ms)", r.length_m, r.solve_ms);
+            }
+            Some(PlanOutcome { result: Err(e), .. }) => {
+                ros_warn_throttle!(5.0, "planner: retry failed: {e}");
+            }
+            _ => {}
+        }
+    }
 }

@@ -17,6 +17,7 @@ pub mod topics {
     pub const CMD_VEL: &str = "/ugv/cmd_vel";
     pub const UAV_SETPOINT: &str = "/uav/setpoint";
     pub const UAV_WAYPOINTS: &str = "/uav/waypoints";
+    pub const MISSION_GOAL: &str = "/mission/goal";
     pub const SIM_UAV: &str = "/sim/uav/odometry";
     pub const SIM_UGV: &str = "/sim/ugv/odometry";
     pub const SIM_UGV_STATUS: &str = "/sim/ugv/status";

@@ -6,6 +6,7 @@
 //! ~camera_height, ~camera_rate (override the config), ~publish_truth true (the /sim/ topics),
 //! ~exit_at_end false (exit when the duration is reached, ending a `required` launch).
 //! Subscribes /ugv/cmd_vel (Twist), /uav/setpoint (PoseStamped), /uav/waypoints (Path).
+//! Publishes the scenario's goal for the UGV on /mission/goal (PoseStamped in odom, latched).
 use nalgebra::Vector3;
 use rosrust::{ros_err_throttle, ros_info, ros_warn};
 use snow_msgs::msg::{geometry_msgs, nav_msgs, rosgraph_msgs, sensor_msgs, snow_nav_msgs};
@@ -85,6 +86,20 @@ fn main() {
     let status = rosrust::publish::<snow_nav_msgs::UgvStatus>(topics::SIM_UGV_STATUS, 100).unwrap();
     let mut drifts = rosrust::publish::<snow_nav_msgs::DriftArray>(topics::SIM_DRIFTS, 2).unwrap();
     drifts.set_latching(true);
+    // the scenario's task for the UGV, as an operator would give it (not ground truth: the goal
+    // is what the mission is asked to reach); in odom, which the sim's static map -> odom makes
+    // equal to map
+    let mut goal_pub = rosrust::publish::<geometry_msgs::PoseStamped>(topics::MISSION_GOAL, 1).unwrap();
+    goal_pub.set_latching(true);
+    let ([gx, gy], gyaw) = sim.goal;
+    let goal_msg = geometry_msgs::PoseStamped {
+        header: snow_msgs::header(snow_common::stamp::Stamp::from_secs(sim.cfg.time_offset_s), snow_common::frames::ODOM),
+        pose: geometry_msgs::Pose {
+            position: geometry_msgs::Point { x: gx, y: gy, z: sim.world.ground_height(gx, gy) },
+            orientation: geometry_msgs::Quaternion { x: 0.0, y: 0.0, z: (gyaw / 2.0).sin(), w: (gyaw / 2.0).cos() },
+        },
+    };
+    let _ = goal_pub.send(goal_msg);
 
     let (tx, rx) = mpsc::channel::<Cmd>();
     let t1 = tx.clone();

@@ -1,0 +1,87 @@
+<launch>
+  <!-- The whole mission in simulation: snow_sim, Debian's tf2_ros static transforms, and the
+       stack. UAV side: ekf_node, segmentation_node, mapper_node + explorer_node, tracker_node,
+       planner_node, teb_node, mission_node (the UAV's behaviour: explore towards the UGV's goal,
+       return over the UGV, escort it), link_node (the radio: control > map updates > telemetry).
+       UGV side: pure_pursuit_node, which hears only what the link delivers (/link/...), needs its
+       heartbeat, and stops the UGV when the link, the track or its inputs go stale.
+       No node of the stack reads /sim/ (ground truth is recorded for the report only).
+         roslaunch snow_nav mission.launch seed:=3
+         roslaunch snow_nav mission.launch seed:=3 headless:=false     (with rviz/snow_nav.rviz)
+       `snow_nav mission` runs this under a private roscore and writes the report. -->
+  <arg name="seed" default="1"/>
+  <arg name="scenario" default="default"/>   <!-- default | static | gps_outage (sim.launch) -->
+  <arg name="weather" default="clear"/>
+  <arg name="duration" default="400"/>       <!-- s of sim time at most; the mission ends when done -->
+  <arg name="rate" default="1.0"/>           <!-- sim seconds per wall second -->
+  <arg name="camera_rate" default="5"/>      <!-- Hz: what the U-Net, mapper and tracker keep up with on 2 cores -->
+  <arg name="sim_config" default=""/>        <!-- YAML overriding the scenario (sim.launch's config) -->
+  <arg name="headless" default="true"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(env HOME)/.ros/snow_mission.bag"/>
+  <arg name="record_exclude" default="/rosout(.*)"/>  <!-- regex of topics left out of the bag -->
+  <arg name="octomap" default=""/>           <!-- .bt written on shutdown; "" = none -->
+  <arg name="link_config" default="$(find snow_nav)/config/link.yaml"/>
+  <arg name="link_outages" default="[]"/>    <!-- [[start_s, duration_s], ...] in sim time -->
+  <arg name="local_planner" default="teb"/>  <!-- teb: pure pursuit follows the TEB's trajectory; global: the global path -->
+  <arg name="exit_after_done" default="3.0"/> <!-- s after the UGV reaches the goal; < 0 keep running -->
+
+  <include file="$(find snow_nav)/launch/sim.launch">
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="weather" value="$(arg weather)"/>
+    <arg name="duration" value="$(arg duration)"/>
+    <arg name="rate" value="$(arg rate)"/>
+    <arg name="camera_rate" value="$(arg camera_rate)"/>
+    <arg name="config" value="$(arg sim_config)"/>
+    <arg name="exit_at_end" value="true"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="record_exclude" value="$(arg record_exclude)"/>
+  </include>
+
+  <!-- UAV side -->
+  <include file="$(find snow_nav)/launch/ekf.launch"/>
+  <include file="$(find snow_nav)/launch/segmentation.launch">
+    <arg name="respawn" value="true"/>
+  </include>
+  <include file="$(find snow_nav)/launch/mapper.launch">
+    <arg name="save_path" value="$(arg octomap)"/>
+    <arg name="setpoint" value="/explore/setpoint"/>
+  </include>
+  <!-- the mission plans on a map made with the EKF's and the tracker's errors (0.2-0.3 m RMS
+       each): the costmap keeps a wider berth round obstacles than config/mapper.yaml's 0.6 m
+       (the simulated UGV's body is 0.8 m round its centre) -->
+  <param name="mapper/mapper/cost/inscribed_radius_m" value="0.9"/>
+  <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
+  <include file="$(find snow_nav)/launch/tracker.launch">
+    <arg name="respawn" value="true"/>
+  </include>
+  <!-- the controller stops the UGV while it is not tracked: a lost track is restarted only near
+       where it was lost (false detections on the terrain far away are not the UGV) -->
+  <param name="tracker/track/reacquire_speed" value="0.3"/>
+  <include file="$(find snow_nav)/launch/planner.launch"/>
+  <include file="$(find snow_nav)/launch/teb.launch"/>
+  <node pkg="snow_nav" type="mission_node" name="mission" output="screen" required="true">
+    <rosparam command="load" file="$(find snow_nav)/config/mission.yaml"/>
+    <param name="exit_after_done_s" value="$(arg exit_after_done)"/>
+  </node>
+  <node pkg="snow_nav" type="link_node" name="link" output="screen">
+    <rosparam command="load" file="$(arg link_config)"/>
+    <rosparam param="link/outages" subst_value="true">$(arg link_outages)</rosparam>
+  </node>
+
+  <!-- UGV side: only what crossed the link -->
+  <node pkg="snow_nav" type="pure_pursuit_node" name="pure_pursuit" output="screen">
+    <rosparam command="load" file="$(find snow_nav)/config/pure_pursuit.yaml"/>
+    <param name="node/need_link" value="true"/>
+    <remap if="$(eval local_planner == 'teb')" from="path" to="/link/ugv/local_trajectory"/>
+    <remap unless="$(eval local_planner == 'teb')" from="path" to="/link/ugv/global_path"/>
+    <remap from="/ugv/odometry" to="/link/ugv/odometry"/>
+    <remap from="/ugv/tracking" to="/link/ugv/tracking"/>
+    <remap from="/map/costmap" to="/link/map/costmap"/>
+    <remap from="/map/updates" to="/link/map/updates"/>
+  </node>
+
+  <node unless="$(arg headless)" pkg="rviz" type="rviz" name="rviz" args="-d $(find snow_nav)/rviz/snow_nav.rviz"/>
+</launch>

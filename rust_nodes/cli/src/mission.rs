@@ -1,0 +1,708 @@
+//! `snow_nav mission` and `snow_nav batch`: run launch/mission.launch under a private roscore,
+//! record it, sample each node's CPU, and write the mission report (JSON, Markdown, PNG plots)
+//! from the bag, against the simulator's ground truth.
+use anyhow::{bail, Context, Result};
+use serde_json::{json, Value};
+use snow_msgs::bag::{read_messages, BagMessage};
+use snow_msgs::grid::{path_poses, GridMirror};
+use snow_msgs::msg::geometry_msgs::PoseStamped;
+use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path as PathMsg};
+use snow_msgs::msg::sensor_msgs::Image;
+use snow_msgs::msg::snow_nav_msgs::{DriftArray, LinkStats, MapUpdate, UgvStatus};
+use snow_msgs::msg::std_msgs::String as RosString;
+use snow_seg::metrics::Confusion;
+use std::collections::BTreeMap;
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Debug)]
+pub struct MissionOpts {
+    pub seed: u64,
+    pub scenario: String,
+    pub weather: String,
+    /// Sim seconds at most.
+    pub duration: f64,
+    pub rate: f64,
+    pub out: PathBuf,
+    /// [start, duration] of link outages (sim time).
+    pub link_outages: Vec<[f64; 2]>,
+    /// (node name, wall seconds after the launch): killed with SIGKILL (the launch respawns it).
+    pub kills: Vec<(String, f64)>,
+    /// Extra `name:=value` launch arguments.
+    pub launch_args: Vec<String>,
+    /// Keep the camera images in the bag (large).
+    pub full_bag: bool,
+    pub keep_bag: bool,
+    pub quiet: bool,
+}
+
+/// Success: within this distance of the goal (truth), never collided, not stuck at the end.
+pub const GOAL_TOLERANCE_M: f64 = 1.5;
+
+const HEAVY: &str = "/rosout(.*)|/uav/camera/rgb/image_raw|/uav/camera/depth/image_raw|/uav/road_mask/overlay|/ugv/tracker/debug|/map/octomap_cloud|/road_mask_otsu";
+
+fn free_port() -> Result<u16> {
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
+}
+
+/// One process's CPU use: (node name, first ticks, last ticks).
+struct CpuSampler {
+    master: String,
+    procs: BTreeMap<u32, (String, u64, u64)>,
+    tck: f64,
+}
+
+impl CpuSampler {
+    fn new(master: &str) -> CpuSampler {
+        let tck = Command::new("getconf").arg("CLK_TCK").output().ok().and_then(|o| String::from_utf8_lossy(&o.stdout).trim().parse().ok()).unwrap_or(100.0);
+        CpuSampler { master: format!("ROS_MASTER_URI={master}"), procs: BTreeMap::new(), tck }
+    }
+    fn node_name(pid: u32) -> Option<String> {
+        let cmd = std::fs::read(format!("/proc/{pid}/cmdline")).ok()?;
+        let args: Vec<String> = cmd.split(|&b| b == 0).map(|a| String::from_utf8_lossy(a).into_owned()).collect();
+        if let Some(n) = args.iter().find_map(|a| a.strip_prefix("__name:=")) {
+            return Some(n.to_string());
+        }
+        let exe = args.first()?;
+        let base = Path::new(exe).file_name()?.to_string_lossy().into_owned();
+        // python entry points (roslaunch, rosmaster, rosout): the script's name
+        if base.starts_with("python") {
+            return args.get(1).and_then(|s| Path::new(s).file_name()).map(|s| s.to_string_lossy().into_owned());
+        }
+        Some(base)
+    }
+    fn ticks(pid: u32) -> Option<u64> {
+        let s = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+        let rest = &s[s.rfind(')')? + 2..];
+        let f: Vec<&str> = rest.split_whitespace().collect();
+        Some(f.get(11)?.parse::<u64>().ok()? + f.get(12)?.parse::<u64>().ok()?)
+    }
+    fn sample(&mut self) {
+        let Ok(dir) = std::fs::read_dir("/proc") else { return };
+        for e in dir.flatten() {
+            let Ok(pid) = e.file_name().to_string_lossy().parse::<u32>() else { continue };
+            let Some(t) = Self::ticks(pid) else { continue };
+            if let Some(p) = self.procs.get_mut(&pid) {
+                p.2 = t;
+                continue;
+            }
+            let Ok(env) = std::fs::read(format!("/proc/{pid}/environ")) else { continue };
+            if !env.split(|&b| b == 0).any(|v| v == self.master.as_bytes()) {
+                continue;
+            }
+            if let Some(name) = Self::node_name(pid) {
+                // first seen now: count from here (a respawned node starts a new pid)
+                self.procs.insert(pid, (name, t, t));
+            }
+        }
+    }
+    fn find(&self, name: &str) -> Vec<u32> {
+        self.procs.iter().filter(|(pid, (n, _, _))| n == name && Path::new(&format!("/proc/{pid}")).exists()).map(|(p, _)| *p).collect()
+    }
+    /// CPU seconds per node name.
+    fn cpu_s(&self) -> BTreeMap<String, f64> {
+        let mut m = BTreeMap::new();
+        for (name, a, b) in self.procs.values() {
+            *m.entry(name.clone()).or_insert(0.0) += (b - a) as f64 / self.tck;
+        }
+        m
+    }
+}
+
+fn last_phase(log: &Path) -> Option<String> {
+    let f = std::fs::File::open(log).ok()?;
+    let mut last = None;
+    for l in std::io::BufReader::new(f).lines().map_while(|l| l.ok()) {
+        if let Some(i) = l.find("mission: ") {
+            let w = l[i + 9..].split_whitespace().next().unwrap_or("");
+            if ["explore", "return", "escort", "done"].contains(&w) {
+                last = Some(w.to_string());
+            }
+        }
+    }
+    last
+}
+
+fn stop(child: &mut Child, grace: Duration) {
+    let pid = child.id() as i32;
+    let _ = Command::new("kill").args(["-INT", &pid.to_string()]).status();
+    let t0 = Instant::now();
+    while t0.elapsed() < grace {
+        if let Ok(Some(_)) = child.try_wait() {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+}
+
+/// Run one mission and write its report into `o.out`; returns the report.
+pub fn run(o: &MissionOpts) -> Result<Value> {
+    std::fs::create_dir_all(&o.out)?;
+    let port = free_port()?;
+    let master = format!("http://127.0.0.1:{port}");
+    let ros_home = o.out.join("ros");
+    let log = |name: &str| -> Result<std::fs::File> { Ok(std::fs::File::create(o.out.join(name))?) };
+    let mut core = Command::new("roscore")
+        .args(["-p", &port.to_string()])
+        .env("ROS_MASTER_URI", &master)
+        .env("ROS_HOME", &ros_home)
+        .stdout(log("roscore.log")?)
+        .stderr(Stdio::null())
+        .spawn()
+        .context("roscore (run the README's set-up first)")?;
+    let t0 = Instant::now();
+    loop {
+        let ok = Command::new("rosparam").arg("list").env("ROS_MASTER_URI", &master).stdout(Stdio::null()).stderr(Stdio::null()).status().map(|s| s.success()).unwrap_or(false);
+        if ok {
+            break;
+        }
+        if t0.elapsed() > Duration::from_secs(30) {
+            stop(&mut core, Duration::from_secs(5));
+            bail!("roscore on port {port} did not come up");
+        }
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    let bag = o.out.join("mission.bag");
+    let _ = std::fs::remove_file(&bag);
+    let outages = serde_json::to_string(&o.link_outages)?;
+    let mut args = vec![
+        "snow_nav".to_string(),
+        "mission.launch".into(),
+        format!("seed:={}", o.seed),
+        format!("scenario:={}", o.scenario),
+        format!("weather:={}", o.weather),
+        format!("duration:={}", o.duration),
+        format!("rate:={}", o.rate),
+        "record:=true".into(),
+        format!("bag:={}", bag.display()),
+        format!("octomap:={}", o.out.join("map.bt").display()),
+        format!("link_outages:={outages}"),
+    ];
+    if !o.full_bag {
+        args.push(format!("record_exclude:={HEAVY}"));
+    }
+    args.extend(o.launch_args.iter().cloned());
+    let mut launch = Command::new("roslaunch")
+        .args(&args)
+        .env("ROS_MASTER_URI", &master)
+        .env("ROS_HOME", &ros_home)
+        .stdout(log("roslaunch.log")?)
+        .stderr(log("roslaunch.err")?)
+        .spawn()
+        .context("roslaunch")?;
+    let mut cpu = CpuSampler::new(&master);
+    let start = Instant::now();
+    let limit = Duration::from_secs_f64(o.duration / o.rate.max(0.05) * 1.5 + 120.0);
+    let mut kills = o.kills.clone();
+    let mut killed = Vec::new();
+    let mut last_print = Instant::now() - Duration::from_secs(60);
+    let status = loop {
+        if let Some(s) = launch.try_wait()? {
+            break Some(s);
+        }
+        cpu.sample();
+        let el = start.elapsed().as_secs_f64();
+        kills.retain(|(name, at)| {
+            if el < *at {
+                return true;
+            }
+            for pid in cpu.find(name) {
+                let _ = Command::new("kill").args(["-KILL", &pid.to_string()]).status();
+                killed.push(json!({"node": name, "wall_s": el, "pid": pid}));
+            }
+            false
+        });
+        if !o.quiet && last_print.elapsed() > Duration::from_secs(15) {
+            eprintln!("[mission] seed {}: {:.0} s wall, phase {}", o.seed, el, last_phase(&o.out.join("roslaunch.log")).unwrap_or_else(|| "starting".into()));
+            last_print = Instant::now();
+        }
+        if start.elapsed() > limit {
+            eprintln!("[mission] seed {}: over {:.0} s of wall time: stopping the launch", o.seed, limit.as_secs_f64());
+            stop(&mut launch, Duration::from_secs(20));
+            break None;
+        }
+        std::thread::sleep(Duration::from_millis(500));
+    };
+    let wall_s = start.elapsed().as_secs_f64();
+    stop(&mut core, Duration::from_secs(10));
+    // rosbag record writes the .bag when it stops; a killed one leaves .bag.active
+    let active = bag.with_extension("bag.active");
+    if !bag.exists() && active.exists() {
+        let _ = Command::new("rosbag").args(["reindex"]).arg(&active).status();
+        let _ = std::fs::rename(&active, &bag);
+    }
+    if !bag.exists() {
+        bail!("no bag was recorded (see {})", o.out.join("roslaunch.log").display());
+    }
+    let cpu_s = cpu.cpu_s();
+    let mut r = analyse(&bag, &o.out, o.seed)?;
+    let sim_s = r["sim_time_s"].as_f64().unwrap_or(0.0);
+    // cores per node (CPU seconds per second of the run), and the real-time factor
+    let cores: serde_json::Map<String, Value> = cpu_s.iter().map(|(n, s)| (n.clone(), json!((s / wall_s * 1000.0).round() / 1000.0))).collect();
+    r["cpu_cores"] = Value::Object(cores);
+    r["cpu_cores_total"] = json!(cpu_s.values().sum::<f64>() / wall_s);
+    r["wall_time_s"] = json!(wall_s);
+    r["real_time_factor"] = json!(if wall_s > 0.0 { sim_s / wall_s } else { 0.0 });
+    r["launch_exit"] = json!(status.map(|s| s.code()).flatten());
+    r["seed"] = json!(o.seed);
+    r["scenario"] = json!(o.scenario);
+    r["weather"] = json!(o.weather);
+    r["link_outages"] = json!(o.link_outages);
+    r["killed"] = json!(killed);
+    write_report(&r, &o.out)?;
+    if !o.keep_bag {
+        std::fs::remove_file(&bag)?;
+        r["bag"] = Value::Null;
+    }
+    std::fs::write(o.out.join("report.json"), serde_json::to_string_pretty(&r)?)?;
+    Ok(r)
+}
+
+fn decode_all<T: snow_msgs::Message>(msgs: &[BagMessage], topic: &str) -> Vec<T> {
+    msgs.iter().filter(|m| m.topic == topic).filter_map(|m| m.decode::<T>().ok()).collect()
+}
+
+fn xy_odom(o: &Odometry) -> (f64, [f64; 3]) {
+    let p = &o.pose.pose.position;
+    (o.header.stamp.seconds(), [p.x, p.y, p.z])
+}
+
+/// The truth sample nearest t (within tol s).
+fn nearest<'a, T>(v: &'a [(f64, T)], t: f64, tol: f64) -> Option<&'a T> {
+    let i = v.partition_point(|(s, _)| *s < t);
+    [i.saturating_sub(1), i].iter().filter_map(|&k| v.get(k)).filter(|(s, _)| (s - t).abs() <= tol).min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).map(|(_, x)| x)
+}
+
+fn stats(v: &[f64]) -> Value {
+    if v.is_empty() {
+        return json!({"n": 0, "rms_m": null, "max_m": null});
+    }
+    let rms = (v.iter().map(|e| e * e).sum::<f64>() / v.len() as f64).sqrt();
+    json!({"n": v.len(), "rms_m": rms, "max_m": v.iter().copied().fold(0.0, f64::max)})
+}
+
+/// The mission's figures from its bag (ground truth from /sim/: evaluation only).
+pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
+    let topics = [
+        "/mission/goal", "/mission/state", "/sim/ugv/odometry", "/sim/ugv/status", "/sim/uav/odometry", "/uav/odometry/filtered", "/ugv/odometry",
+        "/ugv/global_path", "/ugv/local_trajectory", "/sim/road_mask", "/uav/road_mask", "/link/stats", "/map/semantic_grid", "/map/updates", "/sim/drifts", "/ugv/cmd_vel", "/ugv/tracking",
+    ];
+    let msgs = read_messages(bag, Some(&topics))?;
+    let goal = decode_all::<PoseStamped>(&msgs, "/mission/goal").into_iter().next().context("no /mission/goal in the bag")?;
+    let g = [goal.pose.position.x, goal.pose.position.y];
+    // phases
+    let mut phases: Vec<(f64, String)> = Vec::new();
+    for m in msgs.iter().filter(|m| m.topic == "/mission/state") {
+        if let Ok(s) = m.decode::<RosString>() {
+            phases.push((m.time_ns as f64 * 1e-9, s.data));
+        }
+    }
+    let phase_t = |name: &str| phases.iter().find(|(_, p)| p == name).map(|(t, _)| *t);
+    let ugv_truth: Vec<(f64, [f64; 3])> = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry").iter().map(xy_odom).collect();
+    let status: Vec<(f64, UgvStatus)> = decode_all::<UgvStatus>(&msgs, "/sim/ugv/status").into_iter().map(|s| (s.header.stamp.seconds(), s)).collect();
+    let (t_first, t_last) = (ugv_truth.first().map_or(0.0, |x| x.0), ugv_truth.last().map_or(0.0, |x| x.0));
+    let end = ugv_truth.last().map(|x| x.1).context("no UGV ground truth in the bag")?;
+    let final_dist = (end[0] - g[0]).hypot(end[1] - g[1]);
+    let collided = status.iter().any(|(_, s)| s.collided);
+    let stuck_end = status.last().is_some_and(|(_, s)| s.stuck);
+    let stuck_ever = status.iter().any(|(_, s)| s.stuck);
+    let done = phase_t("done");
+    let success = final_dist <= GOAL_TOLERANCE_M && !collided && !stuck_end;
+    let path_len: f64 = ugv_truth.windows(2).map(|w| (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1])).sum();
+    // global paths over time
+    let paths: Vec<(f64, Vec<[f64; 3]>)> = msgs
+        .iter()
+        .filter(|m| m.topic == "/ugv/global_path")
+        .filter_map(|m| m.decode::<PathMsg>().ok().map(|p| (m.time_ns as f64 * 1e-9, path_poses(&p).unwrap_or_default())))
+        .collect();
+    let plans: Vec<&(f64, Vec<[f64; 3]>)> = paths.iter().filter(|(_, p)| !p.is_empty()).collect();
+    let replans = plans.len().saturating_sub(1);
+    let escort = phase_t("escort");
+    let drive_start = plans.first().map(|p| p.0);
+    // cross-track error: the UGV (truth) to the global path in force, while driving
+    let mut xt = Vec::new();
+    let mut xt_series = Vec::new();
+    for w in ugv_truth.windows(2) {
+        let (t, p) = (w[1].0, w[1].1);
+        let Some(ds) = drive_start else { break };
+        if t < ds || done.is_some_and(|d| t > d) {
+            continue;
+        }
+        let moving = (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1]) / (w[1].0 - w[0].0).max(1e-3) > 0.05;
+        let Some((_, path)) = paths.iter().rev().find(|(pt, _)| *pt <= t) else { continue };
+        if path.is_empty() || !moving {
+            continue;
+        }
+        let e = snow_control::cross_track(path, &[p[0], p[1], 0.0]);
+        xt.push(e);
+        xt_series.push((t, e));
+    }
+    // EKF and tracker against the truth
+    let uav_truth: Vec<(f64, [f64; 3])> = decode_all::<Odometry>(&msgs, "/sim/uav/odometry").iter().map(xy_odom).collect();
+    let mut ekf = Vec::new();
+    let mut ekf_series = Vec::new();
+    for o in decode_all::<Odometry>(&msgs, "/uav/odometry/filtered").iter().map(xy_odom) {
+        if o.0 - t_first < 5.0 {
+            continue;
+        }
+        if let Some(q) = nearest(&uav_truth, o.0, 0.011) {
+            let e = ((o.1[0] - q[0]).powi(2) + (o.1[1] - q[1]).powi(2) + (o.1[2] - q[2]).powi(2)).sqrt();
+            ekf.push(e);
+            ekf_series.push((o.0, e));
+        }
+    }
+    let mut track = Vec::new();
+    let mut track_series = Vec::new();
+    for o in decode_all::<Odometry>(&msgs, "/ugv/odometry").iter().map(xy_odom) {
+        if let Some(q) = nearest(&ugv_truth, o.0, 0.011) {
+            let e = (o.1[0] - q[0]).hypot(o.1[1] - q[1]);
+            track.push(e);
+            track_series.push((o.0, e));
+        }
+    }
+    // segmentation on the fly: the node's masks against the truth, by stamp
+    let truth_masks: BTreeMap<u64, Image> = decode_all::<Image>(&msgs, "/sim/road_mask").into_iter().map(|i| (i.header.stamp.nanos() as u64, i)).collect();
+    let mut seg = Confusion::default();
+    let mut n_seg = 0;
+    for im in decode_all::<Image>(&msgs, "/uav/road_mask") {
+        if let Some(t) = truth_masks.get(&(im.header.stamp.nanos() as u64)) {
+            if let (Ok(p), Ok(t)) = (snow_msgs::convert::mono_from_msg(&im), snow_msgs::convert::mono_from_msg(t)) {
+                if (p.width, p.height) == (t.width, t.height) {
+                    seg.add(&Confusion::of(&p, &t));
+                    n_seg += 1;
+                }
+            }
+        }
+    }
+    // the link
+    let link: Vec<(f64, LinkStats)> = decode_all::<LinkStats>(&msgs, "/link/stats").into_iter().map(|s| (s.header.stamp.seconds(), s)).collect();
+    let link_json = link.last().map(|(_, s)| {
+        json!({
+            "sent_bytes": {"control": s.sent_bytes[0], "map": s.sent_bytes[1], "telemetry": s.sent_bytes[2]},
+            "sent_total_bytes": s.sent_bytes.iter().sum::<u64>(),
+            "stream_bytes": s.stream_bytes,
+            "saving": if s.stream_bytes > 0 { 1.0 - s.sent_bytes.iter().sum::<u64>() as f64 / s.stream_bytes as f64 } else { 0.0 },
+            "lost_msgs": s.lost_msgs, "dropped_msgs": s.dropped_msgs, "budget_bytes_per_s": s.budget_bytes_per_s,
+            "down_s": link.iter().filter(|(_, x)| !x.up).count(),
+        })
+    });
+    // the UGV's speed (truth) while the link was down (from 1 s into an outage) and while the
+    // track was lost (from 1 s after the loss): the controller must have stopped it
+    let speed_at = |t: f64| -> Option<f64> {
+        let i = ugv_truth.partition_point(|(s, _)| *s < t);
+        let (a, b) = (ugv_truth.get(i.checked_sub(5)?)?, ugv_truth.get(i)?);
+        Some((b.1[0] - a.1[0]).hypot(b.1[1] - a.1[1]) / (b.0 - a.0).max(1e-3))
+    };
+    let mut down_speed: Option<f64> = None;
+    let mut down_samples = 0;
+    for w in link.windows(2) {
+        if !w[0].1.up && !w[1].1.up {
+            if let Some(v) = speed_at(w[1].0) {
+                down_speed = Some(down_speed.map_or(v, |d: f64| d.max(v)));
+                down_samples += 1;
+            }
+        }
+    }
+    let tracking: Vec<(f64, bool)> = msgs.iter().filter(|m| m.topic == "/ugv/tracking").filter_map(|m| m.decode::<snow_msgs::msg::std_msgs::Bool>().ok().map(|b| (m.time_ns as f64 * 1e-9, b.data))).collect();
+    let mut lost_speed: Option<f64> = None;
+    for (i, (t, ok)) in tracking.iter().enumerate() {
+        if *ok {
+            continue;
+        }
+        let until = tracking.get(i + 1).map_or(t_last, |x| x.0);
+        let mut u = t + 1.0;
+        while u < until {
+            if let Some(v) = speed_at(u) {
+                lost_speed = Some(lost_speed.map_or(v, |d: f64| d.max(v)));
+            }
+            u += 0.5;
+        }
+    }
+    let cmds: Vec<f64> = msgs.iter().filter(|m| m.topic == "/ugv/cmd_vel").map(|m| m.time_ns as f64 * 1e-9).collect();
+    let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
+    let formed = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.on_road && e.state >= 2).count());
+    let r = json!({
+        "bag": bag.display().to_string(),
+        "seed": seed,
+        "success": success,
+        "reached_goal": final_dist <= GOAL_TOLERANCE_M,
+        "final_distance_m": final_dist,
+        "collided": collided, "stuck_at_end": stuck_end, "stuck_ever": stuck_ever,
+        "mission_done": done.is_some(),
+        "goal": [g[0], g[1]],
+        "phases": phases.iter().map(|(t, p)| json!({"t": t, "phase": p})).collect::<Vec<_>>(),
+        "sim_time_s": t_last - t_first,
+        "explore_s": escort.map(|e| e - t_first),
+        "drive_time_s": match (drive_start, done) { (Some(a), Some(b)) => Some(b - a), _ => None },
+        "path_length_m": path_len,
+        "planned_length_m": plans.first().map(|(_, p)| p.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum::<f64>()),
+        "cross_track": stats(&xt),
+        "cross_track_rms_m": stats(&xt)["rms_m"], "cross_track_max_m": stats(&xt)["max_m"],
+        "ekf": stats(&ekf), "ekf_rms_m": stats(&ekf)["rms_m"], "ekf_max_m": stats(&ekf)["max_m"],
+        "track": stats(&track), "track_rms_m": stats(&track)["rms_m"], "track_max_m": stats(&track)["max_m"],
+        "seg_frames": n_seg, "seg_road_iou": if n_seg > 0 { Some(seg.iou()) } else { None },
+        "replans": replans,
+        "drifts_formed_on_road": formed,
+        "link": link_json,
+        "cmd_vel_msgs": cmds.len(),
+        "link_down_samples": down_samples,
+        "speed_while_link_down_max": down_speed,
+        "speed_while_untracked_max": lost_speed,
+    });
+    plots(&msgs, &r, &ugv_truth, &plans, &[("cross-track (m)", &xt_series), ("EKF position error (m)", &ekf_series), ("UGV track error (m)", &track_series)], &link, out)?;
+    Ok(r)
+}
+
+fn phase_line(r: &Value) -> String {
+    r["phases"].as_array().map(|v| v.iter().map(|p| format!("{} {:.0} s", p["phase"].as_str().unwrap_or("?"), p["t"].as_f64().unwrap_or(0.0))).collect::<Vec<_>>().join(", ")).unwrap_or_default()
+}
+
+fn f(v: &Value, d: usize) -> String {
+    v.as_f64().map_or("n/a".into(), |x| format!("{x:.d$}"))
+}
+
+pub fn write_report(r: &Value, out: &Path) -> Result<()> {
+    let mut md = format!(
+        "# snow_nav mission: seed {}, {} scenario, {} weather\n\n**{}**: the UGV ended {} m from the goal (tolerance {GOAL_TOLERANCE_M} m){}{}.\n\n",
+        r["seed"], r["scenario"].as_str().unwrap_or(""), r["weather"].as_str().unwrap_or(""),
+        if r["success"].as_bool() == Some(true) { "Success" } else { "Failure" },
+        f(&r["final_distance_m"], 2),
+        if r["collided"].as_bool() == Some(true) { ", collided" } else { "" },
+        if r["stuck_at_end"].as_bool() == Some(true) { ", stuck" } else { "" },
+    );
+    md.push_str(&format!("Phases (sim time): {}.\n\n", phase_line(r)));
+    md.push_str("| figure | value |\n|---|---|\n");
+    for (k, label, d) in [
+        ("sim_time_s", "mission time (s, sim)", 1), ("explore_s", "exploring before the UGV left (s)", 1), ("drive_time_s", "UGV driving time (s)", 1),
+        ("path_length_m", "UGV path length (m, truth)", 1), ("planned_length_m", "first planned path (m)", 1),
+        ("cross_track_rms_m", "cross-track error RMS (m)", 3), ("cross_track_max_m", "cross-track error max (m)", 3),
+        ("ekf_rms_m", "EKF position error RMS (m)", 3), ("ekf_max_m", "EKF position error max (m)", 3),
+        ("track_rms_m", "UGV tracking error RMS (m)", 3), ("track_max_m", "UGV tracking error max (m)", 3),
+        ("seg_road_iou", "road U-Net IoU on the fly", 3), ("replans", "re-plans", 0), ("drifts_formed_on_road", "drifts formed on the road", 0),
+        ("real_time_factor", "sim seconds per wall second", 2),
+    ] {
+        md.push_str(&format!("| {label} | {} |\n", if r[k].is_u64() { r[k].to_string() } else { f(&r[k], d) }));
+    }
+    if let Some(l) = r["link"].as_object() {
+        md.push_str(&format!(
+            "\nLink: {} bytes sent (control {}, map {}, telemetry {}) vs {} bytes streaming full grids and everything: {:.1} % saved. Lost {:?}, dropped unsent {:?} (control, map, telemetry); {} s down.\n",
+            l["sent_total_bytes"], l["sent_bytes"]["control"], l["sent_bytes"]["map"], l["sent_bytes"]["telemetry"], l["stream_bytes"],
+            100.0 * l["saving"].as_f64().unwrap_or(0.0), l["lost_msgs"], l["dropped_msgs"], l["down_s"]
+        ));
+    }
+    if let Some(c) = r["cpu_cores"].as_object() {
+        md.push_str("\nCPU (cores: CPU seconds per wall second, over the whole run):\n\n| process | cores |\n|---|---|\n");
+        let mut v: Vec<(&String, f64)> = c.iter().map(|(k, v)| (k, v.as_f64().unwrap_or(0.0))).collect();
+        v.sort_by(|a, b| b.1.total_cmp(&a.1));
+        for (k, x) in v {
+            md.push_str(&format!("| {k} | {x:.3} |\n"));
+        }
+    }
+    if r["killed"].as_array().is_some_and(|k| !k.is_empty()) {
+        md.push_str(&format!("\nKilled during the run (respawned by roslaunch): {}\n", r["killed"]));
+    }
+    md.push_str("\n![map with planned and driven paths](map.png)\n\n![errors over time](errors.png)\n\n![bytes over the link](link.png)\n");
+    std::fs::write(out.join("report.md"), md)?;
+    Ok(())
+}
+
+fn font() {
+    use std::sync::Once;
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        for p in ["/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf"] {
+            if let Ok(b) = std::fs::read(p) {
+                let _ = plotters::style::register_font("sans-serif", plotters::style::FontStyle::Normal, Box::leak(b.into_boxed_slice()));
+            }
+        }
+    });
+}
+
+type Series<'a> = (&'a str, &'a [(f64, f64)]);
+
+fn plots(msgs: &[BagMessage], r: &Value, truth: &[(f64, [f64; 3])], plans: &[&(f64, Vec<[f64; 3]>)], series: &[Series], link: &[(f64, LinkStats)], out: &Path) -> Result<()> {
+    use plotters::prelude::*;
+    font();
+    // the map: the last semantic grid (full grid + later updates), paths on top
+    let mut mirror = GridMirror::default();
+    for m in msgs {
+        if m.topic == "/map/semantic_grid" {
+            if let Ok(g) = m.decode::<OccupancyGrid>() {
+                let _ = mirror.full(&g, true);
+            }
+        } else if m.topic == "/map/updates" && mirror.spec.is_some() {
+            if let Ok(u) = m.decode::<MapUpdate>() {
+                let _ = mirror.update(&u);
+            }
+        }
+    }
+    let mut pts: Vec<[f64; 2]> = truth.iter().map(|(_, p)| [p[0], p[1]]).collect();
+    for (_, p) in plans {
+        pts.extend(p.iter().map(|q| [q[0], q[1]]));
+    }
+    if let Some(g) = r["goal"].as_array() {
+        pts.push([g[0].as_f64().unwrap_or(0.0), g[1].as_f64().unwrap_or(0.0)]);
+    }
+    if !pts.is_empty() {
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in &pts {
+            x0 = x0.min(p[0]);
+            y0 = y0.min(p[1]);
+            x1 = x1.max(p[0]);
+            y1 = y1.max(p[1]);
+        }
+        let pad = 15.0;
+        let (cx, cy, half) = ((x0 + x1) / 2.0, (y0 + y1) / 2.0, ((x1 - x0).max(y1 - y0) / 2.0 + pad));
+        let file = out.join("map.png");
+        let root = BitMapBackend::new(&file, (900, 900)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let mut ch = ChartBuilder::on(&root)
+            .caption(format!("seed {}: semantic map, planned (blue) and driven (red) paths", r["seed"]), ("sans-serif", 20))
+            .margin(10)
+            .x_label_area_size(35)
+            .y_label_area_size(45)
+            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
+        ch.configure_mesh().x_desc("x (m, odom)").y_desc("y (m)").disable_mesh().draw()?;
+        if let Some(spec) = mirror.spec {
+            let step = spec.resolution * ((2.0 * half / 900.0 / spec.resolution).ceil().max(1.0));
+            let mut cells = Vec::new();
+            let mut y = cy - half;
+            while y < cy + half {
+                let mut x = cx - half;
+                while x < cx + half {
+                    if let Some(k) = spec.index(x, y) {
+                        let v = mirror.semantic[k];
+                        if v >= 0 {
+                            let c = snow_map::mapper::semantic::colour(v);
+                            cells.push(Rectangle::new([(x, y), (x + step, y + step)], RGBColor(c[0], c[1], c[2]).filled()));
+                        }
+                    }
+                    x += step;
+                }
+                y += step;
+            }
+            ch.draw_series(cells)?;
+        }
+        for (i, (_, p)) in plans.iter().enumerate() {
+            let last = i + 1 == plans.len();
+            let style = if last { BLUE.stroke_width(2) } else { BLUE.mix(0.35).stroke_width(1) };
+            ch.draw_series(LineSeries::new(p.iter().map(|q| (q[0], q[1])), style))?;
+        }
+        ch.draw_series(LineSeries::new(truth.iter().map(|(_, p)| (p[0], p[1])), RED.stroke_width(2)))?;
+        if let Some(g) = r["goal"].as_array() {
+            let gp = (g[0].as_f64().unwrap_or(0.0), g[1].as_f64().unwrap_or(0.0));
+            ch.draw_series(std::iter::once(Circle::new(gp, 8, GREEN.filled())))?;
+        }
+        if let Some((_, p)) = truth.first() {
+            ch.draw_series(std::iter::once(Circle::new((p[0], p[1]), 6, BLACK.filled())))?;
+        }
+        root.present()?;
+    }
+    // errors over time
+    {
+        let file = out.join("errors.png");
+        let root = BitMapBackend::new(&file, (900, 240 * series.len() as u32)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let t0 = truth.first().map_or(0.0, |x| x.0);
+        let t1 = truth.last().map_or(1.0, |x| x.0).max(t0 + 1.0);
+        for ((name, s), area) in series.iter().zip(root.split_evenly((series.len(), 1))) {
+            let ymax = s.iter().map(|x| x.1).fold(0.1, f64::max) * 1.1;
+            let mut ch = ChartBuilder::on(&area).caption(*name, ("sans-serif", 16)).margin(8).x_label_area_size(30).y_label_area_size(45).build_cartesian_2d(t0..t1, 0.0..ymax)?;
+            ch.configure_mesh().x_desc("sim time (s)").draw()?;
+            ch.draw_series(s.iter().map(|&(t, e)| Circle::new((t, e), 1, RED.filled())))?;
+        }
+        root.present()?;
+    }
+    // bytes over the link vs streaming everything
+    if !link.is_empty() {
+        let file = out.join("link.png");
+        let root = BitMapBackend::new(&file, (900, 360)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (t0, t1) = (link[0].0, link.last().unwrap().0.max(link[0].0 + 1.0));
+        let ymax = link.iter().map(|(_, s)| s.stream_bytes.max(s.sent_bytes.iter().sum()) as f64 / 1e6).fold(0.01, f64::max) * 1.1;
+        let mut ch = ChartBuilder::on(&root).caption("bytes over the link (MB, cumulative)", ("sans-serif", 18)).margin(8).x_label_area_size(30).y_label_area_size(50).build_cartesian_2d(t0..t1, 0.0..ymax)?;
+        ch.configure_mesh().x_desc("sim time (s)").draw()?;
+        ch.draw_series(LineSeries::new(link.iter().map(|(t, s)| (*t, s.stream_bytes as f64 / 1e6)), BLACK.stroke_width(2)))?.label("streaming full grids and everything").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK));
+        ch.draw_series(LineSeries::new(link.iter().map(|(t, s)| (*t, s.sent_bytes.iter().sum::<u64>() as f64 / 1e6)), RED.stroke_width(2)))?.label("sent: priority queue, map updates").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+        ch.draw_series(LineSeries::new(link.iter().map(|(t, s)| (*t, s.sent_bytes[0] as f64 / 1e6)), BLUE))?.label("of which control").legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        ch.configure_series_labels().position(SeriesLabelPosition::UpperLeft).background_style(WHITE.mix(0.8)).border_style(BLACK).draw()?;
+        root.present()?;
+    }
+    Ok(())
+}
+
+/// Many missions: one report each under out/seed_N, and the aggregate.
+pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
+    let mut runs = Vec::new();
+    for (i, &s) in seeds.iter().enumerate() {
+        let o = MissionOpts { seed: s, out: base.out.join(format!("seed_{s}")), quiet, ..base.clone() };
+        if !quiet {
+            eprintln!("[batch] mission {}/{}: seed {s}", i + 1, seeds.len());
+        }
+        let r = match run(&o) {
+            Ok(r) => r,
+            Err(e) => json!({"seed": s, "success": false, "error": format!("{e:#}")}),
+        };
+        if !quiet {
+            eprintln!("[batch] seed {s}: {}", if r["success"].as_bool() == Some(true) { "success" } else { "FAILED" });
+        }
+        runs.push(r);
+    }
+    let n = runs.len().max(1) as f64;
+    let ok = runs.iter().filter(|r| r["success"].as_bool() == Some(true)).count();
+    // pooled RMS over runs (weighted by samples), worst max
+    let pooled = |k: &str| {
+        let (mut s, mut c) = (0.0, 0.0);
+        for r in &runs {
+            if let (Some(rms), Some(n)) = (r[k]["rms_m"].as_f64(), r[k]["n"].as_f64()) {
+                s += rms * rms * n;
+                c += n;
+            }
+        }
+        if c > 0.0 { json!((s / c).sqrt()) } else { Value::Null }
+    };
+    let worst = |k: &str| runs.iter().filter_map(|r| r[k]["max_m"].as_f64()).fold(None, |a: Option<f64>, x| Some(a.map_or(x, |a| a.max(x))));
+    let mut cpu: BTreeMap<String, (f64, usize)> = BTreeMap::new();
+    for r in &runs {
+        if let Some(c) = r["cpu_cores"].as_object() {
+            for (k, v) in c {
+                let e = cpu.entry(k.clone()).or_default();
+                e.0 += v.as_f64().unwrap_or(0.0);
+                e.1 += 1;
+            }
+        }
+    }
+    let cpu: serde_json::Map<String, Value> = cpu.into_iter().map(|(k, (s, c))| (k, json!(((s / c as f64) * 1000.0).round() / 1000.0))).collect();
+    let r = json!({
+        "seeds": format!("{}..{}", seeds.first().unwrap_or(&0), seeds.last().map_or(0, |s| s + 1)),
+        "n_runs": runs.len(),
+        "success_rate": ok as f64 / n,
+        "cross_track_rms_m": pooled("cross_track"), "cross_track_max_m": worst("cross_track"),
+        "ekf_rms_m": pooled("ekf"), "ekf_max_m": worst("ekf"),
+        "track_rms_m": pooled("track"), "track_max_m": worst("track"),
+        "replans": runs.iter().filter_map(|r| r["replans"].as_f64()).sum::<f64>() / n,
+        "cpu_cores": cpu,
+        "runs": runs,
+    });
+    std::fs::create_dir_all(&base.out)?;
+    std::fs::write(base.out.join("batch.json"), serde_json::to_string_pretty(&r)?)?;
+    let mut md = format!(
+        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m; EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | replans |\n|---|---|---|---|---|---|---|---|\n",
+        r["seeds"].as_str().unwrap_or(""), r["success_rate"].as_f64().unwrap_or(0.0), runs.len(), f(&r["cross_track_rms_m"], 3), f(&r["cross_track_max_m"], 3),
+        f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0)
+    );
+    for x in &runs {
+        md.push_str(&format!(
+            "| {} | {} | {} | {} | {} / {} | {} | {} | {} |\n",
+            x["seed"], x["success"], f(&x["final_distance_m"], 2), f(&x["sim_time_s"], 0), f(&x["cross_track_rms_m"], 3), f(&x["cross_track_max_m"], 3),
+            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), x["replans"]
+        ));
+    }
+    std::fs::write(base.out.join("batch.md"), md)?;
+    let _ = std::io::stderr().flush();
+    Ok(r)
+}

@@ -1,0 +1,76 @@
+//! The whole system end to end: `snow_nav mission` runs launch/mission.launch (simulator, EKF,
+//! U-Net, mapper + explorer, tracker, planner, TEB, mission_node, link, pure pursuit) under a
+//! private roscore on a short course (config/sim_short_mission.yaml: about 35 m of road, a
+//! drift forming on it), and its report is checked against ground truth. The second test
+//! adds faults: a GPS outage, the link down for 4 s and the tracker killed while the UGV drives.
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
+}
+
+fn mission(name: &str, extra: &[&str]) -> (Value, PathBuf) {
+    let out = std::env::temp_dir().join(format!("snow_nav_test_{name}_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let mut args: Vec<String> = ["mission", "--seed", "2", "--duration", "240", "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
+    args.push("--out".into());
+    args.push(out.display().to_string());
+    args.extend(extra.iter().map(|s| s.to_string()));
+    let o = Command::new(env!("CARGO_BIN_EXE_snow_nav")).args(&args).current_dir(root()).output().expect("snow_nav runs");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let mut shown = r.clone();
+    shown.as_object_mut().unwrap().remove("phases");
+    eprintln!("{}", serde_json::to_string_pretty(&shown).unwrap());
+    // nothing panicked, whatever happened
+    let log = std::fs::read_to_string(out.join("roslaunch.log")).unwrap() + &std::fs::read_to_string(out.join("roslaunch.err")).unwrap_or_default();
+    assert!(!log.contains("panicked"), "a node panicked: see {}", out.display());
+    for f in ["report.json", "report.md", "map.png", "errors.png", "link.png"] {
+        assert!(out.join(f).exists(), "{f} written");
+    }
+    (r, out)
+}
+
+fn num(r: &Value, k: &str) -> f64 {
+    r[k].as_f64().unwrap_or_else(|| panic!("{k} missing: {}", r[k]))
+}
+
+#[test]
+fn a_short_mission_reaches_the_goal_on_the_road() {
+    let cfg = root().join("config/sim_short_mission.yaml");
+    let (r, out) = mission("short", &["--arg", &format!("sim_config:={}", cfg.display())]);
+    assert_eq!(r["success"], true, "reached, no collision, not stuck: {}", out.display());
+    assert_eq!(r["mission_done"], true);
+    let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
+    assert_eq!(phases, ["explore", "return", "escort", "done"]);
+    assert!(num(&r, "path_length_m") > 25.0, "the goal is about 35 m away along the road");
+    // bounds with margin over the batch figures (docs/mission.md), for a busy 2-core machine
+    assert!(num(&r, "cross_track_rms_m") < 0.5 && num(&r, "cross_track_max_m") < 2.0, "cross-track {} / {}", r["cross_track_rms_m"], r["cross_track_max_m"]);
+    assert!(num(&r, "ekf_rms_m") < 0.6, "EKF RMS {}", r["ekf_rms_m"]);
+    assert!(num(&r, "track_rms_m") < 0.6, "track RMS {}", r["track_rms_m"]);
+    assert!(num(&r, "seg_road_iou") > 0.6, "U-Net IoU {}", r["seg_road_iou"]);
+    // the link carried map updates, not full grids: far fewer bytes than streaming them
+    assert!(r["link"]["saving"].as_f64().unwrap() > 0.5, "link {}", r["link"]);
+    assert!(r["cpu_cores"]["segmentation"].as_f64().unwrap() > 0.05, "CPU per node measured: {}", r["cpu_cores"]);
+}
+
+#[test]
+fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
+    let cfg = root().join("config/sim_short_mission_faults.yaml");
+    // the UGV drives from about 35 s of sim time: the link goes down at 45 s for 4 s, the
+    // tracker is killed (and respawned by roslaunch) at 60 s of wall time
+    let (r, out) = mission("faults", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "45:4", "--kill", "tracker@60"]);
+    assert!(r["killed"].as_array().is_some_and(|k| !k.is_empty()), "the tracker was killed");
+    let log = std::fs::read_to_string(out.join("roslaunch.log")).unwrap();
+    assert!(log.contains("[tracker-") && log.matches("process[tracker").count() >= 2, "roslaunch respawned the tracker");
+    assert!(r["link_down_samples"].as_u64().unwrap() >= 2, "the link was down");
+    let v = num(&r, "speed_while_link_down_max");
+    assert!(v < 0.15, "the UGV stopped while the link was down: {v} m/s");
+    if let Some(v) = r["speed_while_untracked_max"].as_f64() {
+        assert!(v < 0.15, "the UGV stopped while it was not tracked: {v} m/s");
+    }
+    // and the mission resumed: it got there
+    assert_eq!(r["success"], true, "resumed and reached the goal: {}", out.display());
+}

@@ -1,0 +1,225 @@
+//! The message-level logic of mission_node and link_node, testable without a master.
+use serde::{Deserialize, Serialize};
+use snow_mission::{BehaviourConfig, Class, LinkConfig};
+use snow_msgs::grid::GridMirror;
+use snow_msgs::msg::geometry_msgs::{Point, Pose, PoseStamped, Quaternion};
+use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry};
+use snow_msgs::msg::snow_nav_msgs::MapUpdate;
+use snow_msgs::msg::std_msgs::Header;
+
+/// config/mission.yaml.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MissionParams {
+    pub behaviour: BehaviourConfig,
+    /// Take the goal from /mission/goal (the operator's, or the simulator's scenario) and wait
+    /// for it; false: behaviour.goal.
+    pub goal_from_topic: bool,
+    pub odom_frame: String,
+    /// Behaviour steps per second.
+    pub rate_hz: f64,
+    /// Exit this long after the mission is done (s; < 0: keep running). With `required` in the
+    /// launch file, that ends the launch.
+    pub exit_after_done_s: f64,
+}
+
+impl Default for MissionParams {
+    fn default() -> Self {
+        MissionParams { behaviour: BehaviourConfig::default(), goal_from_topic: true, odom_frame: "odom".into(), rate_hz: 5.0, exit_after_done_s: -1.0 }
+    }
+}
+
+/// (x, y, z) of an odometry message in `frame`, or why not.
+pub fn odom_position(o: &Odometry, frame: &str) -> Result<[f64; 3], String> {
+    let p = &o.pose.pose.position;
+    if o.header.frame_id != frame {
+        return Err(format!("odometry in '{}', not '{frame}': ignored", o.header.frame_id));
+    }
+    if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
+        return Err("odometry is not finite: ignored".into());
+    }
+    Ok([p.x, p.y, p.z])
+}
+
+/// (x, y, yaw) of an odometry message in `frame`.
+pub fn odom_pose2(o: &Odometry, frame: &str) -> Result<[f64; 3], String> {
+    let p = odom_position(o, frame)?;
+    let yaw = snow_msgs::grid::yaw_of(&o.pose.pose.orientation).ok_or("odometry orientation is not a rotation: ignored")?;
+    Ok([p[0], p[1], yaw])
+}
+
+/// (x, y, yaw) of a goal message in `frame`, or why not.
+pub fn goal_of(g: &PoseStamped, frame: &str) -> Result<[f64; 3], String> {
+    let p = &g.pose.position;
+    if g.header.frame_id != frame {
+        return Err(format!("goal in '{}', not '{frame}': ignored", g.header.frame_id));
+    }
+    match snow_msgs::grid::yaw_of(&g.pose.orientation) {
+        Some(yaw) if p.x.is_finite() && p.y.is_finite() => Ok([p.x, p.y, yaw]),
+        _ => Err("goal is not finite: ignored".into()),
+    }
+}
+
+pub fn pose_stamped(x: f64, y: f64, z: f64, yaw: f64, stamp: rosrust::Time, frame: &str) -> PoseStamped {
+    let (s, c) = (yaw / 2.0).sin_cos();
+    PoseStamped { header: Header { seq: 0, stamp, frame_id: frame.into() }, pose: Pose { position: Point { x, y, z }, orientation: Quaternion { x: 0.0, y: 0.0, z: s, w: c } } }
+}
+
+/// The semantic grid as mission_node keeps it (full grids + updates), and whether a point is mapped.
+#[derive(Default)]
+pub struct MapView {
+    pub grid: GridMirror,
+}
+
+impl MapView {
+    pub fn on_grid(&mut self, g: &OccupancyGrid) -> Result<(), String> {
+        self.grid.full(g, true)
+    }
+    pub fn on_update(&mut self, u: &MapUpdate) -> Result<usize, String> {
+        self.grid.update(u)
+    }
+    /// None outside the grid (or before one came), else whether the cell is observed.
+    pub fn known(&self, x: f64, y: f64) -> Option<bool> {
+        let spec = self.grid.spec?;
+        let k = spec.index(x, y)?;
+        Some(self.grid.semantic.get(k).is_some_and(|&v| v >= 0))
+    }
+}
+
+/// config/link.yaml.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LinkParams {
+    pub link: LinkConfig,
+    /// UGV-side topics are this prefix + the UAV-side name (/ugv/odometry -> /link/ugv/odometry).
+    pub prefix: String,
+    /// The link's clock (Hz): sends and deliveries happen on its ticks.
+    pub tick_hz: f64,
+    /// Heartbeats (control class) per second; the UGV's controller stops without them.
+    pub heartbeat_hz: f64,
+}
+
+impl Default for LinkParams {
+    fn default() -> Self {
+        LinkParams { link: LinkConfig::default(), prefix: "/link".into(), tick_hz: 50.0, heartbeat_hz: 5.0 }
+    }
+}
+
+/// What crosses the link, in which class, and whether only the newest queued message matters.
+/// The UGV drives on the first group alone; map updates let its controller slow near obstacles.
+pub const CHANNELS: &[(&str, Class, bool)] = &[
+    ("/link/heartbeat", Class::Control, true),
+    ("/ugv/local_trajectory", Class::Control, true),
+    ("/ugv/global_path", Class::Control, true),
+    ("/ugv/odometry", Class::Control, true),
+    ("/ugv/tracking", Class::Control, true),
+    ("/map/updates", Class::Map, false),
+    ("/map/costmap", Class::Map, true),
+    ("/uav/odometry/filtered", Class::Telemetry, true),
+    ("/mission/state", Class::Telemetry, true),
+];
+
+pub fn channel_of(topic: &str) -> Option<usize> {
+    CHANNELS.iter().position(|c| c.0 == topic)
+}
+
+/// The map channel's bookkeeping: full costmaps go over the link only when the UGV side has none
+/// or has missed an update (a revision gap); the rest of the time the updates carry the changes.
+/// `stream_bytes` counts what streaming full grids at every update would have cost.
+#[derive(Default, Debug)]
+pub struct MapChannel {
+    /// The UGV side needs a full costmap.
+    pub need_full: bool,
+    delivered_revision: Option<u64>,
+    /// Bytes of one full semantic + cost grid pair (from the last full costmap seen).
+    pub full_pair_bytes: u64,
+    pub sent_full: u64,
+}
+
+impl MapChannel {
+    pub fn new() -> MapChannel {
+        MapChannel { need_full: true, ..Default::default() }
+    }
+    /// A full costmap offered on the UAV side: whether to send it.
+    pub fn offer_full(&mut self, bytes: usize) -> bool {
+        self.full_pair_bytes = 2 * bytes as u64;
+        if self.need_full {
+            self.need_full = false;
+            self.sent_full += 1;
+            return true;
+        }
+        false
+    }
+    /// An update delivered on the UGV side.
+    pub fn delivered_update(&mut self, revision: u64) {
+        if let Some(r) = self.delivered_revision {
+            if revision != r + 1 {
+                self.need_full = true;
+            }
+        }
+        self.delivered_revision = Some(revision);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use snow_common::GridSpec;
+    use snow_msgs::grid::{map_update, occupancy_grid};
+
+    #[test]
+    fn odometry_and_map_view_drop_bad_input() {
+        let mut o = Odometry::default();
+        o.header.frame_id = "odom".into();
+        o.pose.pose.orientation.w = 1.0;
+        o.pose.pose.position.x = 3.0;
+        assert_eq!(odom_pose2(&o, "odom").unwrap(), [3.0, 0.0, 0.0]);
+        assert!(odom_position(&o, "map").is_err());
+        o.pose.pose.orientation.w = 0.0;
+        assert!(odom_pose2(&o, "odom").is_err(), "zero quaternion");
+        o.pose.pose.position.y = f64::NAN;
+        assert!(odom_position(&o, "odom").is_err());
+        let mut g = pose_stamped(5.0, 6.0, 0.0, 0.5, rosrust::Time::default(), "odom");
+        let q = goal_of(&g, "odom").unwrap();
+        assert!((q[0] - 5.0).abs() < 1e-12 && (q[2] - 0.5).abs() < 1e-12);
+        assert!(goal_of(&g, "map").is_err());
+        g.pose.position.x = f64::NAN;
+        assert!(goal_of(&g, "odom").is_err());
+        let mut v = MapView::default();
+        assert_eq!(v.known(0.0, 0.0), None, "no grid yet");
+        let spec = GridSpec::square(10.0, 0.5);
+        let mut sem = vec![-1i8; spec.len()];
+        v.on_grid(&occupancy_grid(&spec, &sem, Header { frame_id: "odom".into(), ..Default::default() })).unwrap();
+        assert_eq!(v.known(1.0, 1.0), Some(false));
+        assert_eq!(v.known(50.0, 1.0), None);
+        let k = spec.index(1.0, 1.0).unwrap();
+        sem[k] = 0;
+        v.on_update(&map_update(&spec, &[k as u32], &sem, &sem, 1, Header::default())).unwrap();
+        assert_eq!(v.known(1.0, 1.0), Some(true));
+        let mut bad = map_update(&spec, &[k as u32], &sem, &sem, 2, Header::default());
+        bad.width += 1;
+        assert!(v.on_update(&bad).is_err(), "an update of another grid");
+    }
+
+    #[test]
+    fn full_costmaps_only_when_the_ugv_side_needs_one() {
+        let mut m = MapChannel::new();
+        assert!(m.offer_full(1000), "the first one");
+        assert!(!m.offer_full(1000), "then the updates carry the changes");
+        m.delivered_update(1);
+        m.delivered_update(2);
+        assert!(!m.offer_full(1000));
+        m.delivered_update(4);
+        assert!(m.need_full, "revision 3 was lost");
+        assert!(m.offer_full(1000));
+        assert_eq!((m.sent_full, m.full_pair_bytes), (2, 2000));
+        assert!(channel_of("/map/updates").is_some() && channel_of("/sim/ugv/odometry").is_none());
+    }
+
+    #[test]
+    fn config_files_document_the_defaults() {
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/");
+        snow_common::config::check_documents_defaults::<MissionParams>(&std::path::Path::new(dir).join("mission.yaml"), "snow_nav config mission").unwrap();
+        snow_common::config::check_documents_defaults::<LinkParams>(&std::path::Path::new(dir).join("link.yaml"), "snow_nav config link").unwrap();
+    }
+}

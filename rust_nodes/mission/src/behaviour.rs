@@ -1,0 +1,311 @@
+//! The UAV's behaviour over a mission (mission_node): what it flies to, and when the UGV is sent.
+//!
+//! 1. `Explore`: directed frontier exploration towards the UGV's goal (explorer_node with a
+//!    target; its setpoints are passed on) until the goal's surroundings are mapped
+//!    (`goal_seen_fraction` of the cells within `goal_seen_radius_m`) or `explore_timeout_s`.
+//! 2. `Return`: back over the UGV's last tracked position, until the tracker has it again.
+//! 3. `Escort`: the goal is sent to the planner (again every `goal_retry_s` until a path comes);
+//!    the UAV flies `escort_ahead_m` ahead of the UGV along the global path, so that the camera
+//!    sees the UGV and the road it is about to drive (the mapper re-routes on what it sees). If
+//!    the track is lost the UAV goes back over the UGV's last position.
+//! 4. `Done`: the UGV is within `goal_tolerance_m` of the goal; the UAV holds above it.
+//!
+//! Everything is in odom; times are ROS time in seconds. Nothing here reads ground truth.
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BehaviourConfig {
+    /// The UGV's goal in odom: x, y (m), yaw (rad).
+    pub goal: [f64; 3],
+    /// Exploration ends when this fraction of the cells within this radius of the goal is mapped.
+    pub goal_seen_radius_m: f64,
+    pub goal_seen_fraction: f64,
+    /// ... or after this long exploring (s).
+    pub explore_timeout_s: f64,
+    /// Escort: how far ahead of the UGV along the path the UAV holds (m).
+    pub escort_ahead_m: f64,
+    /// Flight altitude above the odom origin while returning and escorting (m); <= 0: the
+    /// altitude the UAV had at the start.
+    pub altitude_m: f64,
+    /// The UAV counts as over the UGV within this horizontal distance (m).
+    pub over_radius_m: f64,
+    /// /ugv/odometry older than this: the track is lost (s).
+    pub track_timeout_s: f64,
+    /// Re-send the goal this often until the planner answers with a path (s).
+    pub goal_retry_s: f64,
+    /// The mission is done when the UGV is this close to the goal (m).
+    pub goal_tolerance_m: f64,
+}
+
+impl Default for BehaviourConfig {
+    fn default() -> Self {
+        BehaviourConfig {
+            goal: [0.0, 0.0, 0.0],
+            goal_seen_radius_m: 6.0,
+            goal_seen_fraction: 0.6,
+            explore_timeout_s: 240.0,
+            escort_ahead_m: 6.0,
+            altitude_m: 0.0,
+            over_radius_m: 4.0,
+            track_timeout_s: 1.5,
+            goal_retry_s: 5.0,
+            goal_tolerance_m: 1.0,
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Phase {
+    Explore,
+    Return,
+    Escort,
+    Done,
+}
+
+impl Phase {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Phase::Explore => "explore",
+            Phase::Return => "return",
+            Phase::Escort => "escort",
+            Phase::Done => "done",
+        }
+    }
+}
+
+/// What the behaviour asks for in one step.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Actions {
+    /// Setpoint for the UAV (x, y, z, yaw) in odom; None: pass on the explorer's.
+    pub setpoint: Option<[f64; 4]>,
+    /// Send the goal to the planner now.
+    pub send_goal: bool,
+    /// The phase changed to this one in this step.
+    pub entered: Option<Phase>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Behaviour {
+    pub cfg: BehaviourConfig,
+    pub phase: Phase,
+    /// When the current phase began (s; None until the first step).
+    pub since: Option<f64>,
+    /// The UAV's position (odom).
+    pub uav: Option<[f64; 3]>,
+    start_z: Option<f64>,
+    /// The UGV's last tracked pose (x, y, yaw) and when it was received.
+    pub ugv: Option<([f64; 3], f64)>,
+    /// The planner's path (x, y, yaw) and whether one arrived since the goal was sent.
+    pub path: Vec<[f64; 3]>,
+    path_answered: bool,
+    goal_sent: Option<f64>,
+    /// Fraction of the goal's surroundings mapped (from the semantic grid).
+    pub goal_seen: f64,
+}
+
+impl Behaviour {
+    pub fn new(cfg: BehaviourConfig) -> Behaviour {
+        Behaviour { cfg, phase: Phase::Explore, since: None, uav: None, start_z: None, ugv: None, path: Vec::new(), path_answered: false, goal_sent: None, goal_seen: 0.0 }
+    }
+
+    pub fn on_uav(&mut self, p: [f64; 3]) {
+        self.uav = Some(p);
+        self.start_z.get_or_insert(p[2]);
+    }
+
+    /// The UGV's pose from the tracker, received at `t`.
+    pub fn on_ugv(&mut self, pose: [f64; 3], t: f64) {
+        self.ugv = Some((pose, t));
+    }
+
+    pub fn on_path(&mut self, path: Vec<[f64; 3]>) {
+        self.path_answered = self.path_answered || !path.is_empty();
+        self.path = path;
+    }
+
+    /// The mapped fraction of the goal's surroundings: `known(x, y)` says whether a point is mapped.
+    pub fn observe_goal_area(&mut self, step: f64, known: impl Fn(f64, f64) -> Option<bool>) {
+        let r = self.cfg.goal_seen_radius_m;
+        let (mut n, mut k) = (0usize, 0usize);
+        let steps = (r / step).ceil() as i64;
+        for i in -steps..=steps {
+            for j in -steps..=steps {
+                let (dx, dy) = (i as f64 * step, j as f64 * step);
+                if dx.hypot(dy) > r {
+                    continue;
+                }
+                n += 1;
+                if known(self.cfg.goal[0] + dx, self.cfg.goal[1] + dy) == Some(true) {
+                    k += 1;
+                }
+            }
+        }
+        self.goal_seen = if n > 0 { k as f64 / n as f64 } else { 0.0 };
+    }
+
+    fn altitude(&self) -> f64 {
+        if self.cfg.altitude_m > 0.0 {
+            self.cfg.altitude_m
+        } else {
+            self.start_z.unwrap_or(25.0)
+        }
+    }
+
+    fn tracked(&self, t: f64) -> bool {
+        self.ugv.is_some_and(|(_, tu)| t - tu <= self.cfg.track_timeout_s)
+    }
+
+    fn enter(&mut self, p: Phase, t: f64, a: &mut Actions) {
+        self.phase = p;
+        self.since = Some(t);
+        a.entered = Some(p);
+    }
+
+    /// One step at time `t`.
+    pub fn step(&mut self, t: f64) -> Actions {
+        let mut a = Actions::default();
+        if self.since.is_none() {
+            self.since = Some(t);
+            a.entered = Some(self.phase);
+        }
+        let z = self.altitude();
+        let since = self.since.unwrap_or(t);
+        match self.phase {
+            Phase::Explore => {
+                if self.goal_seen >= self.cfg.goal_seen_fraction || t - since > self.cfg.explore_timeout_s {
+                    self.enter(Phase::Return, t, &mut a);
+                }
+            }
+            Phase::Return => {
+                let over = match (self.ugv, self.uav) {
+                    (Some((g, _)), Some(u)) => (g[0] - u[0]).hypot(g[1] - u[1]) < self.cfg.over_radius_m,
+                    _ => false,
+                };
+                if over && self.tracked(t) {
+                    self.enter(Phase::Escort, t, &mut a);
+                    self.path_answered = false;
+                    self.goal_sent = None;
+                }
+            }
+            Phase::Escort => {
+                if let Some((g, _)) = self.ugv {
+                    if (g[0] - self.cfg.goal[0]).hypot(g[1] - self.cfg.goal[1]) < self.cfg.goal_tolerance_m {
+                        self.enter(Phase::Done, t, &mut a);
+                    }
+                }
+            }
+            Phase::Done => {}
+        }
+        match self.phase {
+            Phase::Explore => {}
+            Phase::Return => {
+                // over the UGV's last known position (its start if never tracked: hold)
+                a.setpoint = self.ugv.map(|(g, _)| [g[0], g[1], z, g[2]]).or(self.uav.map(|u| [u[0], u[1], z, 0.0]));
+            }
+            Phase::Escort => {
+                if !self.path_answered && self.goal_sent.is_none_or(|s| t - s >= self.cfg.goal_retry_s) {
+                    a.send_goal = true;
+                    self.goal_sent = Some(t);
+                }
+                a.setpoint = match self.ugv {
+                    Some((g, _)) if self.tracked(t) && !self.path.is_empty() => {
+                        let p = ahead_on_path(&self.path, [g[0], g[1]], self.cfg.escort_ahead_m);
+                        Some([p[0], p[1], z, p[2]])
+                    }
+                    Some((g, _)) => Some([g[0], g[1], z, g[2]]),
+                    None => self.uav.map(|u| [u[0], u[1], z, 0.0]),
+                };
+            }
+            Phase::Done => {
+                a.setpoint = Some([self.cfg.goal[0], self.cfg.goal[1], z, self.cfg.goal[2]]);
+            }
+        }
+        a
+    }
+}
+
+/// The point `ahead` metres along `path` (arc length) from the path point nearest `p`, with the
+/// path's heading there; the path's end if it is shorter.
+pub fn ahead_on_path(path: &[[f64; 3]], p: [f64; 2], ahead: f64) -> [f64; 3] {
+    let near = path
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1[0] - p[0]).hypot(a.1[1] - p[1]).total_cmp(&(b.1[0] - p[0]).hypot(b.1[1] - p[1])))
+        .map(|(i, _)| i)
+        .unwrap_or(0);
+    let mut left = ahead;
+    for w in path[near..].windows(2) {
+        let d = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        if d >= left {
+            let f = if d > 0.0 { left / d } else { 0.0 };
+            return [w[0][0] + f * (w[1][0] - w[0][0]), w[0][1] + f * (w[1][1] - w[0][1]), w[1][2]];
+        }
+        left -= d;
+    }
+    *path.last().unwrap_or(&[p[0], p[1], 0.0])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cfg() -> BehaviourConfig {
+        BehaviourConfig { goal: [50.0, 0.0, 0.0], ..Default::default() }
+    }
+
+    #[test]
+    fn explore_return_escort_done() {
+        let mut b = Behaviour::new(cfg());
+        b.on_uav([0.0, 0.0, 25.0]);
+        b.on_ugv([0.0, 0.0, 0.0], 0.0);
+        let a = b.step(0.0);
+        assert_eq!((b.phase, a.entered, a.setpoint), (Phase::Explore, Some(Phase::Explore), None), "exploring: the explorer's setpoints");
+        // the UAV flies off, the goal area gets mapped
+        b.on_uav([45.0, 2.0, 25.0]);
+        b.observe_goal_area(0.25, |x, _| Some(x < 50.0));
+        assert!(b.goal_seen > 0.4 && b.goal_seen < 0.6, "{}", b.goal_seen);
+        assert_eq!(b.step(10.0).entered, None);
+        b.observe_goal_area(0.25, |_, _| Some(true));
+        let a = b.step(11.0);
+        assert_eq!(a.entered, Some(Phase::Return));
+        assert_eq!(a.setpoint, Some([0.0, 0.0, 25.0, 0.0]), "back over the UGV's last position");
+        // over it, but the track is old: wait for the tracker
+        b.on_uav([1.0, 1.0, 25.0]);
+        assert_eq!(b.step(30.0).entered, None);
+        b.on_ugv([0.2, 0.0, 0.0], 30.0);
+        let a = b.step(30.1);
+        assert_eq!(a.entered, Some(Phase::Escort));
+        assert!(a.send_goal, "the goal goes to the planner");
+        assert!(!b.step(31.0).send_goal && b.step(35.2).send_goal, "re-sent until a path comes");
+        let path: Vec<[f64; 3]> = (0..=200).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        b.on_path(path);
+        b.on_ugv([10.0, 0.1, 0.0], 40.0);
+        let a = b.step(40.1);
+        assert!(!a.send_goal && !b.step(50.0).send_goal);
+        let sp = a.setpoint.unwrap();
+        assert!((sp[0] - 16.0).abs() < 0.3 && sp[1].abs() < 1e-9 && sp[2] == 25.0, "6 m ahead on the path: {sp:?}");
+        // the track is lost: back over the UGV's last position
+        let sp = b.step(42.0).setpoint.unwrap();
+        assert!((sp[0] - 10.0).abs() < 1e-9);
+        b.on_ugv([49.5, 0.2, 0.0], 90.0);
+        assert_eq!(b.step(90.0).entered, Some(Phase::Done));
+        assert_eq!(b.step(91.0).setpoint, Some([50.0, 0.0, 25.0, 0.0]));
+    }
+
+    #[test]
+    fn exploration_times_out_and_the_path_end_is_the_farthest_escort_point() {
+        let mut b = Behaviour::new(BehaviourConfig { explore_timeout_s: 5.0, altitude_m: 30.0, ..cfg() });
+        b.step(100.0);
+        assert_eq!(b.step(104.0).entered, None);
+        let a = b.step(105.5);
+        assert_eq!(a.entered, Some(Phase::Return));
+        assert_eq!(a.setpoint, None, "no UAV or UGV pose yet: nothing to fly to");
+        let path = vec![[0.0, 0.0, 0.0], [3.0, 0.0, 0.5]];
+        assert_eq!(ahead_on_path(&path, [0.0, 0.0], 10.0), [3.0, 0.0, 0.5]);
+        assert_eq!(ahead_on_path(&[], [1.0, 2.0], 10.0), [1.0, 2.0, 0.0]);
+        // unknown cells (outside the grid) do not count as mapped
+        b.observe_goal_area(0.5, |_, _| None);
+        assert_eq!(b.goal_seen, 0.0);
+    }
+}
