@@ -122,6 +122,10 @@ struct MissionArgs {
     /// Delete the bag after the report (batch runs).
     #[arg(long)]
     drop_bag: bool,
+    /// Render rviz/snow_nav.rviz from the bag at these times (s from its start, comma-separated)
+    /// into OUT/render, shown in the report.
+    #[arg(long, value_delimiter = ',')]
+    render_at: Vec<f64>,
 }
 
 fn parse_pair(s: &str) -> std::result::Result<(f64, f64), String> {
@@ -152,6 +156,7 @@ impl MissionArgs {
             full_bag: self.full_bag,
             keep_bag: keep_bag && !self.drop_bag,
             quiet,
+            render_at: self.render_at.clone(),
         })
     }
 }

@@ -36,6 +36,8 @@ pub struct MissionOpts {
     pub full_bag: bool,
     pub keep_bag: bool,
     pub quiet: bool,
+    /// Render rviz/snow_nav.rviz from the bag at these times (s from its start) into out/render.
+    pub render_at: Vec<f64>,
 }
 
 /// Success: within this distance of the goal (truth), never collided, not stuck at the end.
@@ -253,6 +255,13 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     r["weather"] = json!(o.weather);
     r["link_outages"] = json!(o.link_outages);
     r["killed"] = json!(killed);
+    if !o.render_at.is_empty() {
+        let cfg = std::env::current_dir()?.join("rviz/snow_nav.rviz");
+        match crate::render::render(&crate::render::RenderOpts { bag: Some(bag.clone()), config: cfg, at: o.render_at.clone(), window_s: 6.0, out: o.out.join("render"), size: (1400, 900) }) {
+            Ok(v) => r["render"] = v,
+            Err(e) => eprintln!("[mission] render failed: {e:#}"),
+        }
+    }
     write_report(&r, &o.out)?;
     if !o.keep_bag {
         std::fs::remove_file(&bag)?;
@@ -504,6 +513,13 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
     }
     if r["killed"].as_array().is_some_and(|k| !k.is_empty()) {
         md.push_str(&format!("\nKilled during the run (respawned by roslaunch): {}\n", r["killed"]));
+    }
+    if let Some(shots) = r["render"]["screenshots"].as_array() {
+        md.push_str("\nrviz (rviz/snow_nav.rviz) rendered from the bag:\n\n");
+        for s in shots {
+            let p = Path::new(s["png"].as_str().unwrap_or(""));
+            md.push_str(&format!("![rviz at {} s](render/{})\n", s["t"], p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()));
+        }
     }
     md.push_str("\n![map with planned and driven paths](map.png)\n\n![errors over time](errors.png)\n\n![bytes over the link](link.png)\n");
     std::fs::write(out.join("report.md"), md)?;

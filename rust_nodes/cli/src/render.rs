@@ -44,13 +44,22 @@ fn free_display() -> u32 {
 /// Distinct colours in an RGB PNG and the fraction of pixels not of the most common colour: a
 /// blank (uniform) screen has one colour and 0.
 pub fn image_variety(path: &Path) -> Result<(usize, f64)> {
+    image_variety_in(path, None)
+}
+
+/// As `image_variety`, within [x0, x1) x [y0, y1) (pixels) when given.
+pub fn image_variety_in(path: &Path, region: Option<[u32; 4]>) -> Result<(usize, f64)> {
     let dec = png::Decoder::new(std::fs::File::open(path)?);
     let mut reader = dec.read_info()?;
     let mut buf = vec![0; reader.output_buffer_size()];
     let info = reader.next_frame(&mut buf)?;
     let ch = info.color_type.samples();
     let mut counts = std::collections::HashMap::new();
-    for px in buf[..info.buffer_size()].chunks(ch) {
+    for (i, px) in buf[..info.buffer_size()].chunks(ch).enumerate() {
+        let (x, y) = ((i as u32) % info.width, (i as u32) / info.width);
+        if region.is_some_and(|r| x < r[0] || y < r[1] || x >= r[2] || y >= r[3]) {
+            continue;
+        }
         *counts.entry([px[0], *px.get(1).unwrap_or(&0), *px.get(2).unwrap_or(&0)]).or_insert(0usize) += 1;
     }
     let n: usize = counts.values().sum();
@@ -148,7 +157,12 @@ pub fn render(o: &RenderOpts) -> Result<Value> {
             bail!("screenshot at {t} s failed");
         }
         let (colours, non_bg) = image_variety(&file)?;
-        shots.push(json!({"t": t, "png": file.display().to_string(), "colours": colours, "non_background": non_bg}));
+        // the left dock of rviz/snow_nav.rviz: the image panels (camera, depth, masks)
+        let (panel_colours, _) = image_variety_in(&file, Some([0, 60, 340, 660]))?;
+        // the 3D view: grids, paths, poses
+        let (view_colours, view_non_bg) = image_variety_in(&file, Some([370, 70, o.size.0 - 20, o.size.1 - 60]))?;
+        shots.push(json!({"t": t, "png": file.display().to_string(), "colours": colours, "non_background": non_bg,
+            "panel_colours": panel_colours, "view_colours": view_colours, "view_non_background": view_non_bg}));
     }
     drop(guard);
     Ok(json!({"config": o.config.display().to_string(), "bag": o.bag.as_ref().map(|b| b.display().to_string()), "screenshots": shots}))
