@@ -86,7 +86,7 @@ explore:
   progress_timeout_s: 30.0
   blacklist_radius_m: 3.0
   target_scale: 3.0
-  road_gain: 20.0
+  road_gain: 40.0
 node:
   odom_frame: odom
   use_mask: true

@@ -44,7 +44,7 @@ impl Default for ExploreConfig {
             progress_timeout_s: 30.0,
             blacklist_radius_m: 3.0,
             target_scale: 3.0,
-            road_gain: 20.0,
+            road_gain: 40.0,
         }
     }
 }

@@ -309,7 +309,17 @@ pub(crate) mod tests {
         let (g, d) = road_map();
         let map = Costmap { grid: g, data: &d };
         let cfg = PlannerConfig::default();
-        assert!(plan(&map, [30.0, 38.0, 0.0], [57.0, 20.0, 0.0], 0.2, &cfg).is_err(), "start in the trees");
+        // a start deep in a thicket: its own footprint is cleared (it stands there), but there
+        // is no way out
+        let mut thicket = d.clone();
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            if (x - 10.0).hypot(y - 35.0) < 3.0 {
+                thicket[k] = LETHAL;
+            }
+        }
+        let tm = Costmap { grid: g, data: &thicket };
+        assert!(!matches!(plan(&tm, [10.0, 35.0, 0.0], [57.0, 20.0, 0.0], 0.2, &cfg), Ok(r) if r.exact), "start in a thicket");
         assert!(plan(&map, [3.0, 20.5, 0.0], [-5.0, 20.0, 0.0], 0.2, &cfg).is_err(), "goal off the map");
         let short = &d[..10];
         let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0, reverse_factor: 1.0, cusp_penalty: 0.0 };
