@@ -399,8 +399,9 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             "down_s": link.iter().filter(|(_, x)| !x.up).count(),
         })
     });
-    // the UGV's speed (truth) while the link was down (from 1 s into an outage) and while the
-    // track was lost (from 1 s after the loss): the controller must have stopped it
+    // the UGV's speed (truth) while the link was down (from 2 s into an outage) and while the
+    // track was lost (from 2 s after the loss): the controller's watchdog stops it within 0.5 s
+    // and the simulated vehicle brakes at 1 m/s^2, so it stands 2 s after either
     let speed_at = |t: f64| -> Option<f64> {
         let i = ugv_truth.partition_point(|(s, _)| *s < t);
         let (a, b) = (ugv_truth.get(i.checked_sub(5)?)?, ugv_truth.get(i)?);
@@ -408,9 +409,9 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     };
     let mut down_speed: Option<f64> = None;
     let mut down_samples = 0;
-    for w in link.windows(2) {
-        if !w[0].1.up && !w[1].1.up {
-            if let Some(v) = speed_at(w[1].0) {
+    for w in link.windows(3) {
+        if w.iter().all(|x| !x.1.up) {
+            if let Some(v) = speed_at(w[2].0) {
                 down_speed = Some(down_speed.map_or(v, |d: f64| d.max(v)));
                 down_samples += 1;
             }
@@ -423,7 +424,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             continue;
         }
         let until = tracking.get(i + 1).map_or(t_last, |x| x.0);
-        let mut u = t + 1.0;
+        let mut u = t + 2.0;
         while u < until {
             if let Some(v) = speed_at(u) {
                 lost_speed = Some(lost_speed.map_or(v, |d: f64| d.max(v)));

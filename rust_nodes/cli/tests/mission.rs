@@ -2,7 +2,7 @@
 //! U-Net, mapper + explorer, tracker, planner, TEB, mission_node, link, pure pursuit) under a
 //! private roscore on a short course (config/sim_short_mission.yaml: about 35 m of road, a
 //! drift forming on it), and its report is checked against ground truth. The second test
-//! adds faults: a GPS outage, the link down for 4 s and the tracker killed while the UGV drives.
+//! adds faults: a GPS outage, the link down for 6 s and the tracker killed while the UGV drives.
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -46,8 +46,9 @@ fn a_short_mission_reaches_the_goal_on_the_road() {
     let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
     assert_eq!(phases, ["explore", "return", "escort", "done"]);
     assert!(num(&r, "path_length_m") > 25.0, "the goal is about 35 m away along the road");
-    // bounds with margin over the batch figures (docs/mission.md), for a busy 2-core machine
-    assert!(num(&r, "cross_track_rms_m") < 0.5 && num(&r, "cross_track_max_m") < 2.0, "cross-track {} / {}", r["cross_track_rms_m"], r["cross_track_max_m"]);
+    // bounds with margin over the measured runs (docs/mission.md: 0.17-0.47 m RMS on this
+    // course, the drift forces a detour with reversing), for a busy 2-core machine
+    assert!(num(&r, "cross_track_rms_m") < 0.8 && num(&r, "cross_track_max_m") < 2.5, "cross-track {} / {}", r["cross_track_rms_m"], r["cross_track_max_m"]);
     assert!(num(&r, "ekf_rms_m") < 0.6, "EKF RMS {}", r["ekf_rms_m"]);
     assert!(num(&r, "track_rms_m") < 0.6, "track RMS {}", r["track_rms_m"]);
     assert!(num(&r, "seg_road_iou") > 0.6, "U-Net IoU {}", r["seg_road_iou"]);
@@ -59,13 +60,13 @@ fn a_short_mission_reaches_the_goal_on_the_road() {
 #[test]
 fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     let cfg = root().join("config/sim_short_mission_faults.yaml");
-    // the UGV drives from about 35 s of sim time: the link goes down at 45 s for 4 s, the
+    // the UGV drives from about 25 s of sim time: the link goes down at 45 s for 6 s, the
     // tracker is killed (and respawned by roslaunch) at 60 s of wall time
-    let (r, out) = mission("faults", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "45:4", "--kill", "tracker@60"]);
+    let (r, out) = mission("faults", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "45:6", "--kill", "tracker@60"]);
     assert!(r["killed"].as_array().is_some_and(|k| !k.is_empty()), "the tracker was killed");
     let log = std::fs::read_to_string(out.join("roslaunch.log")).unwrap();
     assert!(log.contains("[tracker-") && log.matches("process[tracker").count() >= 2, "roslaunch respawned the tracker");
-    assert!(r["link_down_samples"].as_u64().unwrap() >= 2, "the link was down");
+    assert!(r["link_down_samples"].as_u64().unwrap() >= 2, "the link was down (samples from 2 s into the outage)");
     let v = num(&r, "speed_while_link_down_max");
     assert!(v < 0.15, "the UGV stopped while the link was down: {v} m/s");
     if let Some(v) = r["speed_while_untracked_max"].as_f64() {

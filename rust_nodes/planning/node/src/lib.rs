@@ -84,11 +84,13 @@ impl PlannerNode {
         Ok(self.planner.on_map_change(&Costmap { grid, data: &self.map.cost }, &u.cells, from))
     }
 
-    /// With a goal and no path (the last re-plan failed): try again (None: nothing to do).
+    /// With a goal and no path (the last re-plan failed): plan again, with the full planning
+    /// time since the controller has stopped the UGV (None: nothing to do).
     pub fn retry(&mut self) -> Option<PlanOutcome> {
         let from = self.ugv?;
         let grid = self.map.spec?;
-        self.planner.retry(&Costmap { grid, data: &self.map.cost }, from)
+        let goal = self.planner.goal.filter(|_| self.planner.path.is_empty())?;
+        Some(self.planner.set_goal(&Costmap { grid, data: &self.map.cost }, from, goal))
     }
 
     pub fn path(&self) -> Path {
@@ -145,6 +147,25 @@ mod tests {
         let out = n.on_update(&map_update(&g, &cells, &cost2, &cost2, 1, header("odom"))).unwrap().expect("blocked: re-plan");
         assert!(out.result.unwrap().exact);
         assert!(n.planner.path.iter().all(|q| (q[0] - 30.0).hypot(q[1]) > 2.6), "the new path avoids the drift");
+        // the whole corridor blocked ahead: no path (the old one is dropped: the controller
+        // stops), retries fail until the blockage goes, then one succeeds
+        let mut wall = cost2.clone();
+        let mut wcells = Vec::new();
+        for k in 0..g.len() {
+            let (x, _) = g.center_of(k);
+            if (x - 40.0).abs() < 1.0 {
+                wall[k] = 100;
+                wcells.push(k as u32);
+            }
+        }
+        let out = n.on_update(&map_update(&g, &wcells, &wall, &wall, 2, header("odom"))).unwrap().expect("blocked: re-plan");
+        assert!(!matches!(out.result, Ok(ref r) if r.exact));
+        assert!(n.path().poses.is_empty(), "an empty path stops the controller");
+        assert!(!matches!(n.retry().unwrap().result, Ok(ref r) if r.exact));
+        n.on_update(&map_update(&g, &wcells, &cost2, &cost2, 3, header("odom"))).unwrap();
+        assert!(matches!(n.retry().unwrap().result, Ok(ref r) if r.exact), "the way is open again");
+        assert!(!n.path().poses.is_empty());
+        assert!(n.retry().is_none(), "a path: nothing to retry");
         // bad input
         let mut bad = goal.clone();
         bad.pose.position.x = f64::NAN;
@@ -155,7 +176,7 @@ mod tests {
         let mut bo = o.clone();
         bo.pose.pose.orientation = Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 0.0 };
         assert!(n.on_odometry(&bo).is_err());
-        let mut bu = map_update(&g, &[1], &cost2, &cost2, 2, header("odom"));
+        let mut bu = map_update(&g, &[1], &cost2, &cost2, 4, header("odom"));
         bu.cells[0] = u32::MAX;
         assert!(n.on_update(&bu).is_err());
     }
