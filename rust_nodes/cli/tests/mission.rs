@@ -11,10 +11,14 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").canonicalize().unwrap()
 }
 
+/// One mission at a time: each needs the machine's 2 cores to run at real time.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn mission(name: &str, extra: &[&str]) -> (Value, PathBuf) {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let out = std::env::temp_dir().join(format!("snow_nav_test_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut args: Vec<String> = ["mission", "--seed", "2", "--duration", "240", "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
+    let mut args: Vec<String> = ["mission", "--seed", "3", "--duration", "240", "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
     args.push("--out".into());
     args.push(out.display().to_string());
     args.extend(extra.iter().map(|s| s.to_string()));
@@ -45,9 +49,9 @@ fn a_short_mission_reaches_the_goal_on_the_road() {
     assert_eq!(r["mission_done"], true);
     let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
     assert_eq!(phases, ["explore", "return", "escort", "done"]);
-    assert!(num(&r, "path_length_m") > 25.0, "the goal is about 35 m away along the road");
-    // bounds with margin over the measured runs (docs/mission.md: 0.17-0.47 m RMS on this
-    // course, the drift forces a detour with reversing), for a busy 2-core machine
+    assert!(num(&r, "path_length_m") > 25.0, "the goal is 30-50 m away along the road");
+    // bounds with margin over the measured runs (docs/mission.md: 0.16-0.47 m RMS on this
+    // course, where the drift forces a detour with reversing), for a busy 2-core machine
     assert!(num(&r, "cross_track_rms_m") < 0.8 && num(&r, "cross_track_max_m") < 2.5, "cross-track {} / {}", r["cross_track_rms_m"], r["cross_track_max_m"]);
     assert!(num(&r, "ekf_rms_m") < 0.6, "EKF RMS {}", r["ekf_rms_m"]);
     assert!(num(&r, "track_rms_m") < 0.6, "track RMS {}", r["track_rms_m"]);
@@ -60,9 +64,10 @@ fn a_short_mission_reaches_the_goal_on_the_road() {
 #[test]
 fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     let cfg = root().join("config/sim_short_mission_faults.yaml");
-    // the UGV drives from about 25 s of sim time: the link goes down at 45 s for 6 s, the
-    // tracker is killed (and respawned by roslaunch) at 60 s of wall time
-    let (r, out) = mission("faults", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "45:6", "--kill", "tracker@60"]);
+    // the UGV drives from about 25 s of sim time (seed 3: at the goal by about 70 s): the link
+    // goes down at 40 s for 6 s, the tracker is killed (and respawned by roslaunch) at 50 s of
+    // wall time
+    let (r, out) = mission("faults", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "40:6", "--kill", "tracker@50"]);
     assert!(r["killed"].as_array().is_some_and(|k| !k.is_empty()), "the tracker was killed");
     let log = std::fs::read_to_string(out.join("roslaunch.log")).unwrap();
     assert!(log.contains("[tracker-") && log.matches("process[tracker").count() >= 2, "roslaunch respawned the tracker");

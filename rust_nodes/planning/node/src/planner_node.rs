@@ -11,7 +11,6 @@ use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
-use snow_plan::PlanOutcome;
 use snow_plan_node::{PlannerNode, PlannerParams};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -94,13 +93,18 @@ fn main() {
     let rate = rosrust::rate(1.0);
     while rosrust::is_ok() {
         rate.sleep();
-        let mut n = node.lock().unwrap();
-        match n.retry() {
-            Some(PlanOutcome { result: Ok(r), .. }) if r.exact => {
-                let _ = path_pub.send(n.path());
-                ros_info!("planner: retry: new path {:.1} m ({:.0} ms)", r.length_m, r.solve_ms);
+        // plan on a copy, so that map updates are not held up for the planning time
+        let Some((mut planner, cost, grid, from, goal)) = node.lock().unwrap().retry_request() else { continue };
+        let out = planner.set_goal(&snow_plan::Costmap { grid, data: &cost }, from, goal);
+        match out.result {
+            Ok(r) if r.exact => {
+                let mut n = node.lock().unwrap();
+                if n.retry_finish(planner) {
+                    let _ = path_pub.send(n.path());
+                    ros_info!("planner: retry: new path {:.1} m ({:.0} ms)", r.length_m, r.solve_ms);
+                }
             }
-            Some(PlanOutcome { result: Err(e), .. }) => {
+            Err(e) => {
                 ros_warn_throttle!(5.0, "planner: retry failed: {e}");
             }
             _ => {}
