@@ -54,11 +54,6 @@
        (the simulated UGV's body is 0.8 m round its centre) -->
   <param name="mapper/mapper/cost/inscribed_radius_m" value="0.9"/>
   <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
-  <!-- a drift forming across the road ahead must block the path before the UGV is in it: the
-       simulated UGV is stuck in 0.5 m of snow, and the map sees the drift rise through the
-       EKF's and the tracker's errors; lethal from 0.3 m (config/mapper.yaml: 0.45 m) -->
-  <param name="mapper/mapper/cost/raise_start_m" value="0.1"/>
-  <param name="mapper/mapper/cost/lethal_height_m" value="0.3"/>
   <include file="$(find snow_nav)/launch/tracker.launch">
     <arg name="respawn" value="true"/>
   </include>
