@@ -1,7 +1,7 @@
 <launch>
   <!-- The perception and mapping part of the stack on a recorded bag: Debian's tf2_ros static
        transforms, ekf_node, segmentation_node, tracker_node and mapper_node (no exploration),
-       fed by `rosbag play --clock`. The same nodes run against a real robot's topics with only
+       fed by rosbag play (with the clock). The same nodes run against a real robot's topics with only
        remaps (the args below).
          roslaunch snow_nav replay.launch bag:=$PWD/tests/fixtures/survey_14s.bag
          roslaunch snow_nav replay.launch bag:=/data/flight.bag rate:=0.5 record:=/tmp/out.bag -->
