@@ -89,10 +89,10 @@ fn main() {
     let _g1 = rosrust::subscribe("/move_base_simple/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
     let _g2 = rosrust::subscribe("/ugv/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
     ros_info!("planner: Reeds-Shepp radius {} m, RRT* {} s ({} s to re-plan), listening", params.planner.turning_radius_m, params.planner.planning_time_s, params.planner.replanning_time_s);
-    // a goal without a path (a re-plan failed): try again every second
-    let rate = rosrust::rate(1.0);
+    // a goal without a path (a re-plan failed): try again every second (wall time: a sim clock
+    // that has stopped must not keep the node from shutting down)
     while rosrust::is_ok() {
-        rate.sleep();
+        std::thread::sleep(std::time::Duration::from_secs(1));
         // plan on a copy, so that map updates are not held up for the planning time
         let Some((mut planner, cost, grid, from, goal)) = node.lock().unwrap().retry_request() else { continue };
         let out = planner.set_goal(&snow_plan::Costmap { grid, data: &cost }, from, goal);
