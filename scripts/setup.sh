@@ -15,7 +15,7 @@ APT_PKGS=(
   libompl-dev liboctomap-dev octomap-tools
   libopencv-dev libclang-dev clang
   python3-venv python3-numpy
-  rviz libgl1-mesa-dri xvfb xauth imagemagick
+  rviz libgl1-mesa-dri xvfb xauth imagemagick fonts-dejavu-core
 )
 missing=()
 for p in "${APT_PKGS[@]}"; do

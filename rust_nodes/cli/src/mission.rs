@@ -463,7 +463,10 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "speed_while_link_down_max": down_speed,
         "speed_while_untracked_max": lost_speed,
     });
-    plots(&msgs, &r, &ugv_truth, &plans, &[("cross-track (m)", &xt_series), ("EKF position error (m)", &ekf_series), ("UGV track error (m)", &track_series)], &link, out)?;
+    // the figures must not be lost to a plotting problem (a missing font, say)
+    if let Err(e) = plots(&msgs, &r, &ugv_truth, &plans, &[("cross-track (m)", &xt_series), ("EKF position error (m)", &ekf_series), ("UGV track error (m)", &track_series)], &link, out) {
+        eprintln!("[mission] plots not written: {e:#}");
+    }
     Ok(r)
 }
 
