@@ -435,6 +435,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let cmds: Vec<f64> = msgs.iter().filter(|m| m.topic == "/ugv/cmd_vel").map(|m| m.time_ns as f64 * 1e-9).collect();
     let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
     let formed = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.on_road && e.state >= 2).count());
+    let (xt_stats, ekf_stats, track_stats) = (stats(&xt), stats(&ekf), stats(&track));
     let r = json!({
         "bag": bag.display().to_string(),
         "seed": seed,
@@ -450,10 +451,9 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "drive_time_s": match (drive_start, done) { (Some(a), Some(b)) => Some(b - a), _ => None },
         "path_length_m": path_len,
         "planned_length_m": plans.first().map(|(_, p)| p.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum::<f64>()),
-        "cross_track": stats(&xt),
-        "cross_track_rms_m": stats(&xt)["rms_m"], "cross_track_max_m": stats(&xt)["max_m"],
-        "ekf": stats(&ekf), "ekf_rms_m": stats(&ekf)["rms_m"], "ekf_max_m": stats(&ekf)["max_m"],
-        "track": stats(&track), "track_rms_m": stats(&track)["rms_m"], "track_max_m": stats(&track)["max_m"],
+        "cross_track": xt_stats, "cross_track_rms_m": xt_stats["rms_m"], "cross_track_max_m": xt_stats["max_m"],
+        "ekf": ekf_stats, "ekf_rms_m": ekf_stats["rms_m"], "ekf_max_m": ekf_stats["max_m"],
+        "track": track_stats, "track_rms_m": track_stats["rms_m"], "track_max_m": track_stats["max_m"],
         "seg_frames": n_seg, "seg_road_iou": if n_seg > 0 { Some(seg.iou()) } else { None },
         "replans": replans,
         "drifts_formed_on_road": formed,
