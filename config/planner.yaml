@@ -13,6 +13,8 @@
 #   planner.recheck_margin_m   changes within this of the rest of the path make it be checked
 #   planner.road_sample_bias, road_sample_cost   share of RRT* samples drawn on cells this cheap
 #   planner.reverse_factor, cusp_penalty_m       reversing costs more; each cusp as metres of road
+#   planner.replan_brake_mps2, replan_latency_s  a re-plan while moving starts where the UGV can
+#                              stop on its path (braking at this after the latency); 0: from its pose
 #   node.odom_frame            frame of costmap, odometry, goals and path
 planner:
   turning_radius_m: 3.0
@@ -34,5 +36,7 @@ planner:
   road_sample_cost: 10
   reverse_factor: 3.0
   cusp_penalty_m: 10.0
+  replan_brake_mps2: 0.8
+  replan_latency_s: 0.3
 node:
   odom_frame: odom

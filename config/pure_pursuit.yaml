@@ -6,6 +6,9 @@
 #   pursuit.cost_slowdown_from     costlier cell under the UGV: speed down to 50 % at lethal
 #   pursuit.approach_distance, min_approach_speed, goal_tolerance   slow-down to the goal and cusps
 #   pursuit.turning_radius         the vehicle's own minimum (curvature command clamp)
+#   pursuit.curvature_feedforward  0: plain pure pursuit; 1: plus (the path's curvature - the arc from
+#                                  the nearest path point to the same lookahead point): no corner cutting
+#   pursuit.curvature_window       the path's curvature over this much of it (m)
 #   node.rate_hz, timeout_s        command rate; inputs older than timeout stop the UGV
 #   node.need_link                 also require /link/heartbeat
 pursuit:
@@ -22,6 +25,8 @@ pursuit:
   min_approach_speed: 0.15
   goal_tolerance: 0.3
   turning_radius: 1.96
+  curvature_feedforward: 1.0
+  curvature_window: 0.5
 node:
   odom_frame: odom
   rate_hz: 10.0

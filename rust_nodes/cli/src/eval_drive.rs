@@ -25,6 +25,9 @@ pub struct DriveOpts {
     pub pursuit: PursuitConfig,
     pub cost: CostConfig,
     pub resolution: f64,
+    /// Write each run's controller trace (seed_N.csv: every 0.1 s) and every path it was given
+    /// (seed_N_tT.json) into this folder.
+    pub trace: Option<std::path::PathBuf>,
 }
 
 /// The base cost of a cell from the truth, by the mapper's rules (road / off-road, raised snow
@@ -110,6 +113,18 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         pursuit.set_path(&planner.path);
         let (mut xt, mut replans, mut reached, mut reason) = (Vec::new(), 0u32, false, "timeout");
         let mut failed_replans = 0u32;
+        let mut worst = (0.0f64, Value::Null);
+        let mut last_len = 0usize;
+        let mut trace = match &o.trace {
+            Some(dir) => {
+                std::fs::create_dir_all(dir)?;
+                let mut f = std::fs::File::create(dir.join(format!("seed_{seed}.csv")))?;
+                use std::io::Write;
+                writeln!(f, "seed,t_s,x,y,yaw,speed,cmd_linear,cmd_angular,cross_track_m,piece,pieces,progress,path_poses")?;
+                Some(f)
+            }
+            None => None,
+        };
         let mut next_ctrl = 0.0;
         let mut next_teb = 0.0;
         let mut next_map = 1.0;
@@ -165,6 +180,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
             if t + 1e-9 >= next_ctrl {
                 next_ctrl = t + 0.1;
                 let pose = [s.x, s.y, s.yaw];
+                planner.speed = s.speed;
                 planner.track(pose);
                 if let (Some(tc), false) = (&o.teb, planner.path.is_empty()) {
                     if t + 1e-9 >= next_teb {
@@ -204,6 +220,21 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 sim.ugv.command(c.linear, c.angular, t);
                 let e = cross_track(&planner.path[planner.progress.saturating_sub(5)..], &pose);
                 xt.push(e);
+                if let Some(f) = trace.as_mut() {
+                    if planner.path.len() != last_len {
+                        last_len = planner.path.len();
+                        if let Some(dir) = &o.trace {
+                            std::fs::write(dir.join(format!("seed_{seed}_t{t:.1}.json")), serde_json::to_string(&planner.path)?)?;
+                        }
+                    }
+                    use std::io::Write;
+                    let (pc, np) = pursuit.piece();
+                    writeln!(f, "{seed},{t:.2},{:.3},{:.3},{:.3},{:.3},{:.3},{:.3},{e:.3},{pc},{np},{},{}", s.x, s.y, s.yaw, s.speed, c.linear, c.angular, planner.progress, planner.path.len()).ok();
+                }
+                if e >= worst.0 {
+                    worst = (e, json!({"t_s": t, "x": s.x, "y": s.y, "reversing": c.reversing, "speed_mps": s.speed,
+                        "on_road": sim.world.road_edge_distance(s.x, s.y) < 0.0, "drift_depth_m": sim.world.drift_depth(s.x, s.y)}));
+                }
             }
             if sim.steps % 100 == 0 {
                 pb.inc(1);
@@ -216,6 +247,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
             "seed": seed, "reached": reached, "reason": reason, "time_s": sim.time(),
             "path_length_m": r0.length_m, "driven_m": driven, "first_plan_ms": r0.solve_ms,
             "cross_track_rms_m": rms, "cross_track_max_m": max, "replans": replans, "failed_replans": failed_replans,
+            "cross_track_max_at": worst.1,
         }));
     }
     pb.finish_and_clear();

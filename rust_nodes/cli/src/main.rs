@@ -370,6 +370,14 @@ enum EvalCmd {
         /// over the next 12 m of it, re-optimised at 5 Hz, followed by pure pursuit).
         #[arg(long, default_value = "none")]
         local: String,
+        /// pure_pursuit_node's parameter file (as config/pure_pursuit.yaml) for the controller;
+        /// the defaults without it.
+        #[arg(long)]
+        pursuit_config: Option<std::path::PathBuf>,
+        /// Folder for each run's controller trace (seed_N.csv, every 0.1 s: pose, speed,
+        /// command, cross-track, piece, progress) and the paths it followed (seed_N_tT.json).
+        #[arg(long)]
+        trace: Option<std::path::PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -660,13 +668,17 @@ fn main() -> Result<()> {
                     r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
             }
         }
-        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, json }) => {
+        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, trace, json }) => {
+            let pursuit = match pursuit_config {
+                Some(p) => snow_common::config::load_yaml::<snow_control_node::PursuitParams>(&p)?.pursuit,
+                None => Default::default(),
+            };
             let teb = match local.as_str() {
                 "teb" => Some(snow_plan::teb::TebConfig::default()),
                 "none" => None,
                 other => bail!("--local must be teb or none, not '{other}'"),
             };
-            let o = eval_drive::DriveOpts { max_time_s: max_time, teb, teb_window_m: 12.0, planner: Default::default(), pursuit: Default::default(), cost: Default::default(), resolution };
+            let o = eval_drive::DriveOpts { max_time_s: max_time, teb, teb_window_m: 12.0, planner: Default::default(), pursuit, cost: Default::default(), resolution, trace };
             let r = eval_drive::eval(&seeds(&s)?, &o, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);

@@ -450,7 +450,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "explore_s": escort.map(|e| e - t_first),
         "drive_time_s": match (drive_start, done) { (Some(a), Some(b)) => Some(b - a), _ => None },
         "path_length_m": path_len,
-        "planned_length_m": plans.first().map(|(_, p)| p.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum::<f64>()),
+        "planned_length_m": plans.first().map(|(_, p)| snow_plan::path_length(p)),
         "cross_track": xt_stats, "cross_track_rms_m": xt_stats["rms_m"], "cross_track_max_m": xt_stats["max_m"],
         "ekf": ekf_stats, "ekf_rms_m": ekf_stats["rms_m"], "ekf_max_m": ekf_stats["max_m"],
         "track": track_stats, "track_rms_m": track_stats["rms_m"], "track_max_m": track_stats["max_m"],

@@ -28,6 +28,15 @@ pub struct PursuitConfig {
     pub goal_tolerance: f64,
     /// Minimum turning radius (m): the curvature command is clamped to its inverse.
     pub turning_radius: f64,
+    /// Curvature feed-forward (0 = the plain pure pursuit law, 1 = full): the command is the arc
+    /// to the lookahead point plus this times (the path's own curvature at the nearest point
+    /// minus the arc that the same lookahead point gives from that point on the path). On the
+    /// path it commands the path's curvature, so the UGV does not turn early into a curve
+    /// (pure pursuit's corner cutting at every change of curvature); off it, the difference of
+    /// the two arcs is pure pursuit's own correction.
+    pub curvature_feedforward: f64,
+    /// The path's curvature is its heading change over this much of it (m) from the nearest point.
+    pub curvature_window: f64,
 }
 
 impl Default for PursuitConfig {
@@ -46,6 +55,8 @@ impl Default for PursuitConfig {
             min_approach_speed: 0.15,
             goal_tolerance: 0.3,
             turning_radius: 1.96,
+            curvature_feedforward: 1.0,
+            curvature_window: 0.5,
         }
     }
 }
@@ -59,6 +70,8 @@ pub struct Command {
     pub done: bool,
     /// Cross-track distance from the UGV to the path (m).
     pub cross_track: f64,
+    /// The piece being followed is driven backwards.
+    pub reversing: bool,
 }
 
 /// The pursuit state: the path split at its cusps, the segment being followed.
@@ -101,6 +114,11 @@ impl Pursuit {
         self.segments = split_at_cusps(path);
         self.seg = 0;
         self.idx = 0;
+    }
+
+    /// The piece being followed and how many there are.
+    pub fn piece(&self) -> (usize, usize) {
+        (self.seg, self.segments.len())
     }
 
     pub fn has_path(&self) -> bool {
@@ -161,16 +179,16 @@ impl Pursuit {
                 break;
             }
         }
-        // the arc through the lookahead point, in the body frame (heading flipped when reversing)
-        let (s, co) = pose[2].sin_cos();
-        let (dx, dy) = (target[0] - pose[0], target[1] - pose[1]);
-        let (mut x, y) = (dx * co + dy * s, -dx * s + dy * co);
-        if !forward {
-            x = -x;
-        }
-        let d2 = (x * x + y * y).max(1e-6);
         let kappa_max = 1.0 / c.turning_radius;
-        let kappa = (2.0 * y / d2).clamp(-kappa_max, kappa_max);
+        let mut kappa = arc_curvature(&pose, &target, forward);
+        if c.curvature_feedforward != 0.0 {
+            // the point of the path nearest the UGV, with the path's heading there
+            let reference = project(&pose, poses, i);
+            let on_path = arc_curvature(&reference, &target, forward);
+            let path_kappa = path_curvature(poses, i, c.curvature_window, forward);
+            kappa += c.curvature_feedforward * (path_kappa - on_path);
+        }
+        let kappa = kappa.clamp(-kappa_max, kappa_max);
         // regulated speed: curvature, cost, approach to the piece's end
         let mut v = if forward { c.desired_speed } else { c.reverse_speed };
         let radius = 1.0 / kappa.abs().max(1e-9);
@@ -190,8 +208,50 @@ impl Pursuit {
         // the yaw rate that follows the arc at that speed: w = v kappa (reversing, v < 0: the
         // target's side seen along the motion is the other one, which the sign of v gives)
         let w = (signed_v * kappa).clamp(-c.max_yaw_rate, c.max_yaw_rate);
-        Command { linear: signed_v, angular: w, done: false, cross_track: xt }
+        Command { linear: signed_v, angular: w, done: false, cross_track: xt, reversing: !forward }
     }
+}
+
+/// Curvature of the arc from `pose` (tangent to its heading, or to its reverse when reversing)
+/// through `target`, as the yaw change per signed metre driven (w = v kappa).
+fn arc_curvature(pose: &Pose2, target: &Pose2, forward: bool) -> f64 {
+    let (s, co) = pose[2].sin_cos();
+    let (dx, dy) = (target[0] - pose[0], target[1] - pose[1]);
+    let (mut x, y) = (dx * co + dy * s, -dx * s + dy * co);
+    if !forward {
+        x = -x;
+    }
+    2.0 * y / (x * x + y * y).max(1e-6)
+}
+
+/// The projection of `p` on the piece's segment `i` -> `i + 1`, with the heading interpolated.
+fn project(p: &Pose2, poses: &[Pose2], i: usize) -> Pose2 {
+    if i + 1 >= poses.len() {
+        return poses[poses.len() - 1];
+    }
+    let (a, b) = (&poses[i], &poses[i + 1]);
+    let (vx, vy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = vx * vx + vy * vy;
+    let t = if l2 < 1e-12 { 0.0 } else { (((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / l2).clamp(0.0, 1.0) };
+    let dh = snow_common::frames::wrap_angle(b[2] - a[2]);
+    [a[0] + t * vx, a[1] + t * vy, snow_common::frames::wrap_angle(a[2] + t * dh)]
+}
+
+/// The piece's curvature from pose `i` over the next `window` metres (yaw change per signed
+/// metre: negative distance when the piece is driven backwards); 0 at the piece's end.
+fn path_curvature(poses: &[Pose2], i: usize, window: f64, forward: bool) -> f64 {
+    let (mut acc, mut dyaw) = (0.0, 0.0);
+    for k in i..poses.len().saturating_sub(1) {
+        acc += dist(&poses[k], &poses[k + 1]);
+        dyaw += snow_common::frames::wrap_angle(poses[k + 1][2] - poses[k][2]);
+        if acc >= window {
+            break;
+        }
+    }
+    if acc < 1e-6 {
+        return 0.0;
+    }
+    dyaw / if forward { acc } else { -acc }
 }
 
 fn point_segment(p: &Pose2, a: &Pose2, b: &Pose2) -> f64 {
@@ -267,7 +327,11 @@ mod tests {
 
     /// Drive a kinematic car (min radius 1.96 m) with the controller along a path.
     fn drive(path: &[Pose2], start: Pose2, steps: usize) -> (Pose2, f64, f64, bool) {
-        let mut p = Pursuit::new(PursuitConfig::default());
+        drive_with(PursuitConfig::default(), path, start, steps)
+    }
+
+    fn drive_with(cfg: PursuitConfig, path: &[Pose2], start: Pose2, steps: usize) -> (Pose2, f64, f64, bool) {
+        let mut p = Pursuit::new(cfg);
         p.set_path(path);
         let (mut s, mut v) = (start, 0.0);
         let (mut sum2, mut n, mut worst) = (0.0f64, 0.0f64, 0.0f64);
@@ -313,6 +377,38 @@ mod tests {
         assert!(done, "did not reach the goal");
         assert!(dist(&end, path.last().unwrap()) < 0.35);
         assert!(rms < 0.15 && max < 0.4, "cross-track rms {rms:.3} max {max:.3}");
+    }
+
+    /// Straight 10 m, a 90 degree turn of `r` metres, straight 10 m (poses every 0.25 m).
+    fn turn_path(r: f64) -> Vec<Pose2> {
+        let mut v: Vec<Pose2> = (0..=40).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let n = (r * std::f64::consts::FRAC_PI_2 / 0.25).ceil() as usize;
+        for i in 1..=n {
+            let a = i as f64 / n as f64 * std::f64::consts::FRAC_PI_2;
+            v.push([10.0 + r * a.sin(), r - r * a.cos(), a]);
+        }
+        v.extend((1..=40).map(|i| [10.0 + r, r + i as f64 * 0.25, std::f64::consts::FRAC_PI_2]));
+        v
+    }
+
+    #[test]
+    fn curvature_feedforward_stops_the_corner_cutting() {
+        // the planner's 3 m arcs: plain pure pursuit turns in early and cuts the corner
+        let path = turn_path(3.0);
+        let plain = PursuitConfig { curvature_feedforward: 0.0, ..Default::default() };
+        let (_, rms0, max0, done0) = drive_with(plain, &path, path[0], 3000);
+        let (_, rms1, max1, done1) = drive(&path, path[0], 3000);
+        assert!(done0 && done1);
+        assert!(max1 < 0.1 && rms1 < 0.04, "with feed-forward: rms {rms1:.3} max {max1:.3}");
+        assert!(max0 > 2.0 * max1, "plain {max0:.3} vs feed-forward {max1:.3} (rms {rms0:.3} / {rms1:.3})");
+        // in reverse too
+        let mut back = path.clone();
+        back.reverse();
+        let (_, _, maxb, doneb) = drive(&back, back[0], 4000);
+        assert!(doneb && maxb < 0.15, "reversing max {maxb:.3}");
+        // and it still pulls the UGV onto the path from 0.5 m off
+        let (end, _, _, done) = drive(&path, [0.0, 0.5, 0.0], 3000);
+        assert!(done && dist(&end, path.last().unwrap()) < 0.35);
     }
 
     #[test]

@@ -57,6 +57,12 @@ pub struct CostConfig {
     pub raise_start_m: f64,
     /// ...rising to lethal at this height (m): the UGV gets stuck at 0.5 m of snow.
     pub lethal_height_m: f64,
+    /// Snow that has risen this much (m) since the cell was first mapped is lethal at once,
+    /// whatever its height above the ground model: a drift forming is on its way to blocking
+    /// the UGV (the simulated one is stuck at 0.5 m), and the ground model, fitted over metres,
+    /// lifts with a wide drift and hides part of it. The rise counts only where at least half
+    /// of the eight neighbours rose by half of it too (one stray return lifts one cell). 0: off.
+    pub rise_lethal_m: f64,
     /// UGV footprint: the inscribed radius (half width plus margin) and the circumscribed one.
     pub inscribed_radius_m: f64,
     /// Cost decays over this distance from lethal cells (m), as costmap_2d's inflation layer.
@@ -71,6 +77,7 @@ impl Default for CostConfig {
             off_road: 40,
             raise_start_m: 0.15,
             lethal_height_m: 0.45,
+            rise_lethal_m: 0.2,
             inscribed_radius_m: 0.6,
             inflation_radius_m: 1.6,
             cost_scaling_factor: 3.0,
@@ -172,6 +179,9 @@ pub struct Mapper {
     pub road_log_odds: Vec<f32>,
     /// Stamp (s) of the last hit in the cell (NaN: never).
     pub last_seen: Vec<f32>,
+    /// The lowest the cell's surface elevation has been since it counted as observed (NaN
+    /// before): what a forming drift rises from.
+    pub lowest: Vec<f32>,
     /// Ground model at the cells (NaN where not known yet).
     pub ground: Vec<f32>,
     pub semantic: Vec<i8>,
@@ -202,6 +212,7 @@ impl Mapper {
             hits: vec![0; n],
             road_log_odds: vec![0.0; n],
             last_seen: vec![f32::NAN; n],
+            lowest: vec![f32::NAN; n],
             ground: vec![f32::NAN; n],
             semantic: vec![semantic::UNEXPLORED; n],
             cost: vec![cost::UNKNOWN; n],
@@ -290,6 +301,9 @@ impl Mapper {
                 self.elevation[i] += a * (z - self.elevation[i]);
             }
             self.hits[i] = n.saturating_add(1);
+            if self.hits[i] >= c.min_hits && !(self.lowest[i] <= self.elevation[i]) {
+                self.lowest[i] = self.elevation[i];
+            }
             if has_mask {
                 let r = &mut self.road_log_odds[i];
                 *r = (*r + if road { lo } else { -lm }).clamp(-clamp, clamp);
@@ -458,6 +472,9 @@ impl Mapper {
         };
         let cc = &c.cost;
         let floor = if road { cc.road } else { cc.off_road } as f64;
+        if cc.rise_lethal_m > 0.0 && self.rising(k, cc.rise_lethal_m) {
+            return (if s == semantic::OBSTACLE { s } else { semantic::DRIFT }, cost::LETHAL);
+        }
         let b = if hag >= cc.lethal_height_m {
             cost::LETHAL
         } else if hag > cc.raise_start_m {
@@ -467,6 +484,28 @@ impl Mapper {
             floor as i8
         };
         (s, b)
+    }
+
+    /// The surface at cell k has risen by at least `by` since it was first mapped, and so has
+    /// (by half of it) at least half of its eight neighbours.
+    fn rising(&self, k: usize, by: f64) -> bool {
+        let rise = |i: usize| (self.elevation[i] - self.lowest[i]) as f64;
+        if !(rise(k) >= by) {
+            return false;
+        }
+        let (w, h) = (self.grid.width, self.grid.height);
+        let (x, y) = (k % w, k / w);
+        let mut n = 0;
+        for dy in -1i64..=1 {
+            for dx in -1i64..=1 {
+                let (xx, yy) = (x as i64 + dx, y as i64 + dy);
+                if (dx, dy) == (0, 0) || xx < 0 || yy < 0 || xx >= w as i64 || yy >= h as i64 {
+                    continue;
+                }
+                n += (rise(yy as usize * w + xx as usize) >= 0.5 * by) as usize;
+            }
+        }
+        n >= 4
     }
 
     /// The base (uninflated) cost of a cell as it stands (for cells outside an update's band).
@@ -652,6 +691,50 @@ mod tests {
             assert!(((x - 5.0).powi(2) + (y - 4.0).powi(2)).sqrt() < 2.5 + 1.7, "change at ({x}, {y})");
         }
     }
+    #[test]
+    fn snow_rising_where_it_was_flat_is_lethal_before_it_is_high() {
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let flat = synthetic_depth(&cam(), 25.0, None, &pose);
+        // a low, wide drift forming (0.3 m, 3 m round), and a single 0.4 m lump one cell wide
+        let (cx, cy) = m_cell_centre(-6.0, -3.0);
+        let low = synthetic_depth(&cam(), 25.0, Some((5.0, 4.0, 3.0, 0.3)), &pose);
+        let mut lump = low.clone();
+        let lumpy = synthetic_depth(&cam(), 25.0, Some((cx, cy, 0.1, 0.4)), &pose);
+        for (a, b) in lump.data.iter_mut().zip(&lumpy.data) {
+            *a = a.min(*b);
+        }
+        let run = |rise: f64| {
+            let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: rise, ..Default::default() }, ..small() }).unwrap();
+            for i in 0..3 {
+                m.integrate(&flat, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
+            }
+            m.update_products();
+            for i in 0..12 {
+                m.integrate(&lump, None, &cam(), &pose, 1.0 + i as f64 * 0.2, &[]).unwrap();
+            }
+            m.update_products();
+            m
+        };
+        let at = |m: &Mapper, x: f64, y: f64| {
+            let k = m.grid.index(x, y).unwrap();
+            (m.semantic[k], m.cost[k])
+        };
+        let m = run(0.2);
+        assert_eq!(at(&m, 5.0, 4.0), (semantic::DRIFT, cost::LETHAL), "the forming drift");
+        assert_eq!(at(&m, 5.0 + 1.5, 4.0).1, cost::LETHAL, "its flank, risen 0.2 m");
+        assert!(at(&m, cx, cy).1 < cost::INSCRIBED, "one stray cell is not a drift: {:?}", at(&m, cx, cy));
+        assert!(at(&m, -6.0, 8.0).1 < 50, "flat ground untouched");
+        // without the rule, the same 0.3 m of snow is costly but passable
+        let off = run(0.0);
+        let (_, c) = at(&off, 5.0, 4.0);
+        assert!(c > 40 && c < cost::INSCRIBED, "by height alone: {c}");
+    }
+
+    fn m_cell_centre(x: f64, y: f64) -> (f64, f64) {
+        let g = GridSpec::square(small().grid_half_m, small().grid_resolution);
+        g.center_of(g.index(x, y).unwrap())
+    }
+
     #[test]
     fn bad_frames_are_refused_and_near_returns_dropped() {
         let mut m = Mapper::new(small()).unwrap();

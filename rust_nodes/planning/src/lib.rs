@@ -48,6 +48,13 @@ pub struct PlannerConfig {
     /// cusp_penalty_m (as that many metres of road).
     pub reverse_factor: f64,
     pub cusp_penalty_m: f64,
+    /// A re-plan while the UGV moves starts where it can stop on the current path: that far
+    /// ahead of it along the path (braking at replan_brake_mps2 after replan_latency_s), and the
+    /// new path is the current one up to there, then the new one (a re-plan from the UGV's pose
+    /// that began by backing up had the UGV braking a metre past the new path's start). Not past
+    /// the first blocked pose, a cusp or a change of direction; 0 brake: from the UGV's pose.
+    pub replan_brake_mps2: f64,
+    pub replan_latency_s: f64,
 }
 
 impl Default for PlannerConfig {
@@ -70,6 +77,8 @@ impl Default for PlannerConfig {
             road_sample_cost: 10,
             reverse_factor: 3.0,
             cusp_penalty_m: 10.0,
+            replan_brake_mps2: 0.8,
+            replan_latency_s: 0.3,
         }
     }
 }
@@ -100,6 +109,11 @@ impl Costmap<'_> {
 /// The first pose of `path` (from index `from`) whose footprint is not clear.
 pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig) -> Option<usize> {
     (from..path.len()).find(|&i| !map.pose_clear(path[i], cfg))
+}
+
+/// Length of a polyline of poses (m).
+pub fn path_length(path: &[Pose2]) -> f64 {
+    path.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
 }
 
 /// Largest curvature along a dense path (|d yaw| / ds between consecutive poses, 1/m); cusps
@@ -228,7 +242,7 @@ pub(crate) mod tests {
             // and it ends where it should
             let n = (d / 0.02).ceil() as usize;
             let pts = rs_interpolate(a, b, r, n);
-            let arc: f64 = pts.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum();
+            let arc = path_length(&pts);
             assert!((arc - d).abs() < 0.01 * d + 0.02, "arc {arc} vs distance {d}");
             assert!(max_curvature(&pts) <= 1.0 / r * 1.02, "curvature {}", max_curvature(&pts));
             let e = pts.last().unwrap();
@@ -328,9 +342,23 @@ pub(crate) mod tests {
 }
 
 /// Progress along a path: the index of the pose nearest `ugv` among the next 40 from `from`
-/// (never moving back).
-pub fn advance(path: &[Pose2], from: usize, ugv: Pose2) -> usize {
-    let end = (from + 40).min(path.len());
+/// (never moving back), and not past the next cusp while the UGV still moves the way it was
+/// going (`speed`: m/s along its heading, negative reversing): at a cusp the path comes back
+/// along itself, and the way back is as near as the way there, so the progress waits at the
+/// cusp until the UGV has reached it or has turned back (it may turn short of it).
+pub fn advance(path: &[Pose2], from: usize, ugv: Pose2, speed: f64) -> usize {
+    let mut end = (from + 40).min(path.len());
+    if from < path.len() {
+        if let Some(&c) = cusps(&path[from..end]).first() {
+            let c = from + c;
+            let (a, b) = (path[c], path[c + 1]);
+            let forward_after = (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() >= 0.0;
+            let turned_back = speed.abs() > 0.05 && (speed > 0.0) == forward_after;
+            if !turned_back {
+                end = c + 1;
+            }
+        }
+    }
     let d = |p: &Pose2| (p[0] - ugv[0]).hypot(p[1] - ugv[1]);
     (from..end).map(|i| (i, d(&path[i]))).min_by(|a, b| a.1.total_cmp(&b.1)).map_or(from, |(i, _)| i)
 }
@@ -353,6 +381,10 @@ pub struct Planner {
     /// Index of the path pose nearest the UGV (never moves back).
     pub progress: usize,
     pub replans: u64,
+    /// The UGV's speed along its heading (m/s, negative reversing), for re-plans while moving
+    /// and the progress at cusps, and its last pose (`track`).
+    pub speed: f64,
+    pub ugv: Pose2,
 }
 
 #[derive(Clone, Debug)]
@@ -375,9 +407,27 @@ impl Planner {
     fn replan(&mut self, map: &Costmap, from: Pose2, trigger: Trigger) -> PlanOutcome {
         let goal = self.goal.expect("replan without a goal");
         let t = if trigger == Trigger::NewGoal { self.cfg.planning_time_s } else { self.cfg.replanning_time_s };
-        let result = plan(map, from, goal, t, &self.cfg);
-        match &result {
+        // moving: from where the UGV can stop on the current path, that path kept up to there
+        let lead = if trigger == Trigger::Blocked { self.lead_in(map, from) } else { None };
+        let mut result = match lead {
+            Some(j) => plan(map, self.path[j], goal, t, &self.cfg),
+            None => plan(map, from, goal, t, &self.cfg),
+        };
+        let mut prefix: Vec<Pose2> = Vec::new();
+        if let Some(j) = lead {
+            if matches!(&result, Ok(r) if r.exact) {
+                prefix = self.path[self.progress..j].to_vec();
+            } else {
+                result = plan(map, from, goal, t, &self.cfg);
+            }
+        }
+        match &mut result {
             Ok(r) if r.exact => {
+                if !prefix.is_empty() {
+                    prefix.extend_from_slice(&r.poses);
+                    r.length_m += path_length(&prefix[..prefix.len() - r.poses.len() + 1]);
+                    r.poses = prefix;
+                }
                 self.path = r.poses.clone();
                 self.progress = 0;
                 if trigger != Trigger::NewGoal {
@@ -390,14 +440,52 @@ impl Planner {
         PlanOutcome { trigger, result }
     }
 
+    /// The index on the current path where the UGV, moving at `speed` along it, can stop:
+    /// None when it (nearly) stands, moves against the path's direction there, or when a cusp,
+    /// the path's end or a blocked pose comes first (with a metre to spare).
+    fn lead_in(&self, map: &Costmap, from: Pose2) -> Option<usize> {
+        let c = &self.cfg;
+        let v = self.speed;
+        if !(c.replan_brake_mps2 > 0.0) || v.abs() < 0.3 || self.progress + 2 >= self.path.len() {
+            return None;
+        }
+        let p = &self.path;
+        // the UGV is on the path where its progress says (else: from its pose)
+        let (q, u) = (p[self.progress], from);
+        if !((q[0] - u[0]).hypot(q[1] - u[1]) < 1.0) {
+            return None;
+        }
+        let forward_at = |i: usize| {
+            let (a, b) = (p[i], p[i + 1]);
+            (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() >= 0.0
+        };
+        if forward_at(self.progress) != (v > 0.0) {
+            return None;
+        }
+        let want = v * v / (2.0 * c.replan_brake_mps2) + v.abs() * c.replan_latency_s;
+        let blocked = first_blocked(p, self.progress, map, c).unwrap_or(p.len());
+        let (mut acc, mut j) = (0.0, self.progress);
+        while acc < want {
+            if j + 2 >= p.len() || forward_at(j + 1) != (v > 0.0) {
+                return None;
+            }
+            acc += (p[j + 1][0] - p[j][0]).hypot(p[j + 1][1] - p[j][1]);
+            j += 1;
+        }
+        let spare = (1.0 / c.step_m.max(0.05)).ceil() as usize;
+        (j + spare < blocked).then_some(j)
+    }
+
     /// With a goal and no path (the last re-plan failed), try again from `from`.
     pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
         (self.goal.is_some() && self.path.is_empty()).then(|| self.replan(map, from, Trigger::Blocked))
     }
 
-    /// Advance the progress index to the pose nearest the UGV (within the next 40 poses).
+    /// Advance the progress index to the pose nearest the UGV (within the next 40 poses, not
+    /// past a cusp it has not reached; set `speed` first).
     pub fn track(&mut self, ugv: Pose2) {
-        self.progress = advance(&self.path, self.progress, ugv);
+        self.ugv = ugv;
+        self.progress = advance(&self.path, self.progress, ugv, self.speed);
     }
 
     /// Cells changed (indices into the map's grid): if any lies within recheck_margin_m of the
@@ -437,6 +525,30 @@ impl Planner {
 mod planner_tests {
     use super::*;
     #[test]
+    fn progress_waits_at_a_cusp() {
+        // forward 5 m along y = 0, then backwards 5 m along a line 0.3 m beside it (heading kept)
+        let mut path: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=20).map(|i| [5.0 - i as f64 * 0.25, 0.3 * (i as f64 / 20.0).min(1.0), 0.0]));
+        assert_eq!(cusps(&path), vec![20]);
+        // 1 m before the cusp the way back is nearer than the way there would be ahead: the
+        // progress still stays on the way there
+        let at = advance(&path, 0, [4.0, 0.25, 0.0], 1.0);
+        assert!(at <= 20, "progress jumped past the cusp to {at}");
+        assert!((path[at][0] - 4.0).abs() < 0.3, "{at}");
+        // at the cusp it goes on, onto the way back
+        let at = advance(&path, 16, [5.0, 0.0, 0.0], 0.0);
+        assert_eq!(at, 20);
+        let back = advance(&path, 20, [3.0, 0.2, 0.0], -0.5);
+        assert!(back > 20 && (path[back][0] - 3.0).abs() < 0.3, "{back}");
+        // turned back 1 m short of the cusp (backing up): the progress follows it onto the way back
+        let short = advance(&path, 12, [3.5, 0.2, 0.0], -0.5);
+        assert!(short > 20 && (path[short][0] - 3.5).abs() < 0.3, "{short}");
+        // standing or still going forward short of it: it waits
+        assert!(advance(&path, 12, [3.5, 0.2, 0.0], 0.0) <= 20);
+        assert!(advance(&path, 12, [3.5, 0.2, 0.0], 0.8) <= 20);
+    }
+
+    #[test]
     fn the_planner_replans_only_when_a_change_blocks_its_path() {
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
@@ -473,5 +585,55 @@ mod planner_tests {
         assert_eq!(p.replans, 1);
         assert!(p.path_clear(&map));
         assert!((p.path[0][0] - mid[0]).hypot(p.path[0][1] - mid[1]) < 1e-6, "re-planned from the UGV's pose");
+    }
+
+    #[test]
+    fn a_replan_while_moving_keeps_the_way_to_where_the_ugv_can_stop() {
+        let (g, mut d) = tests::road_map();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.5, ..Default::default() };
+        let mut p = Planner::new(quick.clone());
+        assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
+        let old = p.path.clone();
+        for k in (0..old.len() / 3).step_by(10) {
+            p.track(old[k]);
+        }
+        let at = p.progress;
+        assert!(at > 0);
+        let ahead = old[old.len() * 2 / 3];
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            if (x - ahead[0]).hypot(y - ahead[1]) < 1.5 {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        p.speed = 1.5;
+        let o = p.on_map_change(&map, &changed, old[at]).expect("blocked: re-plan");
+        assert!(o.result.unwrap().exact);
+        // 1.5 m/s: 1.5^2 / (2 0.8) + 1.5 0.3 = 1.86 m of the old path kept
+        let kept = p.path.iter().zip(&old[at..]).take_while(|(a, b)| a == b).count();
+        let kept_m = path_length(&old[at..at + kept]);
+        assert!(kept_m > 1.8 && kept_m < 2.5, "kept {kept_m:.2} m of the old path");
+        assert!(p.path_clear(&map));
+        // reversing against the path (or standing): from the UGV's pose itself
+        for v in [-1.5, 0.1] {
+            let mut q = Planner::new(quick.clone());
+            let clear: Vec<i8> = d.iter().map(|&c| if c == LETHAL { 1 } else { c }).collect();
+            q.set_goal(&Costmap { grid: g, data: &clear }, start, goal);
+            for k in (0..q.path.len() / 3).step_by(10) {
+                let pose = q.path[k];
+                q.track(pose);
+            }
+            let from = q.path[q.progress];
+            let second = q.path[q.progress + 1];
+            q.speed = v;
+            let o = q.on_map_change(&map, &changed, from).expect("blocked: re-plan");
+            assert!(o.result.unwrap().exact);
+            assert!(q.path[0] == from && q.path[1] != second, "v {v}: kept the old path");
+        }
     }
 }

@@ -57,6 +57,8 @@ impl PlannerNode {
             Some(yaw) if p.x.is_finite() && p.y.is_finite() && o.header.frame_id == self.params.node.odom_frame => {
                 self.ugv = Some([p.x, p.y, yaw]);
                 self.stamp = o.header.stamp;
+                let v = o.twist.twist.linear.x;
+                self.planner.speed = if v.is_finite() { v } else { 0.0 };
                 self.planner.track([p.x, p.y, yaw]);
                 Ok(())
             }
@@ -264,7 +266,7 @@ pub mod local {
                 Some(yaw) if p.x.is_finite() && p.y.is_finite() && o.header.frame_id == self.params.odom_frame => {
                     let u = [p.x, p.y, yaw];
                     self.ugv = Some(u);
-                    self.progress = snow_plan::advance(&self.path, self.progress, u);
+                    self.progress = snow_plan::advance(&self.path, self.progress, u, o.twist.twist.linear.x);
                     Ok(())
                 }
                 _ => Err(format!("UGV odometry not finite or not in '{}': ignored", self.params.odom_frame)),
