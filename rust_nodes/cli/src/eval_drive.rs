@@ -208,6 +208,10 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 let c = pursuit.command(pose, s.speed, here);
                 if c.done && o.teb.is_some() && (s.x - goal[0]).hypot(s.y - goal[1]) > 1.0 {
                     // the end of a band, not the goal: the next band comes at the next tick
+                    if let Some(f) = trace.as_mut() {
+                        use std::io::Write;
+                        writeln!(f, "{seed},{t:.2},{:.3},{:.3},{:.3},{:.3},0,0,NaN,-2,{},{},{}", s.x, s.y, s.yaw, s.speed, pursuit.piece().1, planner.progress, planner.path.len()).ok();
+                    }
                     sim.ugv.command(0.0, 0.0, t);
                     next_teb = t;
                     continue;

@@ -81,6 +81,9 @@ pub struct Pursuit {
     segments: Vec<(Vec<Pose2>, bool)>,
     seg: usize,
     idx: usize,
+    /// The path as given, and the index in it of each piece's first pose.
+    path: Vec<Pose2>,
+    starts: Vec<usize>,
 }
 
 /// Split a dense path at its cusps into (poses, forward) pieces.
@@ -109,11 +112,33 @@ impl Pursuit {
         Pursuit { cfg, ..Default::default() }
     }
 
-    /// A new path (the planner's, or a TEB trajectory's poses): following restarts at its start.
+    /// A new path (the planner's, or a TEB trajectory's poses): following restarts at its
+    /// start, unless it is the rest of the current one (the same poses from some index on, as
+    /// teb_node sends the global path's rest at cusps every cycle): then it goes on where it is,
+    /// on the same piece (restarting at the first piece each time had the UGV rock at a cusp,
+    /// switching to the next piece and back every 0.2 s).
     pub fn set_path(&mut self, path: &[Pose2]) {
+        let old_pos = (self.seg, self.idx);
+        let k = (path.len() <= self.path.len() && !path.is_empty() && self.path[self.path.len() - path.len()..] == *path)
+            .then(|| self.path.len() - path.len());
+        let old_starts = std::mem::take(&mut self.starts);
         self.segments = split_at_cusps(path);
-        self.seg = 0;
-        self.idx = 0;
+        self.path = path.to_vec();
+        let mut at = 0;
+        for (poses, _) in &self.segments {
+            self.starts.push(at);
+            at += poses.len().saturating_sub(1);
+        }
+        (self.seg, self.idx) = (0, 0);
+        if let Some(k) = k {
+            // the old piece that the new path's first piece is the rest of (the later one at a cusp)
+            let s0 = old_starts.iter().rposition(|&s| s <= k).unwrap_or(0);
+            if old_pos.0 >= s0 && old_pos.0 - s0 < self.segments.len() {
+                self.seg = old_pos.0 - s0;
+                self.idx = if old_pos.0 == s0 { old_pos.1.saturating_sub(k - old_starts[s0]) } else { old_pos.1 };
+                self.idx = self.idx.min(self.segments[self.seg].0.len().saturating_sub(1));
+            }
+        }
     }
 
     /// The piece being followed and how many there are.
@@ -158,9 +183,10 @@ impl Pursuit {
             let (dx, dy) = (end[0] - pose[0], end[1] - pose[1]);
             (dx * co + dy * s) * if forward { 1.0 } else { -1.0 }
         };
-        // reached, or passed (the nearest pose is the piece's last ones, or the end is behind)
-        let at_last = i + 2 >= poses.len();
-        if to_end < c.goal_tolerance || ((along_end < 0.0 || at_last) && to_end < c.max_lookahead) {
+        // reached, or passed (the end is behind). (Also "the nearest pose is one of the piece's
+        // last two" once: that skipped short pieces, the metre of backing up in a three-point
+        // turn, whose few poses are all last.)
+        if to_end < c.goal_tolerance || (along_end < 0.0 && to_end < c.max_lookahead) {
             if last_piece {
                 return Command { done: true, cross_track: xt, ..Default::default() };
             }
@@ -409,6 +435,61 @@ mod tests {
         // and it still pulls the UGV onto the path from 0.5 m off
         let (end, _, _, done) = drive(&path, [0.0, 0.5, 0.0], 3000);
         assert!(done && dist(&end, path.last().unwrap()) < 0.35);
+    }
+
+    #[test]
+    fn a_short_piece_between_two_cusps_is_driven() {
+        // forward 5 m, back 0.8 m (two poses), forward 6 m along the x axis
+        let mut path: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend([[4.6, 0.0, 0.0], [4.2, 0.0, 0.0]]);
+        path.extend((1..=24).map(|i| [4.2 + i as f64 * 0.25, 0.0, 0.0]));
+        assert_eq!(split_at_cusps(&path).len(), 3);
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        let (mut s, mut v, mut backed, mut least) = ([0.0, 0.0, 0.0], 0.0f64, false, f64::MAX);
+        for _ in 0..3000 {
+            let c = p.command(s, v, None);
+            if c.done {
+                break;
+            }
+            backed |= c.linear < 0.0;
+            if backed {
+                least = least.min(s[0]);
+            }
+            v += (c.linear - v).clamp(-0.05, 0.05);
+            s = [s[0] + v * s[2].cos() * 0.05, s[1] + v * s[2].sin() * 0.05, s[2]];
+        }
+        assert!(backed && least < 4.55, "the 0.8 m reverse piece was skipped (back to x = {least:.2})");
+        assert!((s[0] - 10.2).abs() < 0.4, "ended at {s:?}");
+    }
+
+    #[test]
+    fn the_rest_of_the_path_again_keeps_the_piece() {
+        // forward 5 m then back 4 m; at the cusp the UGV has switched to the reverse piece
+        let mut path: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=16).map(|i| [5.0 - i as f64 * 0.25, 0.0, 0.0]));
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        for k in 0..=19 {
+            p.command(path[k], 0.5, None);
+        }
+        p.command([4.95, 0.0, 0.0], 0.1, None);
+        assert_eq!(p.piece(), (1, 2), "switched to the reverse piece");
+        // the rest of the same path from a pose before the cusp: still reversing
+        p.set_path(&path[19..]);
+        assert_eq!(p.piece(), (1, 2));
+        let c = p.command([4.95, 0.0, 0.0], 0.0, None);
+        assert!(c.linear < 0.0, "went back to the forward piece: {c:?}");
+        // the rest from the cusp on, and again the very same rest: the reverse piece
+        p.set_path(&path[20..]);
+        assert_eq!(p.piece(), (0, 1));
+        p.set_path(&path[20..]);
+        assert!(p.command([4.9, 0.0, 0.0], -0.2, None).linear < 0.0);
+        // another path: from its start
+        let other: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 1.0, 0.0]).collect();
+        p.set_path(&other);
+        assert_eq!(p.piece(), (0, 1));
+        assert!(p.command([0.0, 1.0, 0.0], 0.0, None).linear > 0.0);
     }
 
     #[test]
