@@ -21,7 +21,8 @@
 #                        fit lose weight; road_weight: road cells count this much more as ground
 #   cost                 costmap: road / off_road base cost, raised snow ramps from raise_start_m to
 #                        lethal at lethal_height_m; snow risen rise_lethal_m since first mapped (and
-#                        half its neighbours by half that) is lethal at once (a drift forming; 0: off);
+#                        half its neighbours by half that) is lethal at once (a drift forming; 0: off, the
+#                        default: odom z is the EKF's and wanders, so in a mission every cell rose);
 #                        costmap_2d inflation (inscribed radius 99, then
 #                        98 exp(-cost_scaling_factor (d - inscribed)) out to inflation_radius_m)
 # explore (explorer_node; explore_lite's scheme):
@@ -72,7 +73,7 @@ mapper:
     off_road: 40
     raise_start_m: 0.15
     lethal_height_m: 0.45
-    rise_lethal_m: 0.2
+    rise_lethal_m: 0.0
     inscribed_radius_m: 0.6
     inflation_radius_m: 1.6
     cost_scaling_factor: 3.0

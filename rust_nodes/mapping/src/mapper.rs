@@ -61,7 +61,11 @@ pub struct CostConfig {
     /// whatever its height above the ground model: a drift forming is on its way to blocking
     /// the UGV (the simulated one is stuck at 0.5 m), and the ground model, fitted over metres,
     /// lifts with a wide drift and hides part of it. The rise counts only where at least half
-    /// of the eight neighbours rose by half of it too (one stray return lifts one cell). 0: off.
+    /// of the eight neighbours rose by half of it too (one stray return lifts one cell). 0: off,
+    /// the default: the elevations are in odom, whose z is the EKF's, and that wanders by tenths
+    /// of a metre over a mission, so in the mission every cell "rose" and no path was left
+    /// (the unit test holds the camera's pose exact). A rise measured against the cell's
+    /// surroundings is the way to make it usable.
     pub rise_lethal_m: f64,
     /// UGV footprint: the inscribed radius (half width plus margin) and the circumscribed one.
     pub inscribed_radius_m: f64,
@@ -77,7 +81,7 @@ impl Default for CostConfig {
             off_road: 40,
             raise_start_m: 0.15,
             lethal_height_m: 0.45,
-            rise_lethal_m: 0.2,
+            rise_lethal_m: 0.0,
             inscribed_radius_m: 0.6,
             inflation_radius_m: 1.6,
             cost_scaling_factor: 3.0,

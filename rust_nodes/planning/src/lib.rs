@@ -441,8 +441,8 @@ impl Planner {
     }
 
     /// The index on the current path where the UGV, moving at `speed` along it, can stop:
-    /// None when it (nearly) stands, moves against the path's direction there, or when a cusp,
-    /// the path's end or a blocked pose comes first (with a metre to spare).
+    /// None when it (nearly) stands, moves against the path's direction there, is not on the
+    /// path at its progress, or when a cusp, the path's end or a blocked pose comes first.
     fn lead_in(&self, map: &Costmap, from: Pose2) -> Option<usize> {
         let c = &self.cfg;
         let v = self.speed;
@@ -472,8 +472,9 @@ impl Planner {
             acc += (p[j + 1][0] - p[j][0]).hypot(p[j + 1][1] - p[j][1]);
             j += 1;
         }
-        let spare = (1.0 / c.step_m.max(0.05)).ceil() as usize;
-        (j + spare < blocked).then_some(j)
+        // the stop itself clear (a drift forming right ahead: the UGV brakes into its edge
+        // either way; from where it stops the new path is one it can follow)
+        (j < blocked).then_some(j)
     }
 
     /// With a goal and no path (the last re-plan failed), try again from `from`.
@@ -568,15 +569,7 @@ mod planner_tests {
         p.track(mid);
         assert!(p.progress > 0);
         // a drift onto the path ahead: re-planned from the UGV's pose, around it
-        let ahead = p.path[p.path.len() * 2 / 3];
-        let mut changed = Vec::new();
-        for k in 0..g.len() {
-            let (x, y) = g.center_of(k);
-            if (x - ahead[0]).hypot(y - ahead[1]) < 1.5 {
-                d[k] = LETHAL;
-                changed.push(k as u32);
-            }
-        }
+        let changed = lethal_disc(&g, &mut d, p.path[p.path.len() * 2 / 3], 1.5);
         let map = Costmap { grid: g, data: &d };
         let o = p.on_map_change(&map, &changed, mid).expect("the path is blocked: re-plan");
         assert_eq!(o.trigger, Trigger::Blocked);
@@ -585,6 +578,19 @@ mod planner_tests {
         assert_eq!(p.replans, 1);
         assert!(p.path_clear(&map));
         assert!((p.path[0][0] - mid[0]).hypot(p.path[0][1] - mid[1]) < 1e-6, "re-planned from the UGV's pose");
+    }
+
+    /// A lethal disc (a drift) of radius r round `at`: the cells changed.
+    fn lethal_disc(g: &GridSpec, d: &mut [i8], at: Pose2, r: f64) -> Vec<u32> {
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            if (x - at[0]).hypot(y - at[1]) < r {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        changed
     }
 
     #[test]
@@ -601,15 +607,7 @@ mod planner_tests {
         }
         let at = p.progress;
         assert!(at > 0);
-        let ahead = old[old.len() * 2 / 3];
-        let mut changed = Vec::new();
-        for k in 0..g.len() {
-            let (x, y) = g.center_of(k);
-            if (x - ahead[0]).hypot(y - ahead[1]) < 1.5 {
-                d[k] = LETHAL;
-                changed.push(k as u32);
-            }
-        }
+        let changed = lethal_disc(&g, &mut d, old[old.len() * 2 / 3], 1.5);
         let map = Costmap { grid: g, data: &d };
         p.speed = 1.5;
         let o = p.on_map_change(&map, &changed, old[at]).expect("blocked: re-plan");
