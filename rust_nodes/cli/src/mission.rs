@@ -144,6 +144,10 @@ fn stop(child: &mut Child, grace: Duration) {
 /// Run one mission and write its report into `o.out`; returns the report.
 pub fn run(o: &MissionOpts) -> Result<Value> {
     std::fs::create_dir_all(&o.out)?;
+    // absolute: the nodes (rosbag record among them) run in ROS_HOME, so a relative bag path
+    // landed in out/ros/out/... and the report found no bag
+    let abs = std::fs::canonicalize(&o.out)?;
+    let o = &MissionOpts { out: abs, ..o.clone() };
     let port = free_port()?;
     let master = format!("http://127.0.0.1:{port}");
     let ros_home = o.out.join("ros");
