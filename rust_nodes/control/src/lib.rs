@@ -81,9 +81,8 @@ pub struct Pursuit {
     segments: Vec<(Vec<Pose2>, bool)>,
     seg: usize,
     idx: usize,
-    /// The path as given, and the index in it of each piece's first pose.
+    /// The path as given.
     path: Vec<Pose2>,
-    starts: Vec<usize>,
 }
 
 /// Split a dense path at its cusps into (poses, forward) pieces.
@@ -121,14 +120,9 @@ impl Pursuit {
         let old_pos = (self.seg, self.idx);
         let k = (path.len() <= self.path.len() && !path.is_empty() && self.path[self.path.len() - path.len()..] == *path)
             .then(|| self.path.len() - path.len());
-        let old_starts = std::mem::take(&mut self.starts);
+        let old_starts = self.piece_starts();
         self.segments = split_at_cusps(path);
         self.path = path.to_vec();
-        let mut at = 0;
-        for (poses, _) in &self.segments {
-            self.starts.push(at);
-            at += poses.len().saturating_sub(1);
-        }
         (self.seg, self.idx) = (0, 0);
         if let Some(k) = k {
             // the old piece that the new path's first piece is the rest of (the later one at a cusp)
@@ -139,6 +133,19 @@ impl Pursuit {
                 self.idx = self.idx.min(self.segments[self.seg].0.len().saturating_sub(1));
             }
         }
+    }
+
+    /// The index in the path of each piece's first pose (pieces share their cusp pose).
+    fn piece_starts(&self) -> Vec<usize> {
+        let mut at = 0;
+        self.segments
+            .iter()
+            .map(|(poses, _)| {
+                let s = at;
+                at += poses.len().saturating_sub(1);
+                s
+            })
+            .collect()
     }
 
     /// The piece being followed and how many there are.
@@ -256,11 +263,9 @@ fn project(p: &Pose2, poses: &[Pose2], i: usize) -> Pose2 {
         return poses[poses.len() - 1];
     }
     let (a, b) = (&poses[i], &poses[i + 1]);
-    let (vx, vy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = vx * vx + vy * vy;
-    let t = if l2 < 1e-12 { 0.0 } else { (((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / l2).clamp(0.0, 1.0) };
+    let t = segment_param(p, a, b);
     let dh = snow_common::frames::wrap_angle(b[2] - a[2]);
-    [a[0] + t * vx, a[1] + t * vy, snow_common::frames::wrap_angle(a[2] + t * dh)]
+    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), snow_common::frames::wrap_angle(a[2] + t * dh)]
 }
 
 /// The piece's curvature from pose `i` over the next `window` metres (yaw change per signed
@@ -280,10 +285,16 @@ fn path_curvature(poses: &[Pose2], i: usize, window: f64, forward: bool) -> f64 
     dyaw / if forward { acc } else { -acc }
 }
 
-fn point_segment(p: &Pose2, a: &Pose2, b: &Pose2) -> f64 {
+/// Where the point of segment a -> b nearest `p` lies along it (0 at a, 1 at b).
+fn segment_param(p: &Pose2, a: &Pose2, b: &Pose2) -> f64 {
     let (vx, vy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = vx * vx + vy * vy;
-    let t = if l2 < 1e-12 { 0.0 } else { (((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / l2).clamp(0.0, 1.0) };
+    if l2 < 1e-12 { 0.0 } else { (((p[0] - a[0]) * vx + (p[1] - a[1]) * vy) / l2).clamp(0.0, 1.0) }
+}
+
+fn point_segment(p: &Pose2, a: &Pose2, b: &Pose2) -> f64 {
+    let t = segment_param(p, a, b);
+    let (vx, vy) = (b[0] - a[0], b[1] - a[1]);
     (p[0] - a[0] - t * vx).hypot(p[1] - a[1] - t * vy)
 }
 

@@ -111,6 +111,11 @@ pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerCo
     (from..path.len()).find(|&i| !map.pose_clear(path[i], cfg))
 }
 
+/// The step from pose a to pose b is driven forwards (along a's heading), not backing up.
+pub fn drives_forward(a: &Pose2, b: &Pose2) -> bool {
+    (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() >= 0.0
+}
+
 /// Length of a polyline of poses (m).
 pub fn path_length(path: &[Pose2]) -> f64 {
     path.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
@@ -351,8 +356,7 @@ pub fn advance(path: &[Pose2], from: usize, ugv: Pose2, speed: f64) -> usize {
     if from < path.len() {
         if let Some(&c) = cusps(&path[from..end]).first() {
             let c = from + c;
-            let (a, b) = (path[c], path[c + 1]);
-            let forward_after = (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() >= 0.0;
+            let forward_after = drives_forward(&path[c], &path[c + 1]);
             let turned_back = speed.abs() > 0.05 && (speed > 0.0) == forward_after;
             if !turned_back {
                 end = c + 1;
@@ -455,10 +459,7 @@ impl Planner {
         if !((q[0] - u[0]).hypot(q[1] - u[1]) < 1.0) {
             return None;
         }
-        let forward_at = |i: usize| {
-            let (a, b) = (p[i], p[i + 1]);
-            (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() >= 0.0
-        };
+        let forward_at = |i: usize| drives_forward(&p[i], &p[i + 1]);
         if forward_at(self.progress) != (v > 0.0) {
             return None;
         }

@@ -484,8 +484,7 @@ pub fn local_band(rest: &[Pose2], pose: Pose2, window_m: f64, cfg: &TebConfig) -
     if rest.len() < 2 {
         return None;
     }
-    let (a, b) = (rest[0], rest[1]);
-    if (b[0] - a[0]) * a[2].cos() + (b[1] - a[1]) * a[2].sin() < 0.0 {
+    if !crate::drives_forward(&rest[0], &rest[1]) {
         return None;
     }
     let cusp = crate::cusps(rest).first().copied().unwrap_or(rest.len() - 1);
