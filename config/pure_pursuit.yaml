@@ -9,6 +9,8 @@
 #   pursuit.curvature_feedforward  0: plain pure pursuit; 1: plus (the path's curvature - the arc from
 #                                  the nearest path point to the same lookahead point): no corner cutting
 #   pursuit.curvature_window       the path's curvature over this much of it (m)
+#   pursuit.guard_cost, guard_distance  collision guard: stop while the path within guard_distance (m)
+#                                  ahead crosses a cell costing guard_cost or more (100: lethal; 0: off)
 #   node.rate_hz, timeout_s        command rate; inputs older than timeout stop the UGV
 #   node.need_link                 also require /link/heartbeat
 pursuit:
@@ -27,6 +29,8 @@ pursuit:
   turning_radius: 1.96
   curvature_feedforward: 1.0
   curvature_window: 0.5
+  guard_cost: 100
+  guard_distance: 2.5
 node:
   odom_frame: odom
   rate_hz: 10.0

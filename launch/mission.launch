@@ -21,6 +21,7 @@
   <arg name="bag" default="$(env HOME)/.ros/snow_mission.bag"/>
   <arg name="record_exclude" default="/rosout(.*)"/>  <!-- regex of topics left out of the bag -->
   <arg name="octomap" default=""/>           <!-- .bt written on shutdown; "" = none -->
+  <arg name="mapper_config" default="$(find snow_nav)/config/mapper.yaml"/>
   <arg name="link_config" default="$(find snow_nav)/config/link.yaml"/>
   <arg name="link_outages" default="[]"/>    <!-- [[start_s, duration_s], ...] in sim time -->
   <arg name="local_planner" default="teb"/>  <!-- teb: pure pursuit follows the TEB's trajectory; global: the global path -->
@@ -46,6 +47,7 @@
     <arg name="respawn" value="true"/>
   </include>
   <include file="$(find snow_nav)/launch/mapper.launch">
+    <arg name="config" value="$(arg mapper_config)"/>
     <arg name="save_path" value="$(arg octomap)"/>
     <arg name="setpoint" value="/explore/setpoint"/>
   </include>
@@ -62,6 +64,9 @@
   <param name="tracker/track/reacquire_speed" value="0.3"/>
   <include file="$(find snow_nav)/launch/planner.launch"/>
   <include file="$(find snow_nav)/launch/teb.launch"/>
+  <!-- the same berth for the TEB's band (config/teb.yaml's 0.7 m from lethal cells is less than
+       the simulated UGV's 0.8 m body): the band is what pure pursuit follows -->
+  <param name="teb/teb/min_obstacle_dist" value="0.9"/>
   <node pkg="snow_nav" type="mission_node" name="mission" output="screen" required="true">
     <rosparam command="load" file="$(find snow_nav)/config/mission.yaml"/>
     <param name="exit_after_done_s" value="$(arg exit_after_done)"/>

@@ -15,7 +15,7 @@ mkdir -p "$LOG_DIR"
 fail=0
 
 echo "== cargo test --release --workspace"
-cargo test --release --workspace 2>&1 | tee "$LOG_DIR/cargo-test.log"
+cargo test --release --workspace --no-fail-fast 2>&1 | tee "$LOG_DIR/cargo-test.log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || fail=1
 c_pass=$(grep -o 'test result: [A-Za-z]*\. [0-9]* passed; [0-9]* failed' "$LOG_DIR/cargo-test.log" | awk '{s+=$4} END {print s+0}')
 c_fail=$(grep -o 'test result: [A-Za-z]*\. [0-9]* passed; [0-9]* failed' "$LOG_DIR/cargo-test.log" | awk '{s+=$6} END {print s+0}')

@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod eval_drive;
 mod eval_ekf;
+mod eval_forming;
 mod eval_map;
 mod eval_seg;
 mod eval_track;
@@ -354,6 +355,41 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// Drifts forming on the road: the UAV hovers above the road before each seeded forming
+    /// drift, the mapper integrates its camera; per road cell under the drift, the delay from the
+    /// true snow reaching the lethal height to the costmap marking it lethal.
+    Forming {
+        #[arg(long, default_value = "1..11")]
+        seeds: String,
+        /// Scenario YAML (as sim_node's ~config); default: config/sim_short_mission.yaml.
+        #[arg(long)]
+        sim_config: Option<PathBuf>,
+        /// The UAV hovers this far before the drift's centre along the road (m).
+        #[arg(long, default_value_t = 8.0)]
+        ahead: f64,
+        /// Road mask: unet (the shipped model), truth (the simulator's) or none.
+        #[arg(long, default_value = "unet")]
+        mask: String,
+        /// ONNX model for --mask unet (default: models/road_unet.onnx).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Camera pose: ekf (the EKF on the simulated IMU/GPS) or truth.
+        #[arg(long, default_value = "ekf")]
+        camera_pose: String,
+        /// Frames integrated per second (the mission's mapper gets about 5).
+        #[arg(long, default_value_t = 5.0)]
+        map_rate: f64,
+        /// Grid updates per second (mapper_node's node.update_rate_hz).
+        #[arg(long, default_value_t = 2.0)]
+        update_rate: f64,
+        /// Mapper parameters (YAML as mapper_node's); default: config/mapper.yaml's values.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Closed-loop drives (slip on): the OMPL Reeds-Shepp planner on a costmap from the ground
     /// truth, pure pursuit on the true UGV pose, start to goal along the road while drifts form
     /// on it (re-planning when they block the path).
@@ -666,6 +702,35 @@ fn main() -> Result<()> {
                 println!("mean: road coverage {:.3}, road IoU {:.3}, drift recall {:.3}, flight {:.0} s; {:.1} ms/frame integration, {:.1} ms grid update",
                     r["road_coverage"].as_f64().unwrap_or(f64::NAN), r["grid_road_iou"].as_f64().unwrap_or(f64::NAN), r["drift_recall"].as_f64().unwrap_or(f64::NAN),
                     r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
+            }
+        }
+        Cmd::Eval(EvalCmd::Forming { seeds: s, sim_config, ahead, mask, model, threads, camera_pose, map_rate, update_rate, config, json }) => {
+            let ekf = match camera_pose.as_str() {
+                "ekf" => true,
+                "truth" => false,
+                other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
+            };
+            let file: snow_map::NodeConfig = match config {
+                Some(p) => snow_common::config::load_yaml(&p)?,
+                None => Default::default(),
+            };
+            let sim_config = sim_config.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/sim_short_mission.yaml"));
+            let scenario: snow_sim::scenario::ScenarioConfig = snow_common::config::load_yaml(&sim_config)?;
+            let model = model.unwrap_or_else(snow_seg::unet::default_model);
+            let opt = eval_forming::FormingEval { scenario, ahead_m: ahead, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, update_rate_hz: update_rate, mapper: file.mapper };
+            let r = eval_forming::eval(&seeds(&s)?, &opt, json)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                println!("drifts forming on the road, {} runs (mask {}, camera pose {}, {} frames/s, {} updates/s, UAV {} m before the drift)", r["n_runs"], mask, camera_pose, map_rate, update_rate, ahead);
+                for run in r["runs"].as_array().unwrap() {
+                    println!("  seed {:>4}: costmap lethal {:.2} s before the snow can trap the UGV; first lethal cell {:.2} s after the truth, cells {:.2} s median / {:.2} s p90 late, height lag {:.2} m, {} of {} cells never lethal",
+                        run["seed"], run["warning_s"].as_f64().unwrap_or(f64::NAN), run["first_delay_s"].as_f64().unwrap_or(f64::NAN), run["delay_median_s"].as_f64().unwrap_or(f64::NAN), run["delay_p90_s"].as_f64().unwrap_or(f64::NAN),
+                        run["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), run["missed_cells"], run["road_cells"]);
+                }
+                println!("all: costmap lethal {:.2} s median / {:.2} s least before the snow can trap the UGV; first lethal cell {:.2} s median / {:.2} s max late; cells {:.2} s median / {:.2} s p90; height lag {:.2} m; never lethal {:.3}",
+                    r["warning_median_s"].as_f64().unwrap_or(f64::NAN), r["warning_min_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_median_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_max_s"].as_f64().unwrap_or(f64::NAN), r["delay_median_s"].as_f64().unwrap_or(f64::NAN),
+                    r["delay_p90_s"].as_f64().unwrap_or(f64::NAN), r["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["missed_fraction"].as_f64().unwrap_or(f64::NAN));
             }
         }
         Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, trace, json }) => {

@@ -37,6 +37,16 @@ pub struct PursuitConfig {
     pub curvature_feedforward: f64,
     /// The path's curvature is its heading change over this much of it (m) from the nearest point.
     pub curvature_window: f64,
+    /// Collision guard: the UGV stops where its path, from where it is to guard_distance (m)
+    /// along it, has a pose on a cell costing guard_cost or more (100: the UGV's centre would be
+    /// over an obstacle or lethal snow; 99 would be the body touching it, as the costmap's
+    /// inscribed radius is the body's, but the TEB's band may pass that close). The planner
+    /// re-plans a blocked path, but the map can change under the UGV faster than that (a drift
+    /// forming ahead) and the local trajectory is not the planner's. 0: off. The
+    /// distance is what stopping from max speed takes (2.5 m/s at 0.8 m/s^2 after 0.3 s is
+    /// 4.7 m; at the 1.5 m/s cruise 2.3 m) plus a margin.
+    pub guard_cost: i8,
+    pub guard_distance: f64,
 }
 
 impl Default for PursuitConfig {
@@ -57,6 +67,8 @@ impl Default for PursuitConfig {
             turning_radius: 1.96,
             curvature_feedforward: 1.0,
             curvature_window: 0.5,
+            guard_cost: 100,
+            guard_distance: 2.5,
         }
     }
 }
@@ -146,6 +158,39 @@ impl Pursuit {
                 s
             })
             .collect()
+    }
+
+    /// Distance along the path (m, from the pose being followed) to its first pose on a cell
+    /// costing `guard_cost` or more, if that is within `guard_distance`; `cost_at` gives the
+    /// costmap at a point (None: outside the map or unknown, which does not block).
+    pub fn blocked_ahead(&self, cost_at: impl Fn(f64, f64) -> Option<i8>) -> Option<f64> {
+        let c = &self.cfg;
+        if c.guard_cost <= 0 || self.segments.is_empty() {
+            return None;
+        }
+        let mut along = 0.0;
+        let mut prev: Option<Pose2> = None;
+        // the poses from the UGV on that are blocked already do not count: it is there, and
+        // the path leads it out (the planner clears the UGV's own footprint the same way)
+        let mut leaving = true;
+        for (si, (poses, _)) in self.segments.iter().enumerate().skip(self.seg) {
+            let from = if si == self.seg { self.idx.min(poses.len().saturating_sub(1)) } else { 0 };
+            for p in &poses[from..] {
+                if let Some(q) = prev {
+                    along += dist(&q, p);
+                }
+                if along > c.guard_distance {
+                    return None;
+                }
+                let blocked = cost_at(p[0], p[1]).is_some_and(|v| v >= c.guard_cost);
+                if blocked && !leaving {
+                    return Some(along);
+                }
+                leaving &= blocked;
+                prev = Some(*p);
+            }
+        }
+        None
     }
 
     /// The piece being followed and how many there are.
@@ -328,6 +373,8 @@ pub enum StopReason {
     StalePath,
     LinkDown,
     TrackLost,
+    /// The path just ahead crosses an obstacle or lethal snow on the costmap (the collision guard).
+    PathBlocked,
 }
 
 impl Watchdog {
@@ -501,6 +548,30 @@ mod tests {
         p.set_path(&other);
         assert_eq!(p.piece(), (0, 1));
         assert!(p.command([0.0, 1.0, 0.0], 0.0, None).linear > 0.0);
+    }
+
+    #[test]
+    fn the_guard_stops_for_an_obstacle_just_ahead_on_the_path() {
+        // a straight path along x; an obstacle (or lethal snow) where `lethal` says
+        let path: Vec<Pose2> = (0..80).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let at = |lethal: (f64, f64)| move |x: f64, _y: f64| Some(if x >= lethal.0 && x < lethal.1 { 100i8 } else { 1 });
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        p.command([0.0, 0.0, 0.0], 1.5, None);
+        let d = p.blocked_ahead(at((2.0, 2.5))).expect("2 m ahead: within the guard's 2.5 m");
+        assert!((d - 2.0).abs() < 0.01, "{d}");
+        assert_eq!(p.blocked_ahead(at((4.0, 5.0))), None, "4 m ahead: the planner's to re-plan");
+        assert_eq!(p.blocked_ahead(|_, _| None), None, "unknown cells do not block");
+        // the UGV on a lethal cell (its own footprint, the snow under it) is led out by the path
+        assert_eq!(p.blocked_ahead(at((-1.0, 0.6))), None);
+        // further along the path the pose followed moves on, and so does the guard's window
+        p.command([3.0, 0.0, 0.0], 1.5, None);
+        assert_eq!(p.blocked_ahead(at((2.0, 2.5))), None, "behind the UGV");
+        assert!(p.blocked_ahead(at((5.0, 5.5))).is_some());
+        let mut off = Pursuit::new(PursuitConfig { guard_cost: 0, ..Default::default() });
+        off.set_path(&path);
+        off.command([0.0, 0.0, 0.0], 1.5, None);
+        assert_eq!(off.blocked_ahead(at((2.0, 2.5))), None, "guard_cost 0: off");
     }
 
     #[test]

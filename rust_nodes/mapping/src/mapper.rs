@@ -57,15 +57,18 @@ pub struct CostConfig {
     pub raise_start_m: f64,
     /// ...rising to lethal at this height (m): the UGV gets stuck at 0.5 m of snow.
     pub lethal_height_m: f64,
-    /// Snow that has risen this much (m) since the cell was first mapped is lethal at once,
-    /// whatever its height above the ground model: a drift forming is on its way to blocking
-    /// the UGV (the simulated one is stuck at 0.5 m), and the ground model, fitted over metres,
-    /// lifts with a wide drift and hides part of it. The rise counts only where at least half
-    /// of the eight neighbours rose by half of it too (one stray return lifts one cell). 0: off,
-    /// the default: the elevations are in odom, whose z is the EKF's, and that wanders by tenths
-    /// of a metre over a mission, so in the mission every cell "rose" and no path was left
-    /// (the unit test holds the camera's pose exact). A rise measured against the cell's
-    /// surroundings is the way to make it usable.
+    /// Snow whose height above the ground model has risen this much (m) since the cell was
+    /// first mapped is lethal at once, whatever its height: a drift forming is on its way to
+    /// blocking the UGV (the simulated one is stuck at 0.5 m, and by the height rule alone the
+    /// costmap says lethal about 0.6 s after the snow can already trap it: `snow_nav eval
+    /// forming`, docs/mapping.md). The rise counts only where at least half of the eight
+    /// neighbours rose by half of it too (one stray return lifts one cell). It is measured
+    /// against the ground model, not the first elevation, because odom z is the EKF's and
+    /// wanders by tenths of a metre over a mission (cells and ground move together). 0: off,
+    /// the default: in a mission (EKF pose, U-Net masks) 0.2 m still marked the edges of the
+    /// first camera footprints (where the first ground fit was extrapolated) and scattered
+    /// single cells lethal (the lowest of many noisy heights is biased low), and the UGV found
+    /// no path; `eval forming` with a hovering UAV does not show those.
     pub rise_lethal_m: f64,
     /// UGV footprint: the inscribed radius (half width plus margin) and the circumscribed one.
     pub inscribed_radius_m: f64,
@@ -183,8 +186,8 @@ pub struct Mapper {
     pub road_log_odds: Vec<f32>,
     /// Stamp (s) of the last hit in the cell (NaN: never).
     pub last_seen: Vec<f32>,
-    /// The lowest the cell's surface elevation has been since it counted as observed (NaN
-    /// before): what a forming drift rises from.
+    /// The lowest the cell's height above the ground model has been since it counted as
+    /// observed (NaN before): what a forming drift rises from.
     pub lowest: Vec<f32>,
     /// Ground model at the cells (NaN where not known yet).
     pub ground: Vec<f32>,
@@ -305,9 +308,6 @@ impl Mapper {
                 self.elevation[i] += a * (z - self.elevation[i]);
             }
             self.hits[i] = n.saturating_add(1);
-            if self.hits[i] >= c.min_hits && !(self.lowest[i] <= self.elevation[i]) {
-                self.lowest[i] = self.elevation[i];
-            }
             if has_mask {
                 let r = &mut self.road_log_odds[i];
                 *r = (*r + if road { lo } else { -lm }).clamp(-clamp, clamp);
@@ -413,6 +413,20 @@ impl Mapper {
         let (ow, oh) = (outer.x1 - outer.x0, outer.y1 - outer.y0);
         let mut sem = vec![semantic::UNEXPLORED; ow * oh];
         let mut base = vec![cost::UNKNOWN; ow * oh];
+        // the ground (and each cell's lowest height above it) first: the rise rule reads the
+        // neighbours' too
+        for iy in fine.y0..fine.y1 {
+            for ix in fine.x0..fine.x1 {
+                let k = iy * fw + ix;
+                let (x, y) = self.grid.center(ix, iy);
+                self.ground[k] = self.ground_at(x, y).map(|v| v as f32).unwrap_or(f32::NAN);
+                if let Some(h) = self.height_above_ground(k) {
+                    if !(self.lowest[k] <= h as f32) {
+                        self.lowest[k] = h as f32;
+                    }
+                }
+            }
+        }
         for oy in 0..oh {
             for ox in 0..ow {
                 let (ix, iy) = (outer.x0 + ox, outer.y0 + oy);
@@ -424,10 +438,8 @@ impl Mapper {
                     base[oy * ow + ox] = self.base_cost_of(k);
                     continue;
                 }
-                let (x, y) = self.grid.center(ix, iy);
-                let gnd = self.ground_at(x, y);
-                self.ground[k] = gnd.map(|v| v as f32).unwrap_or(f32::NAN);
-                let (s, b) = self.classify(k, gnd);
+                let g = self.ground[k];
+                let (s, b) = self.classify(k, g.is_finite().then_some(g as f64));
                 sem[oy * ow + ox] = s;
                 base[oy * ow + ox] = b;
             }
@@ -493,7 +505,7 @@ impl Mapper {
     /// The surface at cell k has risen by at least `by` since it was first mapped, and so has
     /// (by half of it) at least half of its eight neighbours.
     fn rising(&self, k: usize, by: f64) -> bool {
-        let rise = |i: usize| (self.elevation[i] - self.lowest[i]) as f64;
+        let rise = |i: usize| (self.elevation[i] - self.ground[i] - self.lowest[i]) as f64;
         if !(rise(k) >= by) {
             return false;
         }
@@ -707,14 +719,16 @@ mod tests {
         for (a, b) in lump.data.iter_mut().zip(&lumpy.data) {
             *a = a.min(*b);
         }
-        let run = |rise: f64| {
+        // `dz`: the camera's height as the EKF has it drifts by this between the two looks
+        let run = |rise: f64, dz: f64| {
             let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: rise, ..Default::default() }, ..small() }).unwrap();
             for i in 0..3 {
                 m.integrate(&flat, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
             }
             m.update_products();
+            let later = nadir_camera(0.0, 0.0, 25.0 + dz);
             for i in 0..12 {
-                m.integrate(&lump, None, &cam(), &pose, 1.0 + i as f64 * 0.2, &[]).unwrap();
+                m.integrate(&lump, None, &cam(), &later, 1.0 + i as f64 * 0.2, &[]).unwrap();
             }
             m.update_products();
             m
@@ -723,13 +737,20 @@ mod tests {
             let k = m.grid.index(x, y).unwrap();
             (m.semantic[k], m.cost[k])
         };
-        let m = run(0.2);
-        assert_eq!(at(&m, 5.0, 4.0), (semantic::DRIFT, cost::LETHAL), "the forming drift");
-        assert_eq!(at(&m, 5.0 + 1.5, 4.0).1, cost::LETHAL, "its flank, risen 0.2 m");
-        assert!(at(&m, cx, cy).1 < cost::INSCRIBED, "one stray cell is not a drift: {:?}", at(&m, cx, cy));
-        assert!(at(&m, -6.0, 8.0).1 < 50, "flat ground untouched");
+        for dz in [0.0, 0.3, -0.3] {
+            let m = run(0.2, dz);
+            assert_eq!(at(&m, 5.0, 4.0), (semantic::DRIFT, cost::LETHAL), "the forming drift (odom z off by {dz} m)");
+            assert_eq!(at(&m, 5.0 + 1.5, 4.0).1, cost::LETHAL, "its flank, risen 0.2 m (odom z off by {dz} m)");
+            let k = m.grid.index(cx, cy).unwrap();
+            let w = m.grid.width;
+            let rises: Vec<String> = [k - w - 1, k - w, k - w + 1, k - 1, k, k + 1, k + w - 1, k + w, k + w + 1].iter().map(|&i| format!("{:.2}/{:.2}", m.elevation[i] - m.ground[i], m.lowest[i])).collect();
+            assert!(at(&m, cx, cy).1 < cost::INSCRIBED, "one stray cell is not a drift (odom z off by {dz} m): {:?} {rises:?}", at(&m, cx, cy));
+            // the rise is measured against the ground model, so a camera height that wandered
+            // lifts nothing (measured against the first elevation, every cell had risen)
+            assert!(at(&m, -6.0, 8.0).1 < 50, "flat ground untouched (odom z off by {dz} m): {:?}", at(&m, -6.0, 8.0));
+        }
         // without the rule, the same 0.3 m of snow is costly but passable
-        let off = run(0.0);
+        let off = run(0.0, 0.0);
         let (_, c) = at(&off, 5.0, 4.0);
         assert!(c > 40 && c < cost::INSCRIBED, "by height alone: {c}");
     }

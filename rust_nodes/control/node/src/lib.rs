@@ -108,6 +108,11 @@ impl ControllerNode {
             self.done = true;
             return (zero, None);
         }
+        let map = &self.map;
+        let cost_at = |x: f64, y: f64| map.spec.and_then(|g| g.index(x, y)).map(|k| map.cost[k]).filter(|&c| c >= 0);
+        if self.pursuit.blocked_ahead(cost_at).is_some() {
+            return (zero, Some(StopReason::PathBlocked));
+        }
         (Twist { linear: Vector3 { x: c.linear, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: c.angular } }, None)
     }
 }
@@ -166,6 +171,35 @@ mod tests {
         }
         assert_eq!(last.linear.x, 0.0);
         assert!(n.done);
+    }
+
+    #[test]
+    fn stops_for_lethal_cells_on_the_path_just_ahead_and_goes_on_when_they_clear() {
+        use snow_common::GridSpec;
+        use snow_msgs::grid::occupancy_grid;
+        let mut n = ControllerNode::new(PursuitParams::default());
+        let poses: Vec<[f64; 3]> = (0..80).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let h = Header { frame_id: "odom".into(), ..Default::default() };
+        n.on_odometry(&odom(0.0, 0.0), 0.0).unwrap();
+        n.on_path(&path_msg(&poses, h.clone()), 0.0).unwrap();
+        let g = GridSpec::square(10.0, 0.25);
+        let mut cost = vec![1i8; g.len()];
+        // snow gone lethal across the path 2 m ahead (the costmap updates before the planner re-plans)
+        for k in 0..g.len() {
+            let (x, _) = g.center_of(k);
+            if (2.0..2.5).contains(&x) {
+                cost[k] = 100;
+            }
+        }
+        n.on_costmap(&occupancy_grid(&g, &cost, h.clone())).unwrap();
+        assert_eq!(n.step(0.1), (Twist::default(), Some(StopReason::PathBlocked)));
+        // cleared (an update of those cells): drives again
+        let cells: Vec<u32> = (0..g.len()).filter(|&k| cost[k] == 100).map(|k| k as u32).collect();
+        let u = MapUpdate { header: h.clone(), revision: 1, width: g.width as u32, height: g.height as u32, semantic: vec![0; cells.len()], cost: vec![1; cells.len()], cells };
+        n.on_update(&u).unwrap();
+        let (t, r) = n.step(0.2);
+        assert_eq!(r, None);
+        assert!(t.linear.x > 0.0);
     }
 
     #[test]
