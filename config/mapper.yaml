@@ -20,9 +20,9 @@
 #                        cells over a +-window_m window; above_m / above_weight: cells higher than the
 #                        fit lose weight; road_weight: road cells count this much more as ground
 #   cost                 costmap: road / off_road base cost, raised snow ramps from raise_start_m to
-#                        lethal at lethal_height_m; snow risen rise_lethal_m since first mapped (and
-#                        half its neighbours by half that) is lethal at once (a drift forming; 0: off, the
-#                        default: odom z is the EKF's and wanders, so in a mission every cell rose);
+#                        lethal at lethal_height_m; snow risen rise_lethal_m above its reference height
+#                        over the ground (and half its neighbours by half that) is lethal at once (a
+#                        drift forming; 0: off, the default: see CostConfig::rise_lethal_m);
 #                        costmap_2d inflation (inscribed radius 99, then
 #                        98 exp(-cost_scaling_factor (d - inscribed)) out to inflation_radius_m)
 # explore (explorer_node; explore_lite's scheme):

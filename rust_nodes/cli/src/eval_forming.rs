@@ -36,7 +36,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         bail!("--map-rate and --update-rate must be > 0");
     }
     let mut runs = Vec::new();
-    let (mut all_delay, mut all_first, mut all_lag, mut all_warn) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut all_delay, mut all_first, mut all_lag, mut all_warn, mut all_end) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let pb = crate::progress(seeds.len() as u64, "forming drifts", quiet);
     for &seed in seeds {
         let mut sim = Sim::new(seed, opt.scenario.clone()).map_err(anyhow::Error::msg)?;
@@ -128,6 +128,15 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                 }
             }
         }
+        // at the end (formed): how much shallower the map has the snow than it is
+        let end_lags: Vec<f64> = cells
+            .iter()
+            .filter_map(|&k| {
+                let (x, y) = m.grid.center_of(k);
+                m.height_above_ground(k).map(|h| d.full_height * d.shape(x, y) - h)
+            })
+            .collect();
+        let mut el = end_lags.clone();
         let delays: Vec<f64> = t_map.iter().zip(&t_true).filter_map(|(m, t)| m.map(|m| m - t)).collect();
         let missed = t_map.iter().filter(|m| m.is_none()).count();
         let first_true = t_true.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -161,7 +170,9 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
             "first_lethal_true_s": first_true, "first_lethal_map_s": first_map.is_finite().then_some(first_map), "first_delay_s": first.is_finite().then_some(first),
             "first_stuck_true_s": first_stuck, "warning_s": warning.is_finite().then_some(warning),
             "delay_median_s": median(&mut dm), "delay_p90_s": p90(&mut dm), "height_lag_median_m": median(&mut lm),
+            "formed_lag_median_m": median(&mut el),
         }));
+        all_end.extend(&end_lags);
         pb.inc(1);
     }
     pb.finish_and_clear();
@@ -173,7 +184,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         "first_delay_median_s": median(&mut all_first.clone()),
         "warning_median_s": median(&mut all_warn.clone()), "warning_min_s": all_warn.iter().cloned().fold(f64::NAN, f64::min), "first_delay_max_s": all_first.iter().cloned().fold(f64::NAN, f64::max),
         "delay_median_s": median(&mut all_delay.clone()), "delay_p90_s": p90(&mut all_delay.clone()),
-        "height_lag_median_m": median(&mut all_lag.clone()), "missed_fraction": if cells > 0 { missed as f64 / cells as f64 } else { f64::NAN },
+        "height_lag_median_m": median(&mut all_lag.clone()), "formed_lag_median_m": median(&mut all_end.clone()), "missed_fraction": if cells > 0 { missed as f64 / cells as f64 } else { f64::NAN },
         "runs": runs,
     }))
 }

@@ -728,9 +728,9 @@ fn main() -> Result<()> {
                         run["seed"], run["warning_s"].as_f64().unwrap_or(f64::NAN), run["first_delay_s"].as_f64().unwrap_or(f64::NAN), run["delay_median_s"].as_f64().unwrap_or(f64::NAN), run["delay_p90_s"].as_f64().unwrap_or(f64::NAN),
                         run["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), run["missed_cells"], run["road_cells"]);
                 }
-                println!("all: costmap lethal {:.2} s median / {:.2} s least before the snow can trap the UGV; first lethal cell {:.2} s median / {:.2} s max late; cells {:.2} s median / {:.2} s p90; height lag {:.2} m; never lethal {:.3}",
+                println!("all: costmap lethal {:.2} s median / {:.2} s least before the snow can trap the UGV; first lethal cell {:.2} s median / {:.2} s max late; cells {:.2} s median / {:.2} s p90; height lag {:.2} m (formed: {:.2} m); never lethal {:.3}",
                     r["warning_median_s"].as_f64().unwrap_or(f64::NAN), r["warning_min_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_median_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_max_s"].as_f64().unwrap_or(f64::NAN), r["delay_median_s"].as_f64().unwrap_or(f64::NAN),
-                    r["delay_p90_s"].as_f64().unwrap_or(f64::NAN), r["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["missed_fraction"].as_f64().unwrap_or(f64::NAN));
+                    r["delay_p90_s"].as_f64().unwrap_or(f64::NAN), r["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["formed_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["missed_fraction"].as_f64().unwrap_or(f64::NAN));
             }
         }
         Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, trace, json }) => {

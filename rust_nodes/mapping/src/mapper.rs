@@ -57,18 +57,20 @@ pub struct CostConfig {
     pub raise_start_m: f64,
     /// ...rising to lethal at this height (m): the UGV gets stuck at 0.5 m of snow.
     pub lethal_height_m: f64,
-    /// Snow whose height above the ground model has risen this much (m) since the cell was
-    /// first mapped is lethal at once, whatever its height: a drift forming is on its way to
+    /// Snow whose height above the ground model has risen this much (m) over the cell's
+    /// reference is lethal at once, whatever its height: a drift forming is on its way to
     /// blocking the UGV (the simulated one is stuck at 0.5 m, and by the height rule alone the
     /// costmap says lethal about 0.6 s after the snow can already trap it: `snow_nav eval
     /// forming`, docs/mapping.md). The rise counts only where at least half of the eight
-    /// neighbours rose by half of it too (one stray return lifts one cell). It is measured
-    /// against the ground model, not the first elevation, because odom z is the EKF's and
-    /// wanders by tenths of a metre over a mission (cells and ground move together). 0: off,
-    /// the default: in a mission (EKF pose, U-Net masks) 0.2 m still marked the edges of the
-    /// first camera footprints (where the first ground fit was extrapolated) and scattered
-    /// single cells lethal (the lowest of many noisy heights is biased low), and the UGV found
-    /// no path; `eval forming` with a hovering UAV does not show those.
+    /// neighbours rose by half of it too (one stray return lifts one cell). The reference is
+    /// the mean of the cell's first four heights above the ground (grid updates) taken once
+    /// the ground fit's window around it is 60 % filled, then follows slowly (2 % an update)
+    /// while the cell is not rising. Measured against the ground model, not the elevation,
+    /// because odom z is the EKF's and wanders by tenths of a metre over a mission (cells and
+    /// ground move together). 0: off, the default: in the short mission an earlier reference
+    /// (the lowest height above ground seen, taken at once) marked the edges of the first
+    /// camera footprints (where the first ground fit was extrapolated) and scattered cells
+    /// lethal, and the UGV found no path (docs/mapping.md).
     pub rise_lethal_m: f64,
     /// UGV footprint: the inscribed radius (half width plus margin) and the circumscribed one.
     pub inscribed_radius_m: f64,
@@ -168,6 +170,13 @@ pub struct FrameStats {
 /// A disc (x, y, radius) in odom whose returns are left out (the UGV, from its track).
 pub type Exclusion = (f64, f64, f64);
 
+/// The rise rule (`CostConfig::rise_lethal_m`): grid updates averaged into a cell's reference
+/// height, the least filled fraction of the ground fit's window for a reference to be taken,
+/// and how fast the reference follows (per update) while the cell is not rising.
+const RISE_SAMPLES: u8 = 4;
+const RISE_SUPPORT: f32 = 0.6;
+const RISE_FOLLOW: f32 = 0.02;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct Rect {
     x0: usize,
@@ -186,9 +195,10 @@ pub struct Mapper {
     pub road_log_odds: Vec<f32>,
     /// Stamp (s) of the last hit in the cell (NaN: never).
     pub last_seen: Vec<f32>,
-    /// The lowest the cell's height above the ground model has been since it counted as
-    /// observed (NaN before): what a forming drift rises from.
-    pub lowest: Vec<f32>,
+    /// The rise rule's reference: the cell's usual height above the ground model (what a
+    /// forming drift rises from), from `rise_n` grid updates (RISE_SAMPLES: settled).
+    pub rise_ref: Vec<f32>,
+    pub rise_n: Vec<u8>,
     /// Ground model at the cells (NaN where not known yet).
     pub ground: Vec<f32>,
     pub semantic: Vec<i8>,
@@ -219,7 +229,8 @@ impl Mapper {
             hits: vec![0; n],
             road_log_odds: vec![0.0; n],
             last_seen: vec![f32::NAN; n],
-            lowest: vec![f32::NAN; n],
+            rise_ref: vec![f32::NAN; n],
+            rise_n: vec![0; n],
             ground: vec![f32::NAN; n],
             semantic: vec![semantic::UNEXPLORED; n],
             cost: vec![cost::UNKNOWN; n],
@@ -413,17 +424,45 @@ impl Mapper {
         let (ow, oh) = (outer.x1 - outer.x0, outer.y1 - outer.y0);
         let mut sem = vec![semantic::UNEXPLORED; ow * oh];
         let mut base = vec![cost::UNKNOWN; ow * oh];
-        // the ground (and each cell's lowest height above it) first: the rise rule reads the
+        // the rise rule's support: the fraction of the ground fit's window (coarse cells) that
+        // holds data, by a summed-area table over the data rectangle
+        let by = c.cost.rise_lethal_m as f32;
+        let support = (by > 0.0).then(|| {
+            let mut sat = vec![0u32; (dw + 1) * (dh + 1)];
+            for y in 0..dh {
+                for x in 0..dw {
+                    sat[(y + 1) * (dw + 1) + x + 1] = (w0[y * dw + x] > 0.0) as u32 + sat[y * (dw + 1) + x + 1] + sat[(y + 1) * (dw + 1) + x] - sat[y * (dw + 1) + x];
+                }
+            }
+            move |gx: usize, gy: usize| {
+                let (x, y) = (gx - data.x0, gy - data.y0);
+                let (x0, y0, x1, y1) = (x.saturating_sub(r), y.saturating_sub(r), (x + r + 1).min(dw), (y + r + 1).min(dh));
+                let n = sat[y1 * (dw + 1) + x1] + sat[y0 * (dw + 1) + x0] - sat[y0 * (dw + 1) + x1] - sat[y1 * (dw + 1) + x0];
+                n as f32 / ((2 * r + 1) * (2 * r + 1)) as f32
+            }
+        });
+        // the ground (and the rise rule's reference heights) first: the rise rule reads the
         // neighbours' too
         for iy in fine.y0..fine.y1 {
             for ix in fine.x0..fine.x1 {
                 let k = iy * fw + ix;
                 let (x, y) = self.grid.center(ix, iy);
                 self.ground[k] = self.ground_at(x, y).map(|v| v as f32).unwrap_or(f32::NAN);
-                if let Some(h) = self.height_above_ground(k) {
-                    if !(self.lowest[k] <= h as f32) {
-                        self.lowest[k] = h as f32;
-                    }
+                let (Some(sup), Some(h)) = (support.as_ref(), self.height_above_ground(k)) else { continue };
+                // the reference: the mean of the first RISE_SAMPLES heights once the ground
+                // under the cell is fitted on a well-filled window (at the edge of what has
+                // been seen the fit is extrapolated), then following slowly while not rising
+                if sup(ix / fpc, iy / fpc) < RISE_SUPPORT {
+                    continue;
+                }
+                let h = h as f32;
+                let n = self.rise_n[k];
+                if n < RISE_SAMPLES {
+                    let r0 = if n == 0 { 0.0 } else { self.rise_ref[k] };
+                    self.rise_ref[k] = (r0 * n as f32 + h) / (n as f32 + 1.0);
+                    self.rise_n[k] = n + 1;
+                } else if h - self.rise_ref[k] < 0.5 * by {
+                    self.rise_ref[k] += RISE_FOLLOW * (h - self.rise_ref[k]);
                 }
             }
         }
@@ -505,7 +544,7 @@ impl Mapper {
     /// The surface at cell k has risen by at least `by` since it was first mapped, and so has
     /// (by half of it) at least half of its eight neighbours.
     fn rising(&self, k: usize, by: f64) -> bool {
-        let rise = |i: usize| (self.elevation[i] - self.ground[i] - self.lowest[i]) as f64;
+        let rise = |i: usize| if self.rise_n[i] >= RISE_SAMPLES { (self.elevation[i] - self.ground[i] - self.rise_ref[i]) as f64 } else { f64::NAN };
         if !(rise(k) >= by) {
             return false;
         }
@@ -722,10 +761,11 @@ mod tests {
         // `dz`: the camera's height as the EKF has it drifts by this between the two looks
         let run = |rise: f64, dz: f64| {
             let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: rise, ..Default::default() }, ..small() }).unwrap();
-            for i in 0..3 {
+            // the reference heights settle over a few grid updates
+            for i in 0..5 {
                 m.integrate(&flat, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
+                m.update_products();
             }
-            m.update_products();
             let later = nadir_camera(0.0, 0.0, 25.0 + dz);
             for i in 0..12 {
                 m.integrate(&lump, None, &cam(), &later, 1.0 + i as f64 * 0.2, &[]).unwrap();
@@ -743,7 +783,7 @@ mod tests {
             assert_eq!(at(&m, 5.0 + 1.5, 4.0).1, cost::LETHAL, "its flank, risen 0.2 m (odom z off by {dz} m)");
             let k = m.grid.index(cx, cy).unwrap();
             let w = m.grid.width;
-            let rises: Vec<String> = [k - w - 1, k - w, k - w + 1, k - 1, k, k + 1, k + w - 1, k + w, k + w + 1].iter().map(|&i| format!("{:.2}/{:.2}", m.elevation[i] - m.ground[i], m.lowest[i])).collect();
+            let rises: Vec<String> = [k - w - 1, k - w, k - w + 1, k - 1, k, k + 1, k + w - 1, k + w, k + w + 1].iter().map(|&i| format!("{:.2}/{:.2}", m.elevation[i] - m.ground[i], m.rise_ref[i])).collect();
             assert!(at(&m, cx, cy).1 < cost::INSCRIBED, "one stray cell is not a drift (odom z off by {dz} m): {:?} {rises:?}", at(&m, cx, cy));
             // the rise is measured against the ground model, so a camera height that wandered
             // lifts nothing (measured against the first elevation, every cell had risen)
@@ -753,6 +793,42 @@ mod tests {
         let off = run(0.0, 0.0);
         let (_, c) = at(&off, 5.0, 4.0);
         assert!(c > 40 && c < cost::INSCRIBED, "by height alone: {c}");
+    }
+
+    #[test]
+    fn the_rise_rule_leaves_noisy_flat_ground_alone() {
+        // 60 frames of flat ground, each with its own error as a pose error gives (an offset and a
+        // tilt, 5 cm each at the image's edges) and 2 cm per pixel, the grids updated every other
+        // one: no cell may rise 0.2 m (the offset and the tilt move the cells and the fitted
+        // ground together; the rest is averaged in the cell and its reference)
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let flat = synthetic_depth(&cam(), 25.0, None, &pose);
+        let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: 0.2, ..Default::default() }, ..small() }).unwrap();
+        let mut seed = 12345u64;
+        let mut noise = || {
+            // a sum of four uniforms, scaled to about 5 cm standard deviation
+            (0..4).map(|_| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (seed >> 33) as f32 / (1u64 << 31) as f32 - 0.5
+            }).sum::<f32>() * 0.087
+        };
+        let mut lethal_max = 0;
+        for i in 0..60 {
+            let mut d = flat.clone();
+            let (a0, ax, ay) = (noise(), noise(), noise());
+            let (dw, w, h) = (d.width as usize, d.width as f32, d.height as f32);
+            for (j, v) in d.data.iter_mut().enumerate() {
+                let (u, vv) = ((j % dw) as f32 / w - 0.5, (j / dw) as f32 / h - 0.5);
+                *v += a0 + 2.0 * (ax * u + ay * vv) + 0.4 * noise();
+            }
+            m.integrate(&d, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
+            if i % 2 == 1 {
+                m.update_products();
+                lethal_max = lethal_max.max(m.cost.iter().filter(|&&c| c == cost::LETHAL).count());
+            }
+        }
+        assert!(m.rise_n.iter().filter(|&&n| n >= RISE_SAMPLES).count() > 5000, "references settled");
+        assert_eq!(lethal_max, 0, "no lethal cell on flat ground");
     }
 
     fn m_cell_centre(x: f64, y: f64) -> (f64, f64) {

@@ -8,7 +8,8 @@
 //!    the UAV flies `escort_ahead_m` ahead of the UGV along the global path, so that the camera
 //!    sees the UGV and the road it is about to drive (the mapper re-routes on what it sees). If
 //!    the track is lost the UAV goes back over the UGV's last position.
-//! 4. `Done`: the UGV is within `goal_tolerance_m` of the goal; the UAV holds above it.
+//! 4. `Done`: the tracked UGV has stayed within `goal_tolerance_m` of the goal for
+//!    `goal_settle_s`; the UAV holds above it.
 //!
 //! Everything is in odom; times are ROS time in seconds. Nothing here reads ground truth.
 use serde::{Deserialize, Serialize};
@@ -34,8 +35,11 @@ pub struct BehaviourConfig {
     pub track_timeout_s: f64,
     /// Re-send the goal this often until the planner answers with a path (s).
     pub goal_retry_s: f64,
-    /// The mission is done when the UGV is this close to the goal (m).
+    /// The mission is done when the tracked UGV has been this close to the goal (m) for
+    /// goal_settle_s (s) on end, tracked all along (one tracked pose near the goal, a jump of the
+    /// track, is not the UGV there: it once ended a mission with the UGV 3.5 m away).
     pub goal_tolerance_m: f64,
+    pub goal_settle_s: f64,
 }
 
 impl Default for BehaviourConfig {
@@ -51,6 +55,7 @@ impl Default for BehaviourConfig {
             track_timeout_s: 1.5,
             goal_retry_s: 5.0,
             goal_tolerance_m: 1.0,
+            goal_settle_s: 2.0,
         }
     }
 }
@@ -102,11 +107,13 @@ pub struct Behaviour {
     goal_sent: Option<f64>,
     /// Fraction of the goal's surroundings mapped (from the semantic grid).
     pub goal_seen: f64,
+    /// Since when every tracked pose of the UGV has been within the goal tolerance.
+    at_goal_since: Option<f64>,
 }
 
 impl Behaviour {
     pub fn new(cfg: BehaviourConfig) -> Behaviour {
-        Behaviour { cfg, phase: Phase::Explore, since: None, uav: None, start_z: None, ugv: None, path: Vec::new(), path_answered: false, goal_sent: None, goal_seen: 0.0 }
+        Behaviour { cfg, phase: Phase::Explore, since: None, uav: None, start_z: None, ugv: None, path: Vec::new(), path_answered: false, goal_sent: None, goal_seen: 0.0, at_goal_since: None }
     }
 
     pub fn on_uav(&mut self, p: [f64; 3]) {
@@ -117,6 +124,11 @@ impl Behaviour {
     /// The UGV's pose from the tracker, received at `t`.
     pub fn on_ugv(&mut self, pose: [f64; 3], t: f64) {
         self.ugv = Some((pose, t));
+        if (pose[0] - self.cfg.goal[0]).hypot(pose[1] - self.cfg.goal[1]) < self.cfg.goal_tolerance_m {
+            self.at_goal_since.get_or_insert(t);
+        } else {
+            self.at_goal_since = None;
+        }
     }
 
     pub fn on_path(&mut self, path: Vec<[f64; 3]>) {
@@ -189,10 +201,10 @@ impl Behaviour {
                 }
             }
             Phase::Escort => {
-                if let Some((g, _)) = self.ugv {
-                    if (g[0] - self.cfg.goal[0]).hypot(g[1] - self.cfg.goal[1]) < self.cfg.goal_tolerance_m {
-                        self.enter(Phase::Done, t, &mut a);
-                    }
+                if !self.tracked(t) {
+                    self.at_goal_since = None;
+                } else if self.at_goal_since.is_some_and(|s| t - s >= self.cfg.goal_settle_s) {
+                    self.enter(Phase::Done, t, &mut a);
                 }
             }
             Phase::Done => {}
@@ -288,9 +300,19 @@ mod tests {
         // the track is lost: back over the UGV's last position
         let sp = b.step(42.0).setpoint.unwrap();
         assert!((sp[0] - 10.0).abs() < 1e-9);
+        // at the goal: done once it has stayed there, tracked, for goal_settle_s (2 s)
         b.on_ugv([49.5, 0.2, 0.0], 90.0);
-        assert_eq!(b.step(90.0).entered, Some(Phase::Done));
-        assert_eq!(b.step(91.0).setpoint, Some([50.0, 0.0, 25.0, 0.0]));
+        assert_eq!(b.step(90.0).entered, None);
+        b.on_ugv([49.6, 0.2, 0.0], 91.0);
+        assert_eq!(b.step(91.0).entered, None);
+        // a tracked pose off the goal in between starts the wait again
+        b.on_ugv([45.0, 0.0, 0.0], 91.5);
+        assert_eq!(b.step(91.5).entered, None);
+        b.on_ugv([49.6, 0.2, 0.0], 92.0);
+        assert_eq!(b.step(93.5).entered, None, "1.5 s since it came back");
+        b.on_ugv([49.6, 0.2, 0.0], 94.0);
+        assert_eq!(b.step(94.0).entered, Some(Phase::Done));
+        assert_eq!(b.step(95.0).setpoint, Some([50.0, 0.0, 25.0, 0.0]));
     }
 
     #[test]
