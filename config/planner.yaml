@@ -15,6 +15,7 @@
 #   planner.reverse_factor, cusp_penalty_m       reversing costs more; each cusp as metres of road
 #   planner.replan_brake_mps2, replan_latency_s  a re-plan while moving starts where the UGV can
 #                              stop on its path (braking at this after the latency); 0: from its pose
+#   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
 #   node.odom_frame            frame of costmap, odometry, goals and path
 planner:
   turning_radius_m: 3.0
@@ -38,5 +39,6 @@ planner:
   cusp_penalty_m: 10.0
   replan_brake_mps2: 0.8
   replan_latency_s: 0.3
+  offpath_replan_m: 2.0
 node:
   odom_frame: odom

@@ -127,6 +127,24 @@ fn last_phase(log: &Path) -> Option<String> {
     last
 }
 
+/// A terminal line without its colour escapes (ESC [ ... m).
+fn strip_ansi(l: &str) -> String {
+    let mut out = String::new();
+    let mut it = l.chars().peekable();
+    while let Some(c) = it.next() {
+        if c == '\u{1b}' && it.peek() == Some(&'[') {
+            for d in it.by_ref() {
+                if d.is_ascii_alphabetic() {
+                    break;
+                }
+            }
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 fn stop(child: &mut Child, grace: Duration) {
     let pid = child.id() as i32;
     let _ = Command::new("kill").args(["-INT", &pid.to_string()]).status();
@@ -242,7 +260,12 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         let _ = std::fs::rename(&active, &bag);
     }
     if !bag.exists() {
-        bail!("no bag was recorded (see {})", o.out.join("roslaunch.log").display());
+        // what roslaunch said last (a launch that never started: the README's set-up and
+        // env.sh not sourced, a bad --arg)
+        let err = std::fs::read_to_string(o.out.join("roslaunch.err")).unwrap_or_default();
+        let said: Vec<String> = err.lines().map(strip_ansi).filter(|l| !l.trim().is_empty()).collect();
+        let tail = said[said.len().saturating_sub(2)..].join(" / ");
+        bail!("no bag was recorded (see {}){}", o.out.join("roslaunch.log").display(), if tail.is_empty() { String::new() } else { format!(": roslaunch said: {tail}") });
     }
     let cpu_s = cpu.cpu_s();
     let mut r = analyse(&bag, &o.out, o.seed)?;
@@ -672,7 +695,8 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
             Err(e) => json!({"seed": s, "success": false, "error": format!("{e:#}")}),
         };
         if !quiet {
-            eprintln!("[batch] seed {s}: {}", if r["success"].as_bool() == Some(true) { "success" } else { "FAILED" });
+            let why = r["error"].as_str().map(|e| format!(": {e}")).unwrap_or_default();
+            eprintln!("[batch] seed {s}: {}{why}", if r["success"].as_bool() == Some(true) { "success" } else { "FAILED" });
         }
         runs.push(r);
     }
@@ -729,4 +753,13 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
     std::fs::write(base.out.join("batch.md"), md)?;
     let _ = std::io::stderr().flush();
     Ok(r)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn roslaunch_errors_lose_their_colours() {
+        assert_eq!(super::strip_ansi("\u{1b}[31mRLException: [mission.launch] is neither a launch file\u{1b}[0m"), "RLException: [mission.launch] is neither a launch file");
+        assert_eq!(super::strip_ansi("plain"), "plain");
+    }
 }

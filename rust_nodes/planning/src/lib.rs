@@ -55,6 +55,10 @@ pub struct PlannerConfig {
     /// the first blocked pose, a cusp or a change of direction; 0 brake: from the UGV's pose.
     pub replan_brake_mps2: f64,
     pub replan_latency_s: f64,
+    /// The tracked UGV this far (m) from its path where its progress is: re-plan from it (the
+    /// path no longer tells where it is going: it was driven off it, or the path changed under
+    /// it). 0: off.
+    pub offpath_replan_m: f64,
 }
 
 impl Default for PlannerConfig {
@@ -79,6 +83,7 @@ impl Default for PlannerConfig {
             cusp_penalty_m: 10.0,
             replan_brake_mps2: 0.8,
             replan_latency_s: 0.3,
+            offpath_replan_m: 2.0,
         }
     }
 }
@@ -373,6 +378,8 @@ pub enum Trigger {
     NewGoal,
     /// The map changed on or near the path and the path is no longer clear.
     Blocked,
+    /// The UGV is off its path (`offpath_replan_m`).
+    OffPath,
 }
 
 /// The planner's state between messages: the goal, the current path, how far along the UGV is,
@@ -476,6 +483,19 @@ impl Planner {
         // the stop itself clear (a drift forming right ahead: the UGV brakes into its edge
         // either way; from where it stops the new path is one it can follow)
         (j < blocked).then_some(j)
+    }
+
+    /// How far the UGV (as last tracked) is from its path where its progress is; None without
+    /// a goal or a path.
+    pub fn off_path(&self) -> Option<f64> {
+        let q = self.path.get(self.progress).filter(|_| self.goal.is_some())?;
+        Some((q[0] - self.ugv[0]).hypot(q[1] - self.ugv[1]))
+    }
+
+    /// Re-plan from the UGV's pose if it is off its path by more than `offpath_replan_m`.
+    pub fn replan_if_off_path(&mut self, map: &Costmap) -> Option<PlanOutcome> {
+        let m = self.cfg.offpath_replan_m;
+        (m > 0.0 && self.off_path().is_some_and(|d| d > m)).then(|| self.replan(map, self.ugv, Trigger::OffPath))
     }
 
     /// With a goal and no path (the last re-plan failed), try again from `from`.

@@ -36,11 +36,13 @@ pub struct PlannerNode {
     pub map: GridMirror,
     pub ugv: Option<Pose2>,
     pub stamp: rosrust::Time,
+    /// When the last re-plan for the UGV being off its path was (odometry stamp, s).
+    offpath_at: Option<f64>,
 }
 
 impl PlannerNode {
     pub fn new(params: PlannerParams) -> PlannerNode {
-        PlannerNode { planner: Planner::new(params.planner.clone()), params, map: GridMirror::default(), ugv: None, stamp: rosrust::Time::default() }
+        PlannerNode { planner: Planner::new(params.planner.clone()), params, map: GridMirror::default(), ugv: None, stamp: rosrust::Time::default(), offpath_at: None }
     }
 
     pub fn on_costmap(&mut self, g: &OccupancyGrid) -> Result<(), String> {
@@ -50,7 +52,9 @@ impl PlannerNode {
         self.map.full(g, false)
     }
 
-    pub fn on_odometry(&mut self, o: &Odometry) -> Result<(), String> {
+    /// The UGV's tracked pose: its progress along the path; when it is off the path by more
+    /// than planner.offpath_replan_m, a re-plan from it (at most one a second).
+    pub fn on_odometry(&mut self, o: &Odometry) -> Result<Option<PlanOutcome>, String> {
         let p = &o.pose.pose.position;
         let yaw = yaw_of(&o.pose.pose.orientation);
         match yaw {
@@ -60,7 +64,16 @@ impl PlannerNode {
                 let v = o.twist.twist.linear.x;
                 self.planner.speed = if v.is_finite() { v } else { 0.0 };
                 self.planner.track([p.x, p.y, yaw]);
-                Ok(())
+                let t = o.header.stamp.seconds();
+                let Some(grid) = self.map.spec else { return Ok(None) };
+                if self.offpath_at.is_some_and(|a| (t - a).abs() < 1.0) {
+                    return Ok(None);
+                }
+                let out = self.planner.replan_if_off_path(&Costmap { grid, data: &self.map.cost });
+                if out.is_some() {
+                    self.offpath_at = Some(t);
+                }
+                Ok(out)
             }
             Some(_) if o.header.frame_id != self.params.node.odom_frame => Err(format!("UGV odometry in '{}': ignored", o.header.frame_id)),
             _ => Err("UGV odometry is not finite: ignored".into()),
@@ -189,6 +202,18 @@ mod tests {
         assert!(matches!(n.retry().unwrap().result, Ok(ref r) if r.exact), "the way is open again");
         assert!(!n.path().poses.is_empty());
         assert!(n.retry().is_none(), "a path: nothing to retry");
+        // the UGV tracked 3 m beside its path (driven off it): a re-plan from where it is, once
+        // a second at most; on the path, none
+        o.pose.pose = pose(1.0, 0.3);
+        assert!(n.on_odometry(&o).unwrap().is_none(), "on its path");
+        o.pose.pose = pose(1.0, 3.0);
+        o.header.stamp = rosrust::Time::from_nanos(2_000_000_000);
+        let out = n.on_odometry(&o).unwrap().expect("off its path: re-plan");
+        assert_eq!(out.trigger, snow_plan::Trigger::OffPath);
+        assert!(out.result.unwrap().exact);
+        let first = n.planner.path[0];
+        assert!((first[0] - 1.0).hypot(first[1] - 3.0) < 0.5, "from the UGV: {first:?}");
+        assert!(n.planner.off_path().unwrap() < 0.5);
         // bad input
         let mut bad = goal.clone();
         bad.pose.position.x = f64::NAN;

@@ -57,10 +57,26 @@ fn main() {
         }
     })
     .unwrap();
-    let n3 = node.clone();
+    let (n3, p3) = (node.clone(), path_pub.clone());
     let _o = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
-        if let Err(e) = n3.lock().unwrap().on_odometry(&m) {
-            ros_warn_throttle!(5.0, "planner: {e}");
+        let mut n = n3.lock().unwrap();
+        let off = n.planner.off_path().unwrap_or(0.0);
+        match n.on_odometry(&m) {
+            Ok(Some(out)) => {
+                let _ = p3.send(n.path());
+                match out.result {
+                    Ok(r) if r.exact => {
+                        ros_info!("planner: the UGV is {off:.1} m off its path: new path {:.1} m from it ({:.0} ms)", r.length_m, r.solve_ms);
+                    }
+                    _ => {
+                        ros_warn!("planner: the UGV is {off:.1} m off its path and no new path was found; retrying every second");
+                    }
+                }
+            }
+            Ok(None) => {}
+            Err(e) => {
+                ros_warn_throttle!(5.0, "planner: {e}");
+            }
         }
     })
     .unwrap();
