@@ -5,9 +5,8 @@
 //! lethal height, and when the costmap first said lethal there. The UGV can only stop in front
 //! of a drift that forms ahead of it if that delay is short (docs/mission.md).
 use anyhow::{bail, Result};
-use nalgebra::{Isometry3, Translation3, Vector3};
+use nalgebra::Vector3;
 use serde_json::{json, Value};
-use snow_common::{frames, MonoImage};
 use snow_map::mapper::{cost, Mapper, MapperConfig};
 use snow_sim::scenario::{Output, ScenarioConfig, Sim};
 
@@ -45,12 +44,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         };
         let end = d.start_time + d.growth_s + 3.0;
         let cam = sim.cfg.camera.pinhole();
-        let mut unet = match opt.mask {
-            "unet" => Some(snow_seg::unet::UNet::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?),
-            "truth" | "none" => None,
-            other => bail!("--mask must be unet, truth or none, not '{other}'"),
-        };
-        let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default());
+        let mut feed = crate::eval_map::CameraFeed::new(&sim, opt.ekf, opt.mask, opt.model, opt.threads)?;
         let mut m = Mapper::new(opt.mapper.clone()).map_err(anyhow::Error::msg)?;
         // hover over the road before the drift, at the mission's altitude
         let main = sim.world.roads[0].clone();
@@ -79,14 +73,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         while sim.time() < end {
             sim.set_render(sim.time() + 0.1 + 1e-9 >= next_map);
             let steps = sim.step();
-            if opt.ekf {
-                for s in &steps {
-                    for msg in snow_sim_node::to_ros(&sim, s, false) {
-                        crate::eval_ekf::feed(&mut fuser, &msg);
-                    }
-                }
-                fuser.process();
-            }
+            feed.on_steps(&sim, &steps);
             let t = sim.time();
             for s in &steps {
                 let Output::Camera(c) = &s.out else { continue };
@@ -94,19 +81,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                     continue;
                 }
                 next_map = t + 1.0 / opt.map_rate_hz;
-                let pose = if opt.ekf {
-                    match fuser.estimate_at(s.t) {
-                        Some(e) => Isometry3::from_parts(Translation3::from(e.position), e.orientation) * frames::base_to_optical(),
-                        None => continue,
-                    }
-                } else {
-                    c.world_from_optical
-                };
-                let mask: Option<MonoImage> = match (opt.mask, unet.as_mut()) {
-                    ("truth", _) => Some(c.frame.mask.clone()),
-                    (_, Some(u)) => Some(u.segment(&c.frame.rgb).map_err(anyhow::Error::msg)?),
-                    _ => None,
-                };
+                let Some((pose, mask, _)) = feed.frame(s.t, c)? else { continue };
                 m.integrate(&c.frame.depth, mask.as_ref(), &cam, &pose, s.t, &[]).map_err(anyhow::Error::msg)?;
             }
             if t + 1e-9 >= next_upd {

@@ -7,7 +7,7 @@ use serde_json::{json, Value};
 use snow_common::{frames, GridSpec, MonoImage, RgbImage};
 use snow_map::mapper::{semantic, Mapper, MapperConfig};
 use snow_map::{ExploreConfig, Explorer};
-use snow_sim::scenario::{Output, ScenarioConfig, Sim};
+use snow_sim::scenario::{CameraOutput, Output, ScenarioConfig, Sim, Stamped};
 use snow_sim::world::World;
 use std::path::Path;
 use std::time::Instant;
@@ -71,6 +71,66 @@ fn drift_depth_at(world: &World, x: f64, y: f64, t: f64) -> f64 {
     world.drifts.iter().map(|d| d.height_at(t) * d.shape(x, y)).sum()
 }
 
+/// The camera frames as mapper_node gets them in an evaluation: the pose from the EKF on the
+/// simulated IMU/GPS (or the truth) and the road mask from the U-Net (or the truth, or none).
+pub struct CameraFeed {
+    ekf: bool,
+    mask: String,
+    fuser: snow_ekf::Fuser,
+    unet: Option<snow_seg::unet::UNet>,
+}
+
+impl CameraFeed {
+    pub fn new(sim: &Sim, ekf: bool, mask: &str, model: &Path, threads: usize) -> Result<CameraFeed> {
+        let unet = match mask {
+            "unet" => Some(snow_seg::unet::UNet::load(model, threads).map_err(anyhow::Error::msg)?),
+            "truth" | "none" => None,
+            other => bail!("--mask must be unet, truth or none, not '{other}'"),
+        };
+        Ok(CameraFeed { ekf, mask: mask.into(), fuser: crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default()), unet })
+    }
+
+    /// The simulator's outputs of one step into the EKF.
+    pub fn on_steps(&mut self, sim: &Sim, steps: &[Stamped]) {
+        if self.ekf {
+            for s in steps {
+                for msg in snow_sim_node::to_ros(sim, s, false) {
+                    crate::eval_ekf::feed(&mut self.fuser, &msg);
+                }
+            }
+            self.fuser.process();
+        }
+    }
+
+    /// The EKF's position now (None: truth poses, or not initialised).
+    pub fn position_at(&self, t: f64) -> Option<Vector3<f64>> {
+        if self.ekf { self.fuser.estimate_at(t).map(|e| e.position) } else { None }
+    }
+
+    /// One frame's camera pose and mask, and the U-Net's time (ms) where it ran; None while the
+    /// EKF has no estimate for it.
+    pub fn frame(&mut self, t: f64, c: &CameraOutput) -> Result<Option<(Isometry3<f64>, Option<MonoImage>, Option<f64>)>> {
+        let pose = if self.ekf {
+            match self.fuser.estimate_at(t) {
+                Some(e) => Isometry3::from_parts(Translation3::from(e.position), e.orientation) * frames::base_to_optical(),
+                None => return Ok(None),
+            }
+        } else {
+            c.world_from_optical
+        };
+        let (mask, ms) = match (self.mask.as_str(), self.unet.as_mut()) {
+            ("truth", _) => (Some(c.frame.mask.clone()), None),
+            (_, Some(u)) => {
+                let t0 = Instant::now();
+                let mk = u.segment(&c.frame.rgb).map_err(anyhow::Error::msg)?;
+                (Some(mk), Some(t0.elapsed().as_secs_f64() * 1e3))
+            }
+            _ => (None, None),
+        };
+        Ok(Some((pose, mask, ms)))
+    }
+}
+
 pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
     if !(opt.map_rate_hz > 0.0) {
         bail!("--map-rate must be > 0");
@@ -82,12 +142,7 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
         let sc = ScenarioConfig { duration_s: opt.max_flight_s + 5.0, weather: opt.weather.into(), ..ScenarioConfig::named("default").map_err(anyhow::Error::msg)? };
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
         let cam = sim.cfg.camera.pinhole();
-        let mut unet = match opt.mask {
-            "unet" => Some(snow_seg::unet::UNet::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?),
-            "truth" | "none" => None,
-            other => bail!("--mask must be unet, truth or none, not '{other}'"),
-        };
-        let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default());
+        let mut feed = CameraFeed::new(&sim, opt.ekf, opt.mask, opt.model, opt.threads)?;
         let mut m = Mapper::new(opt.mapper.clone()).map_err(anyhow::Error::msg)?;
         let mut ex = Explorer::new(opt.explore.clone());
         let start_road = road_at_start(&sim.world, &m.grid);
@@ -102,14 +157,7 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
             // render only the frames that will be mapped
             sim.set_render(sim.time() + 0.1 + 1e-9 >= next_map);
             let steps = sim.step();
-            if opt.ekf {
-                for s in &steps {
-                    for msg in snow_sim_node::to_ros(&sim, s, false) {
-                        crate::eval_ekf::feed(&mut fuser, &msg);
-                    }
-                }
-                fuser.process();
-            }
+            feed.on_steps(&sim, &steps);
             let t = sim.time();
             dist += (sim.uav.state.p - last_p).xy().norm();
             last_p = sim.uav.state.p;
@@ -119,24 +167,8 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
                     continue;
                 }
                 next_map = t + 1.0 / opt.map_rate_hz;
-                let pose = if opt.ekf {
-                    match fuser.estimate_at(s.t) {
-                        Some(e) => Isometry3::from_parts(Translation3::from(e.position), e.orientation) * frames::base_to_optical(),
-                        None => continue,
-                    }
-                } else {
-                    c.world_from_optical
-                };
-                let mask: Option<MonoImage> = match (opt.mask, unet.as_mut()) {
-                    ("truth", _) => Some(c.frame.mask.clone()),
-                    (_, Some(u)) => {
-                        let t0 = Instant::now();
-                        let mk = u.segment(&c.frame.rgb).map_err(anyhow::Error::msg)?;
-                        seg_ms.push(t0.elapsed().as_secs_f64() * 1e3);
-                        Some(mk)
-                    }
-                    _ => None,
-                };
+                let Some((pose, mask, seg)) = feed.frame(s.t, c)? else { continue };
+                seg_ms.extend(seg);
                 let st = m.integrate(&c.frame.depth, mask.as_ref(), &cam, &pose, s.t, &[]).map_err(anyhow::Error::msg)?;
                 ms.push(st.ms);
             }
@@ -149,7 +181,7 @@ pub fn eval(seeds: &[u64], opt: &MapEval, quiet: bool) -> Result<Value> {
                 if t95.is_none() && seen as f64 >= 0.95 * road_cells.len() as f64 {
                     t95 = Some(t);
                 }
-                let me = if opt.ekf { fuser.estimate_at(sim.time() + sim.cfg.time_offset_s).map(|e| e.position) } else { None };
+                let me = feed.position_at(sim.time() + sim.cfg.time_offset_s);
                 let p = me.unwrap_or(sim.uav.state.p);
                 path.push((p.x, p.y));
                 let t1 = Instant::now();

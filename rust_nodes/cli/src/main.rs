@@ -251,6 +251,35 @@ enum SimCmd {
     },
 }
 
+
+/// How the evaluated mapper gets its camera frames (eval map, eval forming).
+#[derive(Args, Clone)]
+struct FeedArgs {
+    /// Road mask: unet (the shipped model), truth (the simulator's) or none.
+    #[arg(long, default_value = "unet")]
+    mask: String,
+    /// ONNX model for --mask unet (default: models/road_unet.onnx).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    #[arg(long, default_value_t = 1)]
+    threads: usize,
+    /// Camera pose: ekf (the EKF on the simulated IMU/GPS) or truth.
+    #[arg(long, default_value = "ekf")]
+    camera_pose: String,
+}
+
+impl FeedArgs {
+    /// EKF poses (true) or true ones, and the model.
+    fn resolve(&self) -> Result<(bool, PathBuf)> {
+        let ekf = match self.camera_pose.as_str() {
+            "ekf" => true,
+            "truth" => false,
+            other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
+        };
+        Ok((ekf, self.model.clone().unwrap_or_else(snow_seg::unet::default_model)))
+    }
+}
+
 #[derive(Subcommand)]
 enum EvalCmd {
     /// Otsu thresholding of the grey image against the ground-truth road mask.
@@ -330,17 +359,8 @@ enum EvalCmd {
         /// Longest flight (s); a run ends when no frontier is left.
         #[arg(long, default_value_t = 1200.0)]
         max_flight: f64,
-        /// Road mask: unet (the shipped model), truth (the simulator's) or none.
-        #[arg(long, default_value = "unet")]
-        mask: String,
-        /// ONNX model for --mask unet (default: models/road_unet.onnx).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        #[arg(long, default_value_t = 1)]
-        threads: usize,
-        /// Camera pose: ekf (the EKF on the simulated IMU/GPS) or truth.
-        #[arg(long, default_value = "ekf")]
-        camera_pose: String,
+        #[command(flatten)]
+        feed: FeedArgs,
         /// Frames integrated per second (the camera gives 10).
         #[arg(long, default_value_t = 2.0)]
         map_rate: f64,
@@ -367,17 +387,8 @@ enum EvalCmd {
         /// The UAV hovers this far before the drift's centre along the road (m).
         #[arg(long, default_value_t = 8.0)]
         ahead: f64,
-        /// Road mask: unet (the shipped model), truth (the simulator's) or none.
-        #[arg(long, default_value = "unet")]
-        mask: String,
-        /// ONNX model for --mask unet (default: models/road_unet.onnx).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        #[arg(long, default_value_t = 1)]
-        threads: usize,
-        /// Camera pose: ekf (the EKF on the simulated IMU/GPS) or truth.
-        #[arg(long, default_value = "ekf")]
-        camera_pose: String,
+        #[command(flatten)]
+        feed: FeedArgs,
         /// Frames integrated per second (the mission's mapper gets about 5).
         #[arg(long, default_value_t = 5.0)]
         map_rate: f64,
@@ -676,17 +687,13 @@ fn main() -> Result<()> {
                     r["rms_horizontal_m"].as_f64().unwrap(), r["gps_rms_horizontal_m"].as_f64().unwrap(), r["outage_max_error_m"].as_f64().unwrap(), r["outage_error_growth_m"].as_f64().unwrap());
             }
         }
-        Cmd::Eval(EvalCmd::Map { seeds: s, max_flight, mask, model, threads, camera_pose, map_rate, weather, config, examples, json }) => {
-            let ekf = match camera_pose.as_str() {
-                "ekf" => true,
-                "truth" => false,
-                other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
-            };
+        Cmd::Eval(EvalCmd::Map { seeds: s, max_flight, feed, map_rate, weather, config, examples, json }) => {
+            let (ekf, model) = feed.resolve()?;
+            let FeedArgs { mask, threads, camera_pose, .. } = feed;
             let file: snow_map::NodeConfig = match config {
                 Some(p) => snow_common::config::load_yaml(&p)?,
                 None => Default::default(),
             };
-            let model = model.unwrap_or_else(snow_seg::unet::default_model);
             let opt = eval_map::MapEval { max_flight_s: max_flight, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, weather: &weather, mapper: file.mapper, explore: file.explore, examples: examples.as_deref() };
             let r = eval_map::eval(&seeds(&s)?, &opt, json)?;
             if json {
@@ -704,19 +711,15 @@ fn main() -> Result<()> {
                     r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
             }
         }
-        Cmd::Eval(EvalCmd::Forming { seeds: s, sim_config, ahead, mask, model, threads, camera_pose, map_rate, update_rate, config, json }) => {
-            let ekf = match camera_pose.as_str() {
-                "ekf" => true,
-                "truth" => false,
-                other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
-            };
+        Cmd::Eval(EvalCmd::Forming { seeds: s, sim_config, ahead, feed, map_rate, update_rate, config, json }) => {
+            let (ekf, model) = feed.resolve()?;
+            let FeedArgs { mask, threads, camera_pose, .. } = feed;
             let file: snow_map::NodeConfig = match config {
                 Some(p) => snow_common::config::load_yaml(&p)?,
                 None => Default::default(),
             };
             let sim_config = sim_config.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/sim_short_mission.yaml"));
             let scenario: snow_sim::scenario::ScenarioConfig = snow_common::config::load_yaml(&sim_config)?;
-            let model = model.unwrap_or_else(snow_seg::unet::default_model);
             let opt = eval_forming::FormingEval { scenario, ahead_m: ahead, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, update_rate_hz: update_rate, mapper: file.mapper };
             let r = eval_forming::eval(&seeds(&s)?, &opt, json)?;
             if json {
