@@ -541,10 +541,13 @@ impl Mapper {
         (s, b)
     }
 
-    /// The surface at cell k has risen by at least `by` since it was first mapped, and so has
-    /// (by half of it) at least half of its eight neighbours.
+    /// The cell's height above the ground has risen by at least `by` over its reference, and
+    /// so has (by half of it) at least half of its eight neighbours.
     fn rising(&self, k: usize, by: f64) -> bool {
-        let rise = |i: usize| if self.rise_n[i] >= RISE_SAMPLES { (self.elevation[i] - self.ground[i] - self.rise_ref[i]) as f64 } else { f64::NAN };
+        let rise = |i: usize| match self.height_above_ground(i) {
+            Some(h) if self.rise_n[i] >= RISE_SAMPLES => h - self.rise_ref[i] as f64,
+            _ => f64::NAN,
+        };
         if !(rise(k) >= by) {
             return false;
         }

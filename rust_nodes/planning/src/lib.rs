@@ -492,10 +492,12 @@ impl Planner {
         Some((q[0] - self.ugv[0]).hypot(q[1] - self.ugv[1]))
     }
 
-    /// Re-plan from the UGV's pose if it is off its path by more than `offpath_replan_m`.
-    pub fn replan_if_off_path(&mut self, map: &Costmap) -> Option<PlanOutcome> {
+    /// Re-plan from the UGV's pose if it is off its path by more than `offpath_replan_m`; with
+    /// how far off it was.
+    pub fn replan_if_off_path(&mut self, map: &Costmap) -> Option<(f64, PlanOutcome)> {
         let m = self.cfg.offpath_replan_m;
-        (m > 0.0 && self.off_path().is_some_and(|d| d > m)).then(|| self.replan(map, self.ugv, Trigger::OffPath))
+        let d = self.off_path().filter(|&d| m > 0.0 && d > m)?;
+        Some((d, self.replan(map, self.ugv, Trigger::OffPath)))
     }
 
     /// With a goal and no path (the last re-plan failed), try again from `from`.

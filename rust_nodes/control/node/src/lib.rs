@@ -102,14 +102,13 @@ impl ControllerNode {
         if self.done || !self.pursuit.has_path() {
             return (zero, None);
         }
-        let cost = self.map.spec.and_then(|g| g.index(pose[0], pose[1])).map(|k| self.map.cost[k]).filter(|&c| c >= 0).map(|c| c as f64);
-        let c = self.pursuit.command(pose, v, cost);
+        let map = &self.map;
+        let cost_at = |x: f64, y: f64| map.spec.and_then(|g| g.index(x, y)).map(|k| map.cost[k]).filter(|&c| c >= 0);
+        let c = self.pursuit.command(pose, v, cost_at(pose[0], pose[1]).map(|c| c as f64));
         if c.done {
             self.done = true;
             return (zero, None);
         }
-        let map = &self.map;
-        let cost_at = |x: f64, y: f64| map.spec.and_then(|g| g.index(x, y)).map(|k| map.cost[k]).filter(|&c| c >= 0);
         if self.pursuit.blocked_ahead(cost_at).is_some() {
             return (zero, Some(StopReason::PathBlocked));
         }

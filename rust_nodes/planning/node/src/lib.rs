@@ -54,7 +54,8 @@ impl PlannerNode {
 
     /// The UGV's tracked pose: its progress along the path; when it is off the path by more
     /// than planner.offpath_replan_m, a re-plan from it (at most one a second).
-    pub fn on_odometry(&mut self, o: &Odometry) -> Result<Option<PlanOutcome>, String> {
+    /// Returns how far off the path the UGV was, with the re-plan.
+    pub fn on_odometry(&mut self, o: &Odometry) -> Result<Option<(f64, PlanOutcome)>, String> {
         let p = &o.pose.pose.position;
         let yaw = yaw_of(&o.pose.pose.orientation);
         match yaw {
@@ -208,7 +209,8 @@ mod tests {
         assert!(n.on_odometry(&o).unwrap().is_none(), "on its path");
         o.pose.pose = pose(1.0, 3.0);
         o.header.stamp = rosrust::Time::from_nanos(2_000_000_000);
-        let out = n.on_odometry(&o).unwrap().expect("off its path: re-plan");
+        let (off, out) = n.on_odometry(&o).unwrap().expect("off its path: re-plan");
+        assert!((off - 3.0).abs() < 0.5, "{off}");
         assert_eq!(out.trigger, snow_plan::Trigger::OffPath);
         assert!(out.result.unwrap().exact);
         let first = n.planner.path[0];

@@ -60,9 +60,8 @@ fn main() {
     let (n3, p3) = (node.clone(), path_pub.clone());
     let _o = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
         let mut n = n3.lock().unwrap();
-        let off = n.planner.off_path().unwrap_or(0.0);
         match n.on_odometry(&m) {
-            Ok(Some(out)) => {
+            Ok(Some((off, out))) => {
                 let _ = p3.send(n.path());
                 match out.result {
                     Ok(r) if r.exact => {
