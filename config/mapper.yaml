@@ -74,8 +74,8 @@ mapper:
     raise_start_m: 0.15
     lethal_height_m: 0.45
     rise_lethal_m: 0.0
-    inscribed_radius_m: 0.6
-    inflation_radius_m: 1.6
+    inscribed_radius_m: 0.8
+    inflation_radius_m: 1.8
     cost_scaling_factor: 3.0
 explore:
   area:

@@ -1,7 +1,7 @@
 # planner_node parameters, with their defaults (launch/planner.launch loads them; a test keeps this
 # file equal to the code's defaults; `snow_nav config planner` prints them). rust_nodes/planning/README.md.
 #   planner.turning_radius_m   radius of the Reeds-Shepp paths (the UGV: 1.96 m; the margin is for slip)
-#   planner.circles_x_m        footprint circles along the body; radius = the costmap's inscribed 0.6 m
+#   planner.circles_x_m        footprint circles along the body; radius = the costmap's inscribed 0.8 m
 #   planner.max_cost           a circle centre on a cell this costly (99: inscribed) collides
 #   planner.allow_unknown, unknown_cost   unknown cells: allowed at this cost, or not
 #   planner.cost_weight        cost per metre = 1 + cost_weight * cell cost / 100
@@ -16,11 +16,14 @@
 #   planner.replan_brake_mps2, replan_latency_s  a re-plan while moving starts where the UGV can
 #                              stop on its path (braking at this after the latency); 0: from its pose
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
+#   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
+#                              horizon (m) ahead risen this much since planning: re-plan (0: off)
 #   node.odom_frame            frame of costmap, odometry, goals and path
 planner:
   turning_radius_m: 3.0
   circles_x_m:
   - -0.45
+  - 0.0
   - 0.45
   max_cost: 99
   allow_unknown: false
@@ -40,5 +43,7 @@ planner:
   replan_brake_mps2: 0.8
   replan_latency_s: 0.3
   offpath_replan_m: 2.0
+  rising_replan_cost: 25
+  rising_horizon_m: 20.0
 node:
   odom_frame: odom

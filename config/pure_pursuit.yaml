@@ -5,6 +5,7 @@
 #   pursuit.regulated_min_radius   tighter path ahead: speed scaled by radius / this
 #   pursuit.cost_slowdown_from     costlier cell under the UGV: speed down to 50 % at lethal
 #   pursuit.approach_distance, min_approach_speed, goal_tolerance   slow-down to the goal and cusps
+#   pursuit.cusp_tolerance         a cusp is reached this close (m), or once passed
 #   pursuit.turning_radius         the vehicle's own minimum (curvature command clamp)
 #   pursuit.curvature_feedforward  0: plain pure pursuit; 1: plus (the path's curvature - the arc from
 #                                  the nearest path point to the same lookahead point): no corner cutting
@@ -26,6 +27,7 @@ pursuit:
   approach_distance: 2.0
   min_approach_speed: 0.15
   goal_tolerance: 0.3
+  cusp_tolerance: 0.1
   turning_radius: 1.96
   curvature_feedforward: 1.0
   curvature_window: 0.5

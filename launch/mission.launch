@@ -52,8 +52,8 @@
     <arg name="setpoint" value="/explore/setpoint"/>
   </include>
   <!-- the mission plans on a map made with the EKF's and the tracker's errors (0.2-0.3 m RMS
-       each): the costmap keeps a wider berth round obstacles than config/mapper.yaml's 0.6 m
-       (the simulated UGV's body is 0.8 m round its centre) -->
+       each): the costmap keeps a wider berth round obstacles than config/mapper.yaml's 0.8 m
+       (the simulated UGV collides within 0.8 m of its centre) -->
   <param name="mapper/mapper/cost/inscribed_radius_m" value="0.9"/>
   <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
   <include file="$(find snow_nav)/launch/tracker.launch">

@@ -105,10 +105,11 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         let mut planner = Planner::new(o.planner.clone());
         let first = planner.set_goal(&Costmap { grid: g, data: &cost }, start, goal);
         let r0 = first.result.map_err(anyhow::Error::msg)?;
-        if !r0.exact {
-            runs.push(json!({"seed": seed, "reached": false, "reason": "no first path"}));
-            continue;
-        }
+        // no path within the planning time: the UGV stands, the planner tries again every
+        // second (as planner_node does)
+        let mut first_plan_ms = r0.solve_ms;
+        let mut path_length_m = r0.length_m;
+        let mut first_plan_tries = 1u32;
         let mut pursuit = Pursuit::new(o.pursuit.clone());
         pursuit.set_path(&planner.path);
         let (mut xt, mut replans, mut reached, mut reason) = (Vec::new(), 0u32, false, "timeout");
@@ -130,10 +131,19 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         let mut next_map = 1.0;
         let mut driven = 0.0;
         let mut last = (u.x, u.y);
+        // each forming drift, and how far the UGV was from its centre when it began to form
+        let forming: Vec<usize> = (0..sim.world.drifts.len()).filter(|&i| !sim.world.drifts[i].is_initial()).collect();
+        let mut ugv_at_start: Vec<Option<f64>> = vec![None; forming.len()];
         while sim.time() < o.max_time_s {
             sim.step();
             let t = sim.time();
             let s = sim.ugv.state;
+            for (j, &i) in forming.iter().enumerate() {
+                let d = &sim.world.drifts[i];
+                if ugv_at_start[j].is_none() && t >= d.start_time {
+                    ugv_at_start[j] = Some((s.x - d.x).hypot(s.y - d.y));
+                }
+            }
             driven += (s.x - last.0).hypot(s.y - last.1);
             last = (s.x, s.y);
             if s.collided {
@@ -155,10 +165,22 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 }
                 if planner.path.is_empty() {
                     // the last re-plan failed (the UGV stands): try again
+                    let first = !planner.goal_planned;
                     if let Some(out) = planner.retry(&Costmap { grid: g, data: &cost }, [s.x, s.y, s.yaw]) {
-                        if matches!(&out.result, Ok(r) if r.exact) {
-                            replans += 1;
-                            pursuit.set_path(&planner.path);
+                        if first {
+                            first_plan_tries += 1;
+                        }
+                        if let Ok(r) = &out.result {
+                            if r.exact {
+                                if first {
+                                    (first_plan_ms, path_length_m) = (first_plan_ms + r.solve_ms, r.length_m);
+                                } else {
+                                    replans += 1;
+                                }
+                                pursuit.set_path(&planner.path);
+                            } else if first {
+                                first_plan_ms += r.solve_ms;
+                            }
                         }
                     }
                 } else if !changed.is_empty() {
@@ -247,11 +269,20 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         let rms = (xt.iter().map(|e| e * e).sum::<f64>() / xt.len().max(1) as f64).sqrt();
         let max = xt.iter().copied().fold(0.0, f64::max);
         all_xt.extend(xt.iter().copied());
+        let drifts: Vec<Value> = forming
+            .iter()
+            .zip(&ugv_at_start)
+            .map(|(&i, at)| {
+                let d = &sim.world.drifts[i];
+                json!({"x": d.x, "y": d.y, "start_s": d.start_time, "growth_s": d.growth_s, "height_m": d.full_height,
+                    "r_major_m": d.r_major, "ugv_distance_at_start_m": at})
+            })
+            .collect();
         runs.push(json!({
             "seed": seed, "reached": reached, "reason": reason, "time_s": sim.time(),
-            "path_length_m": r0.length_m, "driven_m": driven, "first_plan_ms": r0.solve_ms,
+            "path_length_m": path_length_m, "driven_m": driven, "first_plan_ms": first_plan_ms, "first_plan_tries": first_plan_tries,
             "cross_track_rms_m": rms, "cross_track_max_m": max, "replans": replans, "failed_replans": failed_replans,
-            "cross_track_max_at": worst.1,
+            "cross_track_max_at": worst.1, "forming_drifts": drifts,
         }));
     }
     pb.finish_and_clear();

@@ -421,6 +421,11 @@ enum EvalCmd {
         /// the defaults without it.
         #[arg(long)]
         pursuit_config: Option<std::path::PathBuf>,
+        /// planner_node's parameter file (as config/planner.yaml) for the planner (its `seed`
+        /// sets OMPL's random stream: runs differ anyway, RRT* stops on time); the defaults
+        /// without it.
+        #[arg(long)]
+        planner_config: Option<std::path::PathBuf>,
         /// Folder for each run's controller trace (seed_N.csv, every 0.1 s: pose, speed,
         /// command, cross-track, piece, progress) and the paths it followed (seed_N_tT.json).
         #[arg(long)]
@@ -736,9 +741,13 @@ fn main() -> Result<()> {
                     r["delay_p90_s"].as_f64().unwrap_or(f64::NAN), r["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["formed_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["missed_fraction"].as_f64().unwrap_or(f64::NAN));
             }
         }
-        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, trace, json }) => {
+        Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, planner_config, trace, json }) => {
             let pursuit = match pursuit_config {
                 Some(p) => snow_common::config::load_yaml::<snow_control_node::PursuitParams>(&p)?.pursuit,
+                None => Default::default(),
+            };
+            let planner = match planner_config {
+                Some(p) => snow_common::config::load_yaml::<snow_plan_node::PlannerParams>(&p)?.planner,
                 None => Default::default(),
             };
             let teb = match local.as_str() {
@@ -746,7 +755,7 @@ fn main() -> Result<()> {
                 "none" => None,
                 other => bail!("--local must be teb or none, not '{other}'"),
             };
-            let o = eval_drive::DriveOpts { max_time_s: max_time, teb, teb_window_m: 12.0, planner: Default::default(), pursuit, cost: Default::default(), resolution, trace };
+            let o = eval_drive::DriveOpts { max_time_s: max_time, teb, teb_window_m: 12.0, planner, pursuit, cost: Default::default(), resolution, trace };
             let r = eval_drive::eval(&seeds(&s)?, &o, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);

@@ -26,6 +26,10 @@ pub struct PursuitConfig {
     pub approach_distance: f64,
     pub min_approach_speed: f64,
     pub goal_tolerance: f64,
+    /// A cusp is reached within cusp_tolerance (m), or once it is behind (m): tighter than the
+    /// goal's, since a piece left short is a heading error the next one starts with (0.3 m
+    /// short of the cusp on a 3 m arc is 0.1 rad, and a three-point turn has two cusps).
+    pub cusp_tolerance: f64,
     /// Minimum turning radius (m): the curvature command is clamped to its inverse.
     pub turning_radius: f64,
     /// Curvature feed-forward (0 = the plain pure pursuit law, 1 = full): the command is the arc
@@ -64,6 +68,7 @@ impl Default for PursuitConfig {
             approach_distance: 2.0,
             min_approach_speed: 0.15,
             goal_tolerance: 0.3,
+            cusp_tolerance: 0.1,
             turning_radius: 1.96,
             curvature_feedforward: 1.0,
             curvature_window: 0.5,
@@ -238,7 +243,8 @@ impl Pursuit {
         // reached, or passed (the end is behind). (Also "the nearest pose is one of the piece's
         // last two" once: that skipped short pieces, the metre of backing up in a three-point
         // turn, whose few poses are all last.)
-        if to_end < c.goal_tolerance || (along_end < 0.0 && to_end < c.max_lookahead) {
+        let tolerance = if last_piece { c.goal_tolerance } else { c.cusp_tolerance };
+        if to_end < tolerance || (along_end < 0.0 && to_end < c.max_lookahead) {
             if last_piece {
                 return Command { done: true, cross_track: xt, ..Default::default() };
             }
@@ -572,6 +578,31 @@ mod tests {
         off.set_path(&path);
         off.command([0.0, 0.0, 0.0], 1.5, None);
         assert_eq!(off.blocked_ahead(at((2.0, 2.5))), None, "guard_cost 0: off");
+    }
+
+    #[test]
+    fn a_cusp_is_driven_to_closer_than_the_goal() {
+        // forward 6 m along x, a cusp, back 4 m: the pursuit turns to the reverse piece only
+        // within cusp_tolerance of the cusp (or past it), not within the goal's 0.3 m
+        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        let cfg = PursuitConfig::default();
+        assert!(cfg.cusp_tolerance < cfg.goal_tolerance);
+        let mut p = Pursuit::new(cfg.clone());
+        p.set_path(&path);
+        let c = p.command([5.8, 0.0, 0.0], 0.1, None);
+        assert!(c.linear > 0.0 && p.piece().0 == 0, "0.2 m short of the cusp it drives on: {c:?}");
+        p.command([5.95, 0.0, 0.0], 0.1, None);
+        assert_eq!(p.piece().0, 1, "within 0.1 m: the reverse piece");
+        // laterally off, past the cusp's line: the reverse piece too
+        let mut p = Pursuit::new(cfg.clone());
+        p.set_path(&path);
+        p.command([6.05, 0.3, 0.0], 0.1, None);
+        assert_eq!(p.piece().0, 1);
+        // the goal: within 0.3 m
+        let mut p = Pursuit::new(cfg);
+        p.set_path(&path[..=24]);
+        assert!(p.command([5.8, 0.0, 0.0], 0.1, None).done);
     }
 
     #[test]

@@ -72,7 +72,9 @@ pub struct CostConfig {
     /// camera footprints (where the first ground fit was extrapolated) and scattered cells
     /// lethal, and the UGV found no path (docs/mapping.md).
     pub rise_lethal_m: f64,
-    /// UGV footprint: the inscribed radius (half width plus margin) and the circumscribed one.
+    /// UGV footprint: the inscribed radius (cells closer than it to a lethal one cost 99, a
+    /// collision for the planner's footprint circles: the simulated UGV collides within 0.8 m
+    /// of its centre) and the reach of the inflation.
     pub inscribed_radius_m: f64,
     /// Cost decays over this distance from lethal cells (m), as costmap_2d's inflation layer.
     pub inflation_radius_m: f64,
@@ -87,8 +89,8 @@ impl Default for CostConfig {
             raise_start_m: 0.15,
             lethal_height_m: 0.45,
             rise_lethal_m: 0.0,
-            inscribed_radius_m: 0.6,
-            inflation_radius_m: 1.6,
+            inscribed_radius_m: 0.8,
+            inflation_radius_m: 1.8,
             cost_scaling_factor: 3.0,
         }
     }
@@ -746,7 +748,7 @@ mod tests {
         assert!(changed.len() < 2000, "changes stay local: {}", changed.len());
         for &k in &changed {
             let (x, y) = m.grid.center_of(k as usize);
-            assert!(((x - 5.0).powi(2) + (y - 4.0).powi(2)).sqrt() < 2.5 + 1.7, "change at ({x}, {y})");
+            assert!(((x - 5.0).powi(2) + (y - 4.0).powi(2)).sqrt() < 2.5 + 1.9, "change at ({x}, {y})");
         }
     }
     #[test]
@@ -874,11 +876,11 @@ mod tests {
         let c = CostConfig::default();
         let out = inflate(&base, w, h, &c, 0.25);
         assert_eq!(out[10 * w + 10], 100);
-        assert_eq!(out[10 * w + 12], 99); // 0.5 m < inscribed 0.6
-        let d = 4.0 * 0.25;
-        let expect = (98.0 * (-3.0f64 * (d - 0.6)).exp()).round() as i8;
-        assert_eq!(out[10 * w + 14], expect);
-        assert_eq!(out[10 * w + 20], 1, "beyond the inflation radius");
+        assert_eq!(out[10 * w + 13], 99); // 0.75 m < inscribed 0.8
+        let d = 5.0 * 0.25;
+        let expect = (98.0 * (-3.0f64 * (d - 0.8)).exp()).round() as i8;
+        assert_eq!(out[10 * w + 15], expect);
+        assert_eq!(out[10 * w + 20], 1, "beyond the inflation radius (1.8 m)");
         assert_eq!(out[0], cost::UNKNOWN);
     }
 }

@@ -19,7 +19,8 @@ pub struct PlannerConfig {
     /// margin is for slip in snow (the controller clamps to the vehicle's own).
     pub turning_radius_m: f64,
     /// Footprint: circle centres along the body (m, body x); each circle's radius is the
-    /// costmap's inscribed inflation radius (0.6 m): two at +-0.45 m cover the 1.8 x 1.1 m UGV.
+    /// costmap's inscribed inflation radius (0.8 m): the simulated UGV collides within 0.8 m of
+    /// its centre (the circle at 0), the ones at +-0.45 m cover the 1.8 m long body.
     pub circles_x_m: Vec<f64>,
     /// A circle centre on a cell this costly or more is a collision (99: within the inscribed
     /// radius of a lethal cell).
@@ -59,13 +60,21 @@ pub struct PlannerConfig {
     /// path no longer tells where it is going: it was driven off it, or the path changed under
     /// it). 0: off.
     pub offpath_replan_m: f64,
+    /// Re-costing: a map change that raises the cost under the path, within rising_horizon_m
+    /// ahead of the UGV, by rising_replan_cost or more since the path was planned (snow
+    /// building up on it, not yet blocking it) re-plans at once, so a drift forming ahead is
+    /// driven round while there is room, not when it has become lethal right in front. The
+    /// new path is judged on the map it was planned on, so a path that keeps crossing the snow
+    /// (no better one) re-plans again only if the snow rises by as much again. 0: off.
+    pub rising_replan_cost: i16,
+    pub rising_horizon_m: f64,
 }
 
 impl Default for PlannerConfig {
     fn default() -> Self {
         PlannerConfig {
             turning_radius_m: 3.0,
-            circles_x_m: vec![-0.45, 0.45],
+            circles_x_m: vec![-0.45, 0.0, 0.45],
             max_cost: INSCRIBED,
             allow_unknown: false,
             unknown_cost: 60.0,
@@ -84,6 +93,8 @@ impl Default for PlannerConfig {
             replan_brake_mps2: 0.8,
             replan_latency_s: 0.3,
             offpath_replan_m: 2.0,
+            rising_replan_cost: 25,
+            rising_horizon_m: 20.0,
         }
     }
 }
@@ -108,6 +119,12 @@ impl Costmap<'_> {
             Some(v) if v < 0 => cfg.allow_unknown,
             Some(v) => v < cfg.max_cost,
         })
+    }
+    /// The largest cost under the footprint's circle centres (unknown and outside as 0: the
+    /// re-costing rule compares costs, pose_clear judges unknown).
+    pub fn pose_cost(&self, p: Pose2, cfg: &PlannerConfig) -> i16 {
+        let (s, c) = p[2].sin_cos();
+        cfg.circles_x_m.iter().map(|&dx| self.at(p[0] + c * dx, p[1] + s * dx).unwrap_or(0).max(0) as i16).max().unwrap_or(0)
     }
 }
 
@@ -380,6 +397,8 @@ pub enum Trigger {
     Blocked,
     /// The UGV is off its path (`offpath_replan_m`).
     OffPath,
+    /// The map changed on the path ahead and its cost rose by `rising_replan_cost` (still clear).
+    Rising,
 }
 
 /// The planner's state between messages: the goal, the current path, how far along the UGV is,
@@ -396,6 +415,10 @@ pub struct Planner {
     /// and the progress at cusps, and its last pose (`track`).
     pub speed: f64,
     pub ugv: Pose2,
+    /// The footprint cost of each path pose on the map the path was planned on.
+    pub planned_cost: Vec<i16>,
+    /// A path was found for the current goal (else retries get the full planning time).
+    pub goal_planned: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -412,6 +435,7 @@ impl Planner {
     /// A new goal: plan from `from` with the full planning time.
     pub fn set_goal(&mut self, map: &Costmap, from: Pose2, goal: Pose2) -> PlanOutcome {
         self.goal = Some(goal);
+        self.goal_planned = false;
         self.replan(map, from, Trigger::NewGoal)
     }
 
@@ -419,15 +443,15 @@ impl Planner {
         let goal = self.goal.expect("replan without a goal");
         let t = if trigger == Trigger::NewGoal { self.cfg.planning_time_s } else { self.cfg.replanning_time_s };
         // moving: from where the UGV can stop on the current path, that path kept up to there
-        let lead = if trigger == Trigger::Blocked { self.lead_in(map, from) } else { None };
-        let mut result = match lead {
-            Some(j) => plan(map, self.path[j], goal, t, &self.cfg),
+        let lead = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.lead_in(from) } else { None };
+        let mut result = match &lead {
+            Some((_, start)) => plan(map, *start, goal, t, &self.cfg),
             None => plan(map, from, goal, t, &self.cfg),
         };
         let mut prefix: Vec<Pose2> = Vec::new();
-        if let Some(j) = lead {
+        if let Some((lead, _)) = lead {
             if matches!(&result, Ok(r) if r.exact) {
-                prefix = self.path[self.progress..j].to_vec();
+                prefix = lead;
             } else {
                 result = plan(map, from, goal, t, &self.cfg);
             }
@@ -440,10 +464,17 @@ impl Planner {
                     r.poses = prefix;
                 }
                 self.path = r.poses.clone();
+                self.planned_cost = self.path.iter().map(|&p| map.pose_cost(p, &self.cfg)).collect();
                 self.progress = 0;
+                self.goal_planned = true;
                 if trigger != Trigger::NewGoal {
                     self.replans += 1;
                 }
+            }
+            // re-costing found nothing better in its time: the old path is still clear, kept,
+            // judged from now on against this map (so it is not re-planned again at once)
+            _ if trigger == Trigger::Rising => {
+                self.planned_cost = self.path.iter().map(|&p| map.pose_cost(p, &self.cfg)).collect();
             }
             // no path: none is published, the controller stops (the old one is blocked)
             _ => self.path.clear(),
@@ -451,38 +482,47 @@ impl Planner {
         PlanOutcome { trigger, result }
     }
 
-    /// The index on the current path where the UGV, moving at `speed` along it, can stop:
-    /// None when it (nearly) stands, moves against the path's direction there, is not on the
-    /// path at its progress, or when a cusp, the path's end or a blocked pose comes first.
-    fn lead_in(&self, map: &Costmap, from: Pose2) -> Option<usize> {
+    /// Where the UGV, moving at `speed`, will have stopped (braking at replan_brake_mps2 after
+    /// replan_latency_s), and the poses that lead there: along its current path when it is on
+    /// it where its progress says, going its way, with no cusp or end before; else straight
+    /// along its heading. None when it (nearly) stands or braking is off. Blocked poses do not
+    /// shorten it: a drift forming right ahead, the UGV brakes into its edge either way, and a
+    /// path from where it stops is one it can follow (one from its pose it would overshoot);
+    /// when no path starts there the re-plan falls back to the UGV's pose.
+    fn lead_in(&self, from: Pose2) -> Option<(Vec<Pose2>, Pose2)> {
         let c = &self.cfg;
         let v = self.speed;
-        if !(c.replan_brake_mps2 > 0.0) || v.abs() < 0.3 || self.progress + 2 >= self.path.len() {
-            return None;
-        }
-        let p = &self.path;
-        // the UGV is on the path where its progress says (else: from its pose)
-        let (q, u) = (p[self.progress], from);
-        if !((q[0] - u[0]).hypot(q[1] - u[1]) < 1.0) {
-            return None;
-        }
-        let forward_at = |i: usize| drives_forward(&p[i], &p[i + 1]);
-        if forward_at(self.progress) != (v > 0.0) {
+        if !(c.replan_brake_mps2 > 0.0) || v.abs() < 0.3 {
             return None;
         }
         let want = v * v / (2.0 * c.replan_brake_mps2) + v.abs() * c.replan_latency_s;
-        let blocked = first_blocked(p, self.progress, map, c).unwrap_or(p.len());
-        let (mut acc, mut j) = (0.0, self.progress);
-        while acc < want {
-            if j + 2 >= p.len() || forward_at(j + 1) != (v > 0.0) {
-                return None;
+        let p = &self.path;
+        let forward_at = |i: usize| drives_forward(&p[i], &p[i + 1]);
+        let on_path = self.progress + 2 < p.len()
+            && (p[self.progress][0] - from[0]).hypot(p[self.progress][1] - from[1]) < 1.0
+            && forward_at(self.progress) == (v > 0.0);
+        if on_path {
+            let (mut acc, mut j) = (0.0, self.progress);
+            while acc < want && j + 2 < p.len() && forward_at(j + 1) == (v > 0.0) {
+                acc += (p[j + 1][0] - p[j][0]).hypot(p[j + 1][1] - p[j][1]);
+                j += 1;
             }
-            acc += (p[j + 1][0] - p[j][0]).hypot(p[j + 1][1] - p[j][1]);
-            j += 1;
+            if acc >= want {
+                return Some((p[self.progress..j].to_vec(), p[j]));
+            }
         }
-        // the stop itself clear (a drift forming right ahead: the UGV brakes into its edge
-        // either way; from where it stops the new path is one it can follow)
-        (j < blocked).then_some(j)
+        // straight on along the heading, at the path's pose spacing
+        let n = (want / c.step_m.max(0.05)).ceil().max(1.0) as usize;
+        let (s, co) = from[2].sin_cos();
+        let dir = v.signum();
+        let poses: Vec<Pose2> = (0..=n)
+            .map(|k| {
+                let d = dir * want * k as f64 / n as f64;
+                [from[0] + co * d, from[1] + s * d, from[2]]
+            })
+            .collect();
+        let (last, lead) = poses.split_last().unwrap();
+        Some((lead.to_vec(), *last))
     }
 
     /// How far the UGV (as last tracked) is from its path where its progress is; None without
@@ -500,9 +540,11 @@ impl Planner {
         Some((d, self.replan(map, self.ugv, Trigger::OffPath)))
     }
 
-    /// With a goal and no path (the last re-plan failed), try again from `from`.
+    /// With a goal and no path (the last re-plan failed), try again from `from`: with the
+    /// re-planning time, or the full planning time while the goal never had a path.
     pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
-        (self.goal.is_some() && self.path.is_empty()).then(|| self.replan(map, from, Trigger::Blocked))
+        let trigger = if self.goal_planned { Trigger::Blocked } else { Trigger::NewGoal };
+        (self.goal.is_some() && self.path.is_empty()).then(|| self.replan(map, from, trigger))
     }
 
     /// Advance the progress index to the pose nearest the UGV (within the next 40 poses, not
@@ -533,10 +575,39 @@ impl Planner {
             let (x, y) = map.grid.center_of(k as usize);
             x >= x0 - m && x <= x1 + m && y >= y0 - m && y <= y1 + m && rest.iter().any(|p| (p[0] - x).hypot(p[1] - y) <= m)
         });
-        if !near || first_blocked(&self.path, self.progress, map, &self.cfg).is_none() {
+        if !near {
             return None;
         }
-        Some(self.replan(map, from, Trigger::Blocked))
+        if first_blocked(&self.path, self.progress, map, &self.cfg).is_some() {
+            return Some(self.replan(map, from, Trigger::Blocked));
+        }
+        if self.rising_ahead(map).is_some() {
+            return Some(self.replan(map, from, Trigger::Rising));
+        }
+        None
+    }
+
+    /// The first pose within `rising_horizon_m` ahead of the progress whose footprint cost has
+    /// risen by `rising_replan_cost` or more since the path was planned.
+    pub fn rising_ahead(&self, map: &Costmap) -> Option<usize> {
+        let c = &self.cfg;
+        if c.rising_replan_cost <= 0 || self.planned_cost.len() != self.path.len() {
+            return None;
+        }
+        let mut along = 0.0;
+        for i in self.progress..self.path.len() {
+            if i > self.progress {
+                let (a, b) = (self.path[i - 1], self.path[i]);
+                along += (b[0] - a[0]).hypot(b[1] - a[1]);
+            }
+            if along > c.rising_horizon_m {
+                break;
+            }
+            if map.pose_cost(self.path[i], c) - self.planned_cost[i] >= c.rising_replan_cost {
+                return Some(i);
+            }
+        }
+        None
     }
 
     /// The rest of the path is clear on this map.
@@ -655,6 +726,93 @@ mod planner_tests {
             let o = q.on_map_change(&map, &changed, from).expect("blocked: re-plan");
             assert!(o.result.unwrap().exact);
             assert!(q.path[0] == from && q.path[1] != second, "v {v}: kept the old path");
+            if v < 0.0 {
+                // moving against its path: it stops straight back along its heading first
+                // (1.5^2 / (2 0.8) + 1.5 0.3 = 1.86 m), the new path starts there
+                let k = cusps(&q.path).first().copied().expect("a cusp where it has stopped");
+                let back = path_length(&q.path[..=k]);
+                assert!((back - 1.86).abs() < 0.3, "backed {back:.2} m");
+                let (s, c) = from[2].sin_cos();
+                assert!(q.path[..=k].iter().all(|p| ((p[0] - from[0]) * -s + (p[1] - from[1]) * c).abs() < 1e-6 && p[2] == from[2]));
+            }
         }
+    }
+
+    #[test]
+    fn snow_rising_on_the_path_ahead_replans_before_it_blocks() {
+        let (g, mut d) = tests::road_map();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.5, ..Default::default() });
+        assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
+        let old = p.path.clone();
+        // raise the cells round a path pose `ahead_m` along it to `cost` (not lethal)
+        let raise = |d: &mut Vec<i8>, ahead_m: f64, cost: i8| -> Vec<u32> {
+            let mut acc = 0.0;
+            let i = (1..old.len()).find(|&i| {
+                acc += (old[i][0] - old[i - 1][0]).hypot(old[i][1] - old[i - 1][1]);
+                acc >= ahead_m
+            });
+            let at = old[i.unwrap()];
+            let mut changed = Vec::new();
+            for k in 0..g.len() {
+                let (x, y) = g.center_of(k);
+                if (x - at[0]).hypot(y - at[1]) < 1.0 && d[k] < cost {
+                    d[k] = cost;
+                    changed.push(k as u32);
+                }
+            }
+            changed
+        };
+        // a small rise (road 1 -> 20) 10 m ahead: the path is kept
+        let mut small = d.clone();
+        let ch = raise(&mut small, 10.0, 20);
+        assert!(p.on_map_change(&Costmap { grid: g, data: &small }, &ch, start).is_none());
+        // snow building up past the horizon (25 m ahead, horizon 20 m): kept too
+        let mut far = d.clone();
+        let ch = raise(&mut far, 25.0, 80);
+        assert!(p.on_map_change(&Costmap { grid: g, data: &far }, &ch, start).is_none());
+        // 1 -> 80 (raised snow, still passable) 10 m ahead: re-planned at once, not blocked yet
+        let ch = raise(&mut d, 10.0, 80);
+        let map = Costmap { grid: g, data: &d };
+        assert!(p.path_clear(&map));
+        assert_eq!(p.rising_ahead(&map).map(|i| i > 0), Some(true));
+        let o = p.on_map_change(&map, &ch, start).expect("snow rose on the path: re-plan");
+        assert_eq!(o.trigger, Trigger::Rising);
+        assert!(o.result.unwrap().exact);
+        // the new path is judged against the map it was planned on: the same map again is no
+        // reason to re-plan (whether or not the new path still crosses the raised snow)
+        assert!(p.rising_ahead(&map).is_none());
+        assert!(p.on_map_change(&map, &ch, start).is_none());
+        // off: no re-plan
+        let mut q = Planner::new(PlannerConfig { planning_time_s: 1.0, rising_replan_cost: 0, ..Default::default() });
+        let (_, plain) = tests::road_map();
+        assert!(q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact);
+        assert!(q.on_map_change(&map, &ch, start).is_none());
+    }
+
+    #[test]
+    fn a_failed_first_plan_is_retried_with_the_full_planning_time() {
+        let (g, d) = tests::road_map();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        // a wall across the whole map: no path
+        let mut wall = d.clone();
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 20.0).abs() < 1.0 {
+                wall[k] = LETHAL;
+            }
+        }
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 0.3, replanning_time_s: 0.05, ..Default::default() });
+        assert!(!p.set_goal(&Costmap { grid: g, data: &wall }, start, goal).result.unwrap().exact);
+        assert!(p.path.is_empty() && !p.goal_planned);
+        // the wall gone: the retry is a first plan (full time), not a re-plan
+        let o = p.retry(&Costmap { grid: g, data: &d }, start).expect("no path: retried");
+        assert_eq!(o.trigger, Trigger::NewGoal);
+        assert!(o.result.unwrap().exact && p.goal_planned && p.replans == 0);
+        // with a path, a later failure's retry is a re-plan
+        p.path.clear();
+        let o = p.retry(&Costmap { grid: g, data: &d }, start).expect("retried");
+        assert_eq!(o.trigger, Trigger::Blocked);
     }
 }

@@ -2,9 +2,9 @@
 //! (mapper_node), /ugv/odometry (tracker_node), goals on /move_base_simple/goal (rviz's 2D Nav
 //! Goal) and /ugv/goal (geometry_msgs/PoseStamped in odom). Plans with OMPL's RRT* in the
 //! Reeds-Shepp state space (planner.planning_time_s) and publishes /ugv/global_path
-//! (nav_msgs/Path, latched); when an update touches the rest of the path and blocks it, it
-//! re-plans at once from the UGV's pose (planner.replanning_time_s) and logs the latency from
-//! the update's arrival to the new path.
+//! (nav_msgs/Path, latched); when an update touches the rest of the path and blocks it, or
+//! raises its cost ahead by planner.rising_replan_cost, it re-plans at once from the UGV's pose
+//! (planner.replanning_time_s) and logs the latency from the update's arrival to the new path.
 //!
 //! Parameters: config/planner.yaml (every field with its default).
 use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
@@ -38,7 +38,11 @@ fn main() {
             Ok(Some(out)) => match out.result {
                 Ok(r) if r.exact => {
                     let _ = p2.send(n.path());
-                    ros_info!("planner: the map blocked the path: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms)", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms);
+                    let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
+                    ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms)", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms);
+                }
+                _ if out.trigger == snow_plan::Trigger::Rising => {
+                    ros_info!("planner: snow rose on the path; no better path found in {} s, the current one kept", n.params.planner.replanning_time_s);
                 }
                 Ok(_) => {
                     // the old path is blocked: an empty one stops the controller until a retry finds one
