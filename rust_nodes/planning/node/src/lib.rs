@@ -232,6 +232,33 @@ mod tests {
     }
 
     #[test]
+    fn snow_rising_on_the_road_ahead_replans_and_a_failed_recost_keeps_the_path() {
+        let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
+        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 2.0 { 1 } else { 40 }).collect();
+        let mut n = PlannerNode::new(PlannerParams::default());
+        let mut o = Odometry::default();
+        o.header = header("odom");
+        o.pose.pose = pose(0.0, 0.0);
+        n.on_odometry(&o).unwrap();
+        n.on_costmap(&occupancy_grid(&g, &cost, header("odom"))).unwrap();
+        assert!(n.on_goal(&PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) }).unwrap().result.unwrap().exact);
+        // snow building up across the road 10 m ahead: 1 -> 70, passable, not blocking
+        let (mut risen, mut cells) = (cost.clone(), Vec::new());
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 10.0).abs() < 1.5 {
+                risen[k] = risen[k].max(70);
+                cells.push(k as u32);
+            }
+        }
+        let out = n.on_update(&map_update(&g, &cells, &risen, &risen, 1, header("odom"))).unwrap().expect("snow rose on the path: re-plan");
+        assert_eq!(out.trigger, snow_plan::Trigger::Rising);
+        // no way round (the band is as costly everywhere): whatever the re-plan gave, a path is
+        // kept, and the same map again re-plans no more
+        assert!(!n.path().poses.is_empty());
+        assert!(n.on_update(&map_update(&g, &cells, &risen, &risen, 2, header("odom"))).unwrap().is_none());
+    }
+
+    #[test]
     fn config_file_documents_the_defaults() {
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../../config/planner.yaml");
         snow_common::config::check_documents_defaults::<PlannerParams>(std::path::Path::new(path), "snow_nav config planner").unwrap();
