@@ -52,9 +52,10 @@
     <arg name="setpoint" value="/explore/setpoint"/>
   </include>
   <!-- the mission plans on a map made with the EKF's and the tracker's errors (0.2-0.3 m RMS
-       each): the costmap keeps a wider berth round obstacles than config/mapper.yaml's 0.8 m
-       (the simulated UGV collides within 0.8 m of its centre) -->
-  <param name="mapper/mapper/cost/inscribed_radius_m" value="0.9"/>
+       each): the costmap's cost falls off over a wider band round obstacles than
+       config/mapper.yaml's (1.8 m); the inscribed radius is config/mapper.yaml's 0.8 m (the
+       simulated UGV collides within 0.8 m of its centre; the planner checks a circle there,
+       and the two at +-0.45 m) -->
   <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
   <include file="$(find snow_nav)/launch/tracker.launch">
     <arg name="respawn" value="true"/>
