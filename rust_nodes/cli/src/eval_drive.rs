@@ -167,20 +167,21 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                     // the last re-plan failed (the UGV stands): try again
                     let first = !planner.goal_planned;
                     if let Some(out) = planner.retry(&Costmap { grid: g, data: &cost }, [s.x, s.y, s.yaw]) {
+                        let (exact, ms, length) = match &out.result {
+                            Ok(r) => (r.exact, r.solve_ms, r.length_m),
+                            Err(_) => (false, 0.0, f64::NAN),
+                        };
                         if first {
                             first_plan_tries += 1;
-                        }
-                        if let Ok(r) = &out.result {
-                            if r.exact {
-                                if first {
-                                    (first_plan_ms, path_length_m) = (first_plan_ms + r.solve_ms, r.length_m);
-                                } else {
-                                    replans += 1;
-                                }
-                                pursuit.set_path(&planner.path);
-                            } else if first {
-                                first_plan_ms += r.solve_ms;
+                            first_plan_ms += ms;
+                            if exact {
+                                path_length_m = length;
                             }
+                        } else if exact {
+                            replans += 1;
+                        }
+                        if exact {
+                            pursuit.set_path(&planner.path);
                         }
                     }
                 } else if !changed.is_empty() {

@@ -113,8 +113,7 @@ impl Costmap<'_> {
     }
     /// Is the footprint at this pose clear (the planner's own validity rule)?
     pub fn pose_clear(&self, p: Pose2, cfg: &PlannerConfig) -> bool {
-        let (s, c) = p[2].sin_cos();
-        cfg.circles_x_m.iter().all(|&dx| match self.at(p[0] + c * dx, p[1] + s * dx) {
+        footprint_centres(p, &cfg.circles_x_m).all(|(x, y)| match self.at(x, y) {
             None => false,
             Some(v) if v < 0 => cfg.allow_unknown,
             Some(v) => v < cfg.max_cost,
@@ -123,9 +122,14 @@ impl Costmap<'_> {
     /// The largest cost under the footprint's circle centres (unknown and outside as 0: the
     /// re-costing rule compares costs, pose_clear judges unknown).
     pub fn pose_cost(&self, p: Pose2, cfg: &PlannerConfig) -> i16 {
-        let (s, c) = p[2].sin_cos();
-        cfg.circles_x_m.iter().map(|&dx| self.at(p[0] + c * dx, p[1] + s * dx).unwrap_or(0).max(0) as i16).max().unwrap_or(0)
+        footprint_centres(p, &cfg.circles_x_m).map(|(x, y)| self.at(x, y).unwrap_or(0).max(0) as i16).max().unwrap_or(0)
     }
+}
+
+/// The centres of the footprint's circles (at `circles_x_m` along the body) at a pose.
+pub fn footprint_centres(p: Pose2, circles_x_m: &[f64]) -> impl Iterator<Item = (f64, f64)> + '_ {
+    let (s, c) = p[2].sin_cos();
+    circles_x_m.iter().map(move |&dx| (p[0] + c * dx, p[1] + s * dx))
 }
 
 /// The first pose of `path` (from index `from`) whose footprint is not clear.
@@ -181,12 +185,10 @@ pub fn cusps(path: &[Pose2]) -> Vec<usize> {
 pub const START_CLEARANCE_M: f64 = 0.6;
 
 pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_m: &[f64], max_cost: i8) -> bool {
-    let (s, c) = pose[2].sin_cos();
     let r = START_CLEARANCE_M + grid.resolution;
     let n = (r / grid.resolution).ceil() as i64;
     let mut changed = false;
-    for &dx in circles_x_m {
-        let (cx, cy) = (pose[0] + c * dx, pose[1] + s * dx);
+    for (cx, cy) in footprint_centres(pose, circles_x_m) {
         for iy in -n..=n {
             for ix in -n..=n {
                 let (x, y) = (cx + ix as f64 * grid.resolution, cy + iy as f64 * grid.resolution);
@@ -464,7 +466,7 @@ impl Planner {
                     r.poses = prefix;
                 }
                 self.path = r.poses.clone();
-                self.planned_cost = self.path.iter().map(|&p| map.pose_cost(p, &self.cfg)).collect();
+                self.note_planned_cost(map);
                 self.progress = 0;
                 self.goal_planned = true;
                 if trigger != Trigger::NewGoal {
@@ -473,9 +475,7 @@ impl Planner {
             }
             // re-costing found nothing better in its time: the old path is still clear, kept,
             // judged from now on against this map (so it is not re-planned again at once)
-            _ if trigger == Trigger::Rising => {
-                self.planned_cost = self.path.iter().map(|&p| map.pose_cost(p, &self.cfg)).collect();
-            }
+            _ if trigger == Trigger::Rising => self.note_planned_cost(map),
             // no path: none is published, the controller stops (the old one is blocked)
             _ => self.path.clear(),
         }
@@ -585,6 +585,11 @@ impl Planner {
             return Some(self.replan(map, from, Trigger::Rising));
         }
         None
+    }
+
+    /// Remember the path's footprint costs on `map`: what the re-costing rule compares against.
+    fn note_planned_cost(&mut self, map: &Costmap) {
+        self.planned_cost = self.path.iter().map(|&p| map.pose_cost(p, &self.cfg)).collect();
     }
 
     /// The first pose within `rising_horizon_m` ahead of the progress whose footprint cost has
