@@ -18,6 +18,9 @@
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
 #   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
 #                              horizon (m) ahead risen this much since planning: re-plan (0: off)
+#   planner.cusp_reconnect_rad, cusp_reconnect_m   a cusp reached with the heading (rad) or place (m)
+#                              off by more: the stretch after it re-connected from the UGV (0 rad: off)
+#   planner.cusp_reconnect_min_m, cusp_reconnect_max_m   ... to a pose of the path this far beyond it
 #   node.odom_frame            frame of costmap, odometry, goals and path
 planner:
   turning_radius_m: 3.0
@@ -45,5 +48,9 @@ planner:
   offpath_replan_m: 2.0
   rising_replan_cost: 25
   rising_horizon_m: 20.0
+  cusp_reconnect_rad: 0.05
+  cusp_reconnect_m: 0.1
+  cusp_reconnect_min_m: 2.0
+  cusp_reconnect_max_m: 15.0
 node:
   odom_frame: odom

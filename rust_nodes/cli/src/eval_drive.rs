@@ -114,6 +114,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         pursuit.set_path(&planner.path);
         let (mut xt, mut replans, mut reached, mut reason) = (Vec::new(), 0u32, false, "timeout");
         let mut failed_replans = 0u32;
+        let mut cusp_reconnects = Vec::new();
         let mut worst = (0.0f64, Value::Null);
         let mut last_len = 0usize;
         let mut trace = match &o.trace {
@@ -205,6 +206,12 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                 let pose = [s.x, s.y, s.yaw];
                 planner.speed = s.speed;
                 planner.track(pose);
+                if let Some(r) = planner.reconnect_at_cusp(&Costmap { grid: g, data: &cost }) {
+                    if r.length_m.is_some() {
+                        pursuit.set_path(&planner.path);
+                    }
+                    cusp_reconnects.push(json!({"t_s": t, "heading_err_rad": r.heading_err, "offset_m": r.offset_m, "length_m": r.length_m, "replaced_m": r.replaced_m}));
+                }
                 if let (Some(tc), false) = (&o.teb, planner.path.is_empty()) {
                     if t + 1e-9 >= next_teb {
                         next_teb = t + 0.2;
@@ -283,7 +290,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
             "seed": seed, "reached": reached, "reason": reason, "time_s": sim.time(),
             "path_length_m": path_length_m, "driven_m": driven, "first_plan_ms": first_plan_ms, "first_plan_tries": first_plan_tries,
             "cross_track_rms_m": rms, "cross_track_max_m": max, "replans": replans, "failed_replans": failed_replans,
-            "cross_track_max_at": worst.1, "forming_drifts": drifts,
+            "cross_track_max_at": worst.1, "forming_drifts": drifts, "cusp_reconnects": cusp_reconnects,
         }));
     }
     pb.finish_and_clear();

@@ -4,6 +4,7 @@
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/objectives/StateCostIntegralObjective.h>
+#include <ompl/base/spaces/DubinsStateSpace.h>
 #include <ompl/base/spaces/ReedsSheppStateSpace.h>
 #include <ompl/geometric/PathSimplifier.h>
 #include <ompl/geometric/SimpleSetup.h>
@@ -64,6 +65,24 @@ void snow_rs_interpolate(double x0, double y0, double t0, double x1, double y1, 
     out[3 * i + 1] = c->getY();
     out[3 * i + 2] = c->getYaw();
   }
+}
+
+// OMPL's Dubins curve (forward only) at n+1 evenly spaced points (x, y, yaw); returns its
+// length in metres.
+double snow_dubins_interpolate(double x0, double y0, double t0, double x1, double y1, double t1, double r, int n, double* out) {
+  auto space = std::make_shared<ob::DubinsStateSpace>(r, false);
+  ob::ScopedState<ob::SE2StateSpace> a(space), b(space), c(space);
+  a->setXY(x0, y0);
+  a->setYaw(t0);
+  b->setXY(x1, y1);
+  b->setYaw(t1);
+  for (int i = 0; i <= n; ++i) {
+    space->interpolate(a.get(), b.get(), (double)i / n, c.get());
+    out[3 * i] = c->getX();
+    out[3 * i + 1] = c->getY();
+    out[3 * i + 2] = c->getYaw();
+  }
+  return space->distance(a.get(), b.get());
 }
 
 struct SnowCostmap {

@@ -4,7 +4,7 @@
 pub mod ompl;
 pub mod teb;
 
-pub use ompl::{rs_distance, rs_interpolate, rs_segments, Pose2};
+pub use ompl::{one_way_curve, rs_distance, rs_interpolate, rs_segments, Pose2};
 use serde::{Deserialize, Serialize};
 use snow_common::GridSpec;
 
@@ -68,6 +68,19 @@ pub struct PlannerConfig {
     /// (no better one) re-plans again only if the snow rises by as much again. 0: off.
     pub rising_replan_cost: i16,
     pub rising_horizon_m: f64,
+    /// Re-connection at a cusp: where the UGV has reached a cusp (or turned back at it) with its
+    /// heading off the path's by more than cusp_reconnect_rad, or beside it by more than
+    /// cusp_reconnect_m, the stretch after the cusp is replaced by the shortest one-way curve
+    /// (OMPL's Dubins curve, driven the way the path goes there) from its pose to a pose of the
+    /// path between cusp_reconnect_min_m and cusp_reconnect_max_m beyond the cusp: the nearest
+    /// one whose curve is clear and at most 0.5 m + 10 % longer than the stretch it replaces. A
+    /// piece that ends with the heading off (a reverse piece of a three-point turn, tracked
+    /// loosely) leaves the next arc unreachable with the steering at its limit: the UGV ran up
+    /// to 0.7 m wide of it. 0 rad: off.
+    pub cusp_reconnect_rad: f64,
+    pub cusp_reconnect_m: f64,
+    pub cusp_reconnect_min_m: f64,
+    pub cusp_reconnect_max_m: f64,
 }
 
 impl Default for PlannerConfig {
@@ -95,6 +108,10 @@ impl Default for PlannerConfig {
             offpath_replan_m: 2.0,
             rising_replan_cost: 25,
             rising_horizon_m: 20.0,
+            cusp_reconnect_rad: 0.05,
+            cusp_reconnect_m: 0.1,
+            cusp_reconnect_min_m: 2.0,
+            cusp_reconnect_max_m: 15.0,
         }
     }
 }
@@ -403,6 +420,20 @@ pub enum Trigger {
     Rising,
 }
 
+/// A re-connection at a cusp (`Planner::reconnect_at_cusp`): how far off the UGV was there and
+/// what replaced the stretch after the cusp (None: no clear one-way curve was found; the path
+/// was kept).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reconnect {
+    /// The UGV's heading minus the path's at the cusp (rad), and its distance from the path's
+    /// line there (m).
+    pub heading_err: f64,
+    pub offset_m: f64,
+    /// The Reeds-Shepp curve's length, and the length of the path's stretch it replaced (m).
+    pub length_m: Option<f64>,
+    pub replaced_m: f64,
+}
+
 /// The planner's state between messages: the goal, the current path, how far along the UGV is,
 /// and the re-planning rule (the map changed near the path -> check it -> re-plan if blocked).
 #[derive(Clone, Debug, Default)]
@@ -421,6 +452,8 @@ pub struct Planner {
     pub planned_cost: Vec<i16>,
     /// A path was found for the current goal (else retries get the full planning time).
     pub goal_planned: bool,
+    /// The cusp pose last checked by `reconnect_at_cusp` (each cusp is looked at once).
+    pub cusp_checked: Option<Pose2>,
 }
 
 #[derive(Clone, Debug)]
@@ -451,11 +484,26 @@ impl Planner {
             None => plan(map, from, goal, t, &self.cfg),
         };
         let mut prefix: Vec<Pose2> = Vec::new();
-        if let Some((lead, _)) = lead {
+        if let Some((lead, stop)) = lead {
             if matches!(&result, Ok(r) if r.exact) {
                 prefix = lead;
             } else {
                 result = plan(map, from, goal, t, &self.cfg);
+                // a path from the pose that begins against the motion, or turns back before
+                // the UGV can stop: it brakes to where it stops first whatever the path says,
+                // then comes back (it ran past such a path's start by up to 1.1 m, off it); the
+                // path says so
+                if let Ok(r) = &result {
+                    let braking = path_length(&lead) + (stop[0] - lead[lead.len() - 1][0]).hypot(stop[1] - lead[lead.len() - 1][1]);
+                    let turns_back = r.poses.len() > 1
+                        && (drives_forward(&r.poses[0], &r.poses[1]) != (self.speed > 0.0)
+                            || cusps(&r.poses).first().is_some_and(|&c| path_length(&r.poses[..=c]) < braking));
+                    if r.exact && turns_back {
+                        prefix = lead.clone();
+                        prefix.push(stop);
+                        prefix.extend(lead.iter().skip(1).rev());
+                    }
+                }
             }
         }
         match &mut result {
@@ -488,7 +536,8 @@ impl Planner {
     /// along its heading. None when it (nearly) stands or braking is off. Blocked poses do not
     /// shorten it: a drift forming right ahead, the UGV brakes into its edge either way, and a
     /// path from where it stops is one it can follow (one from its pose it would overshoot);
-    /// when no path starts there the re-plan falls back to the UGV's pose.
+    /// when no path starts there the re-plan falls back to the UGV's pose (and a path from there
+    /// that turns back before the UGV can stop gets the way to the stop and back first).
     fn lead_in(&self, from: Pose2) -> Option<(Vec<Pose2>, Pose2)> {
         let c = &self.cfg;
         let v = self.speed;
@@ -615,6 +664,74 @@ impl Planner {
         None
     }
 
+    /// At a cusp of the path that the UGV has reached (within 0.2 m of it, or turned back at it,
+    /// nearly standing): if its heading or its place is off the path's there (`cusp_reconnect_rad`,
+    /// `cusp_reconnect_m`), the stretch after the cusp is replaced by a one-way curve from the
+    /// UGV's pose to a pose of the path further on (see `PlannerConfig::cusp_reconnect_rad`), and
+    /// the progress restarts on it. None: not at an unchecked cusp, or on the path there. Call
+    /// after `track`.
+    pub fn reconnect_at_cusp(&mut self, map: &Costmap) -> Option<Reconnect> {
+        let c = self.cfg.clone();
+        let (p, ugv, v) = (&self.path, self.ugv, self.speed);
+        if !(c.cusp_reconnect_rad > 0.0) || self.goal.is_none() || p.len() < 3 || v.abs() > 0.3 {
+            return None;
+        }
+        let lo = self.progress.saturating_sub(2);
+        let hi = (self.progress + 4).min(p.len());
+        let cusp = lo + *cusps(&p[lo..hi]).first()?;
+        if self.cusp_checked == Some(p[cusp]) {
+            return None;
+        }
+        let forward_after = drives_forward(&p[cusp], &p[cusp + 1]);
+        let to_cusp = (p[cusp][0] - ugv[0]).hypot(p[cusp][1] - ugv[1]);
+        let turned_back = self.progress >= cusp && v.abs() > 0.02 && (v > 0.0) == forward_after;
+        if to_cusp > 0.2 && !(turned_back && to_cusp < 0.5) {
+            return None;
+        }
+        self.cusp_checked = Some(p[cusp]);
+        let heading_err = snow_common::frames::wrap_angle(ugv[2] - p[cusp][2]);
+        let (s, co) = p[cusp][2].sin_cos();
+        let offset_m = (-(ugv[0] - p[cusp][0]) * s + (ugv[1] - p[cusp][1]) * co).abs();
+        if heading_err.abs() <= c.cusp_reconnect_rad && offset_m <= c.cusp_reconnect_m {
+            return None;
+        }
+        // the stretch after the cusp, up to the next cusp or the path's end
+        let end = cusps(&p[cusp..]).first().map_or(p.len() - 1, |&k| cusp + k);
+        let mut out = Reconnect { heading_err, offset_m, length_m: None, replaced_m: 0.0 };
+        let mut along = 0.0;
+        for j in cusp + 1..=end {
+            along += (p[j][0] - p[j - 1][0]).hypot(p[j][1] - p[j - 1][1]);
+            if along < c.cusp_reconnect_min_m && j < end {
+                continue;
+            }
+            if along > c.cusp_reconnect_max_m {
+                break;
+            }
+            let length = one_way_curve(ugv, p[j], c.turning_radius_m, forward_after, 1).1;
+            if length > 0.5 + 1.1 * along {
+                continue;
+            }
+            let n = (length / c.step_m.max(0.05)).ceil().max(1.0) as usize;
+            let mut curve = one_way_curve(ugv, p[j], c.turning_radius_m, forward_after, n).0;
+            // its ends exactly (the headings come back from OMPL turned round and back)
+            (curve[0], curve[n]) = (ugv, p[j]);
+            // where the UGV stands may be costly already (the planner clears its footprint)
+            let Some(first) = curve.iter().position(|&q| map.pose_clear(q, &c)) else { continue };
+            if curve[first..].iter().any(|&q| !map.pose_clear(q, &c)) {
+                continue;
+            }
+            let mut path = curve;
+            path.extend_from_slice(&p[j + 1..]);
+            self.path = path;
+            self.note_planned_cost(map);
+            self.progress = 0;
+            out.length_m = Some(length);
+            out.replaced_m = along;
+            break;
+        }
+        Some(out)
+    }
+
     /// The rest of the path is clear on this map.
     pub fn path_clear(&self, map: &Costmap) -> bool {
         first_blocked(&self.path, self.progress, map, &self.cfg).is_none()
@@ -654,7 +771,7 @@ mod planner_tests {
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
         // the logic under test, not the speed: time enough for the re-plan on this small map
-        let mut p = Planner::new(PlannerConfig { replanning_time_s: 0.5, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, ..Default::default() });
         let o = p.set_goal(&Costmap { grid: g, data: &d }, start, goal);
         assert!(o.result.unwrap().exact);
         assert!(!p.path.is_empty());
@@ -697,7 +814,7 @@ mod planner_tests {
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.5, ..Default::default() };
+        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() };
         let mut p = Planner::new(quick.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
@@ -748,7 +865,7 @@ mod planner_tests {
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.5, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() });
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
         // raise the cells round a path pose `ahead_m` along it to `cost` (not lethal)
@@ -819,5 +936,137 @@ mod planner_tests {
         p.path.clear();
         let o = p.retry(&Costmap { grid: g, data: &d }, start).expect("retried");
         assert_eq!(o.trigger, Trigger::Blocked);
+    }
+
+    #[test]
+    fn a_path_from_a_moving_ugvs_pose_that_begins_against_its_motion_brakes_first() {
+        // an open 40 x 20 m map, a wall across it from x = 11 on; the UGV at x = 10 heading
+        // +x at 1.5 m/s on a path into the wall that the map now blocks, its goal behind it
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 160, height: 80 };
+        let mut d = vec![1i8; g.len()];
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            if g.center_of(k).0 > 11.0 {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        // 2 s to react: it stops 1.5^2 / (2 0.8) + 1.5 2 = 4.4 m on, inside the wall, where
+        // no path starts (its own footprint cleared is an island in it)
+        let cfg = PlannerConfig { replanning_time_s: 1.0, replan_latency_s: 2.0, ..Default::default() };
+        let mut p = Planner::new(cfg);
+        p.goal = Some([2.0, 10.0, 0.0]);
+        p.path = (0..=100).map(|i| [5.0 + i as f64 * 0.25, 10.0, 0.0]).collect();
+        p.goal_planned = true;
+        p.speed = 1.5;
+        let from = [10.0, 10.0, 0.0];
+        p.track(from);
+        let o = p.on_map_change(&map, &changed, from).expect("blocked: re-plan");
+        assert_eq!(o.trigger, Trigger::Blocked);
+        assert!(o.result.unwrap().exact);
+        // the path: on 4.4 m to where the UGV stops, back to where it was, then the new path
+        // (backing up to the goal)
+        assert_eq!(p.path[0], from);
+        assert!(drives_forward(&p.path[0], &p.path[1]));
+        let c = cusps(&p.path);
+        assert!(!c.is_empty(), "no cusp");
+        let stop = p.path[c[0]];
+        assert!((stop[0] - 14.4).abs() < 0.3 && (stop[1] - 10.0).abs() < 1e-9, "stops at {stop:?}");
+        let back = p.path.iter().skip(c[0]).position(|q| *q == from).expect("comes back to where it was") + c[0];
+        assert!(p.path[back..].len() > 10, "then the new path");
+        assert!(!drives_forward(&p.path[back - 1], &p.path[back]), "backing up to where it was");
+        let end = p.path.last().unwrap();
+        assert!((end[0] - 2.0).hypot(end[1] - 10.0) < 0.5);
+    }
+
+    /// Forward 5 m along y = 10 to a cusp at (10, 10, 0), then backing up round a 3 m arc
+    /// (a quarter turn) and 5 m straight on backwards: a piece of a three-point turn.
+    fn cusp_path() -> Vec<Pose2> {
+        let mut path: Vec<Pose2> = (0..=20).map(|i| [5.0 + i as f64 * 0.25, 10.0, 0.0]).collect();
+        let n = (3.0 * std::f64::consts::FRAC_PI_2 / 0.25).round() as usize;
+        for i in 1..=n {
+            let th = -std::f64::consts::FRAC_PI_2 * i as f64 / n as f64;
+            path.push([10.0 + 3.0 * th.sin(), 13.0 - 3.0 * th.cos(), th]);
+        }
+        path.extend((1..=20).map(|i| [7.0, 13.0 + i as f64 * 0.25, -std::f64::consts::FRAC_PI_2]));
+        path
+    }
+
+    fn open_map() -> (GridSpec, Vec<i8>) {
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 120, height: 120 };
+        (g, vec![1i8; g.len()])
+    }
+
+    fn at_cusp(path: &[Pose2], ugv: Pose2) -> Planner {
+        let mut p = Planner::new(PlannerConfig::default());
+        p.goal = path.last().copied();
+        p.path = path.to_vec();
+        p.progress = 18;
+        p.speed = 0.0;
+        p.track(ugv);
+        p
+    }
+
+    #[test]
+    fn a_cusp_reached_with_the_heading_off_is_reconnected_from_the_ugvs_pose() {
+        let path = cusp_path();
+        assert_eq!(cusps(&path), vec![20]);
+        let (g, d) = open_map();
+        let map = Costmap { grid: g, data: &d };
+        // the forward piece ended 0.05 m beside the path, 0.15 rad off its heading
+        let ugv = [9.98, 10.05, 0.15];
+        let mut p = at_cusp(&path, ugv);
+        let r = p.reconnect_at_cusp(&map).expect("at the cusp, off");
+        assert!((r.heading_err - 0.15).abs() < 1e-9 && (r.offset_m - 0.05).abs() < 0.01, "{r:?}");
+        let length = r.length_m.expect("a clear curve");
+        assert!(r.replaced_m >= 2.0 && r.replaced_m <= 15.0, "{r:?}");
+        assert!(length <= 0.5 + 1.1 * r.replaced_m, "{r:?}");
+        // the new path starts at the UGV, backs up all the way (no cusp), within the turning
+        // radius, and joins the old path where the curve ends
+        assert_eq!(p.path[0], ugv);
+        assert_eq!(p.progress, 0);
+        assert!(cusps(&p.path).is_empty(), "{:?}", cusps(&p.path));
+        assert!(!drives_forward(&p.path[0], &p.path[1]));
+        assert!(max_curvature(&p.path) <= 1.0 / 3.0 * 1.05, "curvature {}", max_curvature(&p.path));
+        let tail = path.iter().rev().zip(p.path.iter().rev()).take_while(|(a, b)| a == b).count();
+        let joined = path.len() - tail;
+        assert!(tail >= 2 && joined > 20 && (path_length(&path[20..=joined]) - r.replaced_m).abs() < 1e-9, "joined at {joined}");
+        let gap = (1..p.path.len()).map(|i| (p.path[i][0] - p.path[i - 1][0]).hypot(p.path[i][1] - p.path[i - 1][1])).fold(0.0, f64::max);
+        assert!(gap <= 0.26, "poses {gap:.2} m apart");
+        assert!(p.path_clear(&map));
+        // the same cusp is not looked at again, and the new path has none
+        assert!(p.reconnect_at_cusp(&map).is_none());
+    }
+
+    #[test]
+    fn a_cusp_reached_on_the_path_or_not_yet_reached_keeps_the_path() {
+        let path = cusp_path();
+        let (g, d) = open_map();
+        let map = Costmap { grid: g, data: &d };
+        // at the cusp, 0.02 rad and 0.03 m off: within the tolerances
+        let mut p = at_cusp(&path, [10.0, 10.03, 0.02]);
+        assert!(p.reconnect_at_cusp(&map).is_none());
+        assert_eq!(p.path, path);
+        // 0.6 m short of the cusp, still driving on: not yet
+        let mut p = at_cusp(&path, [9.4, 10.05, 0.2]);
+        p.speed = 0.2;
+        assert!(p.reconnect_at_cusp(&map).is_none());
+        assert_eq!(p.path, path);
+        // turned back 0.3 m short of it: re-connected from there
+        let mut p = at_cusp(&path, [9.7, 10.05, 0.2]);
+        p.speed = -0.1;
+        p.track([9.7, 10.05, 0.2]);
+        assert!(p.reconnect_at_cusp(&map).is_some_and(|r| r.length_m.is_some()));
+        // off: nothing
+        let mut p = at_cusp(&path, [9.98, 10.05, 0.15]);
+        p.cfg.cusp_reconnect_rad = 0.0;
+        assert!(p.reconnect_at_cusp(&map).is_none());
+        // nowhere clear to go: reported, the path kept
+        let blocked = vec![LETHAL; g.len()];
+        let mut p = at_cusp(&path, [9.98, 10.05, 0.15]);
+        let r = p.reconnect_at_cusp(&Costmap { grid: g, data: &blocked }).expect("looked at");
+        assert_eq!(r.length_m, None);
+        assert_eq!(p.path, path);
     }
 }

@@ -6,6 +6,7 @@ extern "C" {
     fn snow_rs_distance(x0: f64, y0: f64, t0: f64, x1: f64, y1: f64, t1: f64, r: f64) -> f64;
     fn snow_rs_segments(x0: f64, y0: f64, t0: f64, x1: f64, y1: f64, t1: f64, r: f64, types: *mut c_int, lengths: *mut f64) -> f64;
     fn snow_rs_interpolate(x0: f64, y0: f64, t0: f64, x1: f64, y1: f64, t1: f64, r: f64, n: c_int, out: *mut f64);
+    fn snow_dubins_interpolate(x0: f64, y0: f64, t0: f64, x1: f64, y1: f64, t1: f64, r: f64, n: c_int, out: *mut f64) -> f64;
     fn snow_plan(
         data: *const i8, w: c_int, h: c_int, res: f64, ox: f64, oy: f64, circles: *const f64, n_circles: c_int, max_cost: c_int,
         allow_unknown: c_int, unknown_cost: f64, cost_weight: f64, radius: f64, start: *const f64, goal: *const f64, time_limit: f64,
@@ -49,6 +50,18 @@ pub fn rs_interpolate(a: Pose2, b: Pose2, r: f64, n: usize) -> Vec<Pose2> {
     let mut out = vec![0f64; 3 * (n + 1)];
     unsafe { snow_rs_interpolate(a[0], a[1], a[2], b[0], b[1], b[2], r, n as c_int, out.as_mut_ptr()) };
     out.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
+/// OMPL's Dubins curve (the shortest one-way curve of turning radius `r`) from `a` to `b`,
+/// driven forwards, or backwards when `forward` is false (the Dubins curve between the poses
+/// turned round): n+1 evenly spaced poses and its length (m).
+pub fn one_way_curve(a: Pose2, b: Pose2, r: f64, forward: bool, n: usize) -> (Vec<Pose2>, f64) {
+    let n = n.max(1);
+    let flip = if forward { 0.0 } else { std::f64::consts::PI };
+    let mut out = vec![0f64; 3 * (n + 1)];
+    let length = unsafe { snow_dubins_interpolate(a[0], a[1], a[2] + flip, b[0], b[1], b[2] + flip, r, n as c_int, out.as_mut_ptr()) };
+    let poses = out.chunks_exact(3).map(|c| [c[0], c[1], snow_common::frames::wrap_angle(c[2] - flip)]).collect();
+    (poses, length)
 }
 
 /// What the planner is given besides the costmap.

@@ -7,7 +7,17 @@ use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
 use snow_msgs::msg::std_msgs::Header;
 use snow_common::GridSpec;
-use snow_plan::{Costmap, PlanOutcome, Planner, PlannerConfig, Pose2};
+use snow_plan::{Costmap, PlanOutcome, Planner, PlannerConfig, Pose2, Reconnect};
+
+/// What a UGV pose made the planner do.
+#[derive(Clone, Debug)]
+pub enum OdomEvent {
+    /// The UGV was this far off its path (m): re-planned from it.
+    OffPath(f64, PlanOutcome),
+    /// The UGV reached a cusp with its heading or place off the path's: the stretch after it
+    /// re-connected from its pose (`Reconnect::length_m` None: no clear curve, path kept).
+    Cusp(Reconnect),
+}
 
 /// config/planner.yaml.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -52,10 +62,10 @@ impl PlannerNode {
         self.map.full(g, false)
     }
 
-    /// The UGV's tracked pose: its progress along the path; when it is off the path by more
-    /// than planner.offpath_replan_m, a re-plan from it (at most one a second).
-    /// Returns how far off the path the UGV was, with the re-plan.
-    pub fn on_odometry(&mut self, o: &Odometry) -> Result<Option<(f64, PlanOutcome)>, String> {
+    /// The UGV's tracked pose: its progress along the path; at a cusp reached with the heading
+    /// off, the re-connection from it (planner.cusp_reconnect_rad); when it is off the path by
+    /// more than planner.offpath_replan_m, a re-plan from it (at most one a second).
+    pub fn on_odometry(&mut self, o: &Odometry) -> Result<Option<OdomEvent>, String> {
         let p = &o.pose.pose.position;
         let yaw = yaw_of(&o.pose.pose.orientation);
         match yaw {
@@ -67,14 +77,18 @@ impl PlannerNode {
                 self.planner.track([p.x, p.y, yaw]);
                 let t = o.header.stamp.seconds();
                 let Some(grid) = self.map.spec else { return Ok(None) };
+                let map = Costmap { grid, data: &self.map.cost };
+                if let Some(r) = self.planner.reconnect_at_cusp(&map) {
+                    return Ok(Some(OdomEvent::Cusp(r)));
+                }
                 if self.offpath_at.is_some_and(|a| (t - a).abs() < 1.0) {
                     return Ok(None);
                 }
-                let out = self.planner.replan_if_off_path(&Costmap { grid, data: &self.map.cost });
+                let out = self.planner.replan_if_off_path(&map);
                 if out.is_some() {
                     self.offpath_at = Some(t);
                 }
-                Ok(out)
+                Ok(out.map(|(off, out)| OdomEvent::OffPath(off, out)))
             }
             Some(_) if o.header.frame_id != self.params.node.odom_frame => Err(format!("UGV odometry in '{}': ignored", o.header.frame_id)),
             _ => Err("UGV odometry is not finite: ignored".into()),
@@ -154,7 +168,10 @@ mod tests {
         // a straight 4 m wide road along y = 0 through costly powder, 60 m long
         let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
         let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 2.0 { 1 } else { 40 }).collect();
-        let mut n = PlannerNode::new(PlannerParams::default());
+        // the logic under test, not the speed: time enough for a re-plan while other tests run
+        let mut params = PlannerParams::default();
+        params.planner.replanning_time_s = 1.0;
+        let mut n = PlannerNode::new(params);
         let goal = PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) };
         assert!(n.on_goal(&goal).is_err(), "no odometry, no costmap yet");
         let mut o = Odometry::default();
@@ -209,7 +226,7 @@ mod tests {
         assert!(n.on_odometry(&o).unwrap().is_none(), "on its path");
         o.pose.pose = pose(1.0, 3.0);
         o.header.stamp = rosrust::Time::from_nanos(2_000_000_000);
-        let (off, out) = n.on_odometry(&o).unwrap().expect("off its path: re-plan");
+        let Some(OdomEvent::OffPath(off, out)) = n.on_odometry(&o).unwrap() else { panic!("off its path: re-plan") };
         assert!((off - 3.0).abs() < 0.5, "{off}");
         assert_eq!(out.trigger, snow_plan::Trigger::OffPath);
         assert!(out.result.unwrap().exact);
@@ -229,6 +246,39 @@ mod tests {
         let mut bu = map_update(&g, &[1], &cost2, &cost2, 4, header("odom"));
         bu.cells[0] = u32::MAX;
         assert!(n.on_update(&bu).is_err());
+    }
+
+    #[test]
+    fn a_cusp_reached_with_the_heading_off_publishes_a_path_reconnected_from_the_ugv() {
+        let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
+        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 3.0 { 1 } else { 40 }).collect();
+        let mut n = PlannerNode::new(PlannerParams::default());
+        n.on_costmap(&occupancy_grid(&g, &cost, header("odom"))).unwrap();
+        // forward 5 m along the road to a cusp at x = 5, then backing up straight 10 m
+        let mut path: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=40).map(|i| [5.0 - i as f64 * 0.25, 0.0, 0.0]));
+        n.planner.goal = path.last().copied();
+        n.planner.path = path.clone();
+        let mut o = Odometry::default();
+        o.header = header("odom");
+        for x in [3.0, 4.0, 4.75] {
+            o.pose.pose = pose(x, 0.0);
+            o.twist.twist.linear.x = 0.5;
+            assert!(n.on_odometry(&o).unwrap().is_none(), "on the way to the cusp");
+        }
+        // standing at the cusp 0.06 m beside the path, 0.12 rad off
+        o.pose.pose = pose(4.98, 0.06);
+        o.pose.pose.orientation = Quaternion { x: 0.0, y: 0.0, z: (0.06f64).sin(), w: (0.06f64).cos() };
+        o.twist.twist.linear.x = 0.0;
+        let Some(OdomEvent::Cusp(r)) = n.on_odometry(&o).unwrap() else { panic!("at the cusp, off: re-connect") };
+        assert!((r.heading_err - 0.12).abs() < 1e-6, "{r:?}");
+        assert!(r.length_m.is_some(), "{r:?}");
+        let p = n.path();
+        assert!((p.poses[0].pose.position.x - 4.98).abs() < 1e-9 && (p.poses[0].pose.position.y - 0.06).abs() < 1e-9);
+        assert!(snow_plan::cusps(&n.planner.path).is_empty(), "backs up all the way");
+        assert_eq!(n.planner.path.last(), path.last());
+        // the next odometry at the same place: nothing more
+        assert!(n.on_odometry(&o).unwrap().is_none());
     }
 
     #[test]

@@ -4,14 +4,16 @@
 //! Reeds-Shepp state space (planner.planning_time_s) and publishes /ugv/global_path
 //! (nav_msgs/Path, latched); when an update touches the rest of the path and blocks it, or
 //! raises its cost ahead by planner.rising_replan_cost, it re-plans at once from the UGV's pose
-//! (planner.replanning_time_s) and logs the latency from the update's arrival to the new path.
+//! (planner.replanning_time_s) and logs the latency from the update's arrival to the new path;
+//! where the UGV reaches a cusp with its heading off the path's (planner.cusp_reconnect_rad),
+//! the stretch after the cusp is re-connected from its pose by a Reeds-Shepp curve.
 //!
 //! Parameters: config/planner.yaml (every field with its default).
 use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
-use snow_plan_node::{PlannerNode, PlannerParams};
+use snow_plan_node::{OdomEvent, PlannerNode, PlannerParams};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -65,7 +67,7 @@ fn main() {
     let _o = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
         let mut n = n3.lock().unwrap();
         match n.on_odometry(&m) {
-            Ok(Some((off, out))) => {
+            Ok(Some(OdomEvent::OffPath(off, out))) => {
                 let _ = p3.send(n.path());
                 match out.result {
                     Ok(r) if r.exact => {
@@ -76,6 +78,15 @@ fn main() {
                     }
                 }
             }
+            Ok(Some(OdomEvent::Cusp(r))) => match r.length_m {
+                Some(l) => {
+                    let _ = p3.send(n.path());
+                    ros_info!("planner: at a cusp {:.2} rad / {:.2} m off the path: the next {:.1} m re-connected from the UGV ({l:.1} m)", r.heading_err, r.offset_m, r.replaced_m);
+                }
+                None => {
+                    ros_info!("planner: at a cusp {:.2} rad / {:.2} m off the path: no clear re-connection, the path kept", r.heading_err, r.offset_m);
+                }
+            },
             Ok(None) => {}
             Err(e) => {
                 ros_warn_throttle!(5.0, "planner: {e}");
