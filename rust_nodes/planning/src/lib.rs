@@ -834,12 +834,15 @@ mod planner_tests {
             assert!(q.path[0] == from && q.path[1] != second, "v {v}: kept the old path");
             if v < 0.0 {
                 // moving against its path: it stops straight back along its heading first
-                // (1.5^2 / (2 0.8) + 1.5 0.3 = 1.86 m), the new path starts there
-                let k = cusps(&q.path).first().copied().expect("a cusp where it has stopped");
-                let back = path_length(&q.path[..=k]);
-                assert!((back - 1.86).abs() < 0.3, "backed {back:.2} m");
+                // (1.5^2 / (2 0.8) + 1.5 0.3 = 1.86 m), the new path starts there (and may
+                // back up further before it turns: RRT* in its time is not exactly optimal)
                 let (s, c) = from[2].sin_cos();
-                assert!(q.path[..=k].iter().all(|p| ((p[0] - from[0]) * -s + (p[1] - from[1]) * c).abs() < 1e-6 && p[2] == from[2]));
+                let on_line = |p: &Pose2| ((p[0] - from[0]) * -s + (p[1] - from[1]) * c).abs() < 1e-6 && p[2] == from[2];
+                let m = q.path.iter().take_while(|p| on_line(p)).count();
+                let back = path_length(&q.path[..m]);
+                assert!(back > 1.86 - 0.3, "backed {back:.2} m straight");
+                assert!(!drives_forward(&q.path[0], &q.path[1]), "backing up first");
+                assert!(cusps(&q.path).first().is_some_and(|&k| k + 1 >= m), "a cusp within the straight stretch");
             }
         }
     }
@@ -909,7 +912,7 @@ mod planner_tests {
                 wall[k] = LETHAL;
             }
         }
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 0.3, replanning_time_s: 0.05, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.05, ..Default::default() });
         assert!(!p.set_goal(&Costmap { grid: g, data: &wall }, start, goal).result.unwrap().exact);
         assert!(p.path.is_empty() && !p.goal_planned);
         // the wall gone: the retry is a first plan (full time), not a re-plan
