@@ -51,26 +51,11 @@ double snow_rs_segments(double x0, double y0, double t0, double x1, double y1, d
   return p.length() * r;
 }
 
-// OMPL's interpolation along the Reeds-Shepp curve at n+1 evenly spaced points (x, y, yaw).
-void snow_rs_interpolate(double x0, double y0, double t0, double x1, double y1, double t1, double r, int n, double* out) {
-  auto space = std::make_shared<ob::ReedsSheppStateSpace>(r);
-  ob::ScopedState<ob::SE2StateSpace> a(space), b(space), c(space);
-  a->setXY(x0, y0);
-  a->setYaw(t0);
-  b->setXY(x1, y1);
-  b->setYaw(t1);
-  for (int i = 0; i <= n; ++i) {
-    space->interpolate(a.get(), b.get(), (double)i / n, c.get());
-    out[3 * i] = c->getX();
-    out[3 * i + 1] = c->getY();
-    out[3 * i + 2] = c->getYaw();
-  }
-}
+}  // extern "C"
 
-// OMPL's Dubins curve (forward only) at n+1 evenly spaced points (x, y, yaw); returns its
-// length in metres.
-double snow_dubins_interpolate(double x0, double y0, double t0, double x1, double y1, double t1, double r, int n, double* out) {
-  auto space = std::make_shared<ob::DubinsStateSpace>(r, false);
+// n+1 evenly spaced points (x, y, yaw) along the space's curve from (x0, y0, t0) to
+// (x1, y1, t1); returns the curve's length (the space's distance).
+static double interpolate_curve(const ob::StateSpacePtr& space, double x0, double y0, double t0, double x1, double y1, double t1, int n, double* out) {
   ob::ScopedState<ob::SE2StateSpace> a(space), b(space), c(space);
   a->setXY(x0, y0);
   a->setYaw(t0);
@@ -83,6 +68,19 @@ double snow_dubins_interpolate(double x0, double y0, double t0, double x1, doubl
     out[3 * i + 2] = c->getYaw();
   }
   return space->distance(a.get(), b.get());
+}
+
+extern "C" {
+
+// OMPL's interpolation along the Reeds-Shepp curve at n+1 evenly spaced points (x, y, yaw).
+void snow_rs_interpolate(double x0, double y0, double t0, double x1, double y1, double t1, double r, int n, double* out) {
+  interpolate_curve(std::make_shared<ob::ReedsSheppStateSpace>(r), x0, y0, t0, x1, y1, t1, n, out);
+}
+
+// OMPL's Dubins curve (forward only) at n+1 evenly spaced points (x, y, yaw); returns its
+// length in metres.
+double snow_dubins_interpolate(double x0, double y0, double t0, double x1, double y1, double t1, double r, int n, double* out) {
+  return interpolate_curve(std::make_shared<ob::DubinsStateSpace>(r, false), x0, y0, t0, x1, y1, t1, n, out);
 }
 
 struct SnowCostmap {
