@@ -429,7 +429,7 @@ pub struct Reconnect {
     /// line there (m).
     pub heading_err: f64,
     pub offset_m: f64,
-    /// The Reeds-Shepp curve's length, and the length of the path's stretch it replaced (m).
+    /// The one-way (Dubins) curve's length, and the length of the path's stretch it replaced (m).
     pub length_m: Option<f64>,
     pub replaced_m: f64,
 }

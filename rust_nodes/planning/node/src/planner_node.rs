@@ -6,7 +6,7 @@
 //! raises its cost ahead by planner.rising_replan_cost, it re-plans at once from the UGV's pose
 //! (planner.replanning_time_s) and logs the latency from the update's arrival to the new path;
 //! where the UGV reaches a cusp with its heading off the path's (planner.cusp_reconnect_rad),
-//! the stretch after the cusp is re-connected from its pose by a Reeds-Shepp curve.
+//! the stretch after the cusp is re-connected from its pose by a one-way (Dubins) curve.
 //!
 //! Parameters: config/planner.yaml (every field with its default).
 use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
