@@ -475,8 +475,12 @@ impl Planner {
     }
 
     fn replan(&mut self, map: &Costmap, from: Pose2, trigger: Trigger) -> PlanOutcome {
-        let goal = self.goal.expect("replan without a goal");
         let t = if trigger == Trigger::NewGoal { self.cfg.planning_time_s } else { self.cfg.replanning_time_s };
+        self.replan_in(map, from, trigger, t)
+    }
+
+    fn replan_in(&mut self, map: &Costmap, from: Pose2, trigger: Trigger, t: f64) -> PlanOutcome {
+        let goal = self.goal.expect("replan without a goal");
         // moving: from where the UGV can stop on the current path, that path kept up to there
         let lead = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.lead_in(from) } else { None };
         let mut result = match &lead {
@@ -484,11 +488,26 @@ impl Planner {
             None => plan(map, from, goal, t, &self.cfg),
         };
         let mut prefix: Vec<Pose2> = Vec::new();
-        if let Some((lead, _)) = lead {
+        if let Some((lead, stop)) = lead {
             if matches!(&result, Ok(r) if r.exact) {
                 prefix = lead;
             } else {
                 result = plan(map, from, goal, t, &self.cfg);
+                // a path from the pose that begins against the motion, or turns back before
+                // the UGV can stop: it brakes to where it stops first whatever the path says,
+                // then comes back (it ran past such a path's start by up to 1.1 m, off it); the
+                // path says so
+                if let Ok(r) = &result {
+                    let braking = path_length(&lead) + (stop[0] - lead[lead.len() - 1][0]).hypot(stop[1] - lead[lead.len() - 1][1]);
+                    let turns_back = r.poses.len() > 1
+                        && (drives_forward(&r.poses[0], &r.poses[1]) != (self.speed > 0.0)
+                            || cusps(&r.poses).first().is_some_and(|&c| path_length(&r.poses[..=c]) < braking));
+                    if r.exact && turns_back {
+                        prefix = lead.clone();
+                        prefix.push(stop);
+                        prefix.extend(lead.iter().skip(1).rev());
+                    }
+                }
             }
         }
         match &mut result {
@@ -521,7 +540,8 @@ impl Planner {
     /// along its heading. None when it (nearly) stands or braking is off. Blocked poses do not
     /// shorten it: a drift forming right ahead, the UGV brakes into its edge either way, and a
     /// path from where it stops is one it can follow (one from its pose it would overshoot);
-    /// when no path starts there the re-plan falls back to the UGV's pose.
+    /// when no path starts there the re-plan falls back to the UGV's pose (and a path from there
+    /// that turns back before the UGV can stop gets the way to the stop and back first).
     fn lead_in(&self, from: Pose2) -> Option<(Vec<Pose2>, Pose2)> {
         let c = &self.cfg;
         let v = self.speed;
@@ -573,11 +593,15 @@ impl Planner {
         Some((d, self.replan(map, self.ugv, Trigger::OffPath)))
     }
 
-    /// With a goal and no path (the last re-plan failed), try again from `from`: with the
-    /// re-planning time, or the full planning time while the goal never had a path.
+    /// With a goal and no path (the last plan or re-plan failed), try again from `from` with the
+    /// full planning time: the controller has stopped the UGV, there is no latency to keep (with
+    /// the re-planning time, a UGV stopped at a drift's edge, its only way out a long one backing
+    /// up, stood for 146 s). The trigger is `NewGoal` while the goal never had a path, else
+    /// `Blocked` (a re-plan).
     pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
         let trigger = if self.goal_planned { Trigger::Blocked } else { Trigger::NewGoal };
-        (self.goal.is_some() && self.path.is_empty()).then(|| self.replan(map, from, trigger))
+        let t = self.cfg.planning_time_s;
+        (self.goal.is_some() && self.path.is_empty()).then(|| self.replan_in(map, from, trigger, t))
     }
 
     /// Advance the progress index to the pose nearest the UGV (within the next 40 poses, not
@@ -919,10 +943,56 @@ mod planner_tests {
         let o = p.retry(&Costmap { grid: g, data: &d }, start).expect("no path: retried");
         assert_eq!(o.trigger, Trigger::NewGoal);
         assert!(o.result.unwrap().exact && p.goal_planned && p.replans == 0);
-        // with a path, a later failure's retry is a re-plan
+        // with a path, a later failure's retry is a re-plan, also with the full planning time
+        // (RRT* uses all of it), not the re-planning time
         p.path.clear();
         let o = p.retry(&Costmap { grid: g, data: &d }, start).expect("retried");
         assert_eq!(o.trigger, Trigger::Blocked);
+        let r = o.result.unwrap();
+        assert!(r.exact && p.replans == 1 && !p.path.is_empty());
+        assert!(r.solve_ms > 500.0, "planned for {} ms: the re-planning time (50 ms), not the full 1 s", r.solve_ms);
+    }
+
+    #[test]
+    fn a_path_from_a_moving_ugvs_pose_that_begins_against_its_motion_brakes_first() {
+        // an open 40 x 20 m map, a wall across it from x = 11 on; the UGV at x = 10 heading
+        // +x at 1.5 m/s on a path into the wall that the map now blocks, its goal behind it
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 160, height: 80 };
+        let mut d = vec![1i8; g.len()];
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            if g.center_of(k).0 > 11.0 {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        // 2 s to react: it stops 1.5^2 / (2 0.8) + 1.5 2 = 4.4 m on, inside the wall, where
+        // no path starts (its own footprint cleared is an island in it)
+        let cfg = PlannerConfig { replanning_time_s: 1.0, replan_latency_s: 2.0, ..Default::default() };
+        let mut p = Planner::new(cfg);
+        p.goal = Some([2.0, 10.0, 0.0]);
+        p.path = (0..=100).map(|i| [5.0 + i as f64 * 0.25, 10.0, 0.0]).collect();
+        p.goal_planned = true;
+        p.speed = 1.5;
+        let from = [10.0, 10.0, 0.0];
+        p.track(from);
+        let o = p.on_map_change(&map, &changed, from).expect("blocked: re-plan");
+        assert_eq!(o.trigger, Trigger::Blocked);
+        assert!(o.result.unwrap().exact);
+        // the path: on 4.4 m to where the UGV stops, back to where it was, then the new path
+        // (backing up to the goal)
+        assert_eq!(p.path[0], from);
+        assert!(drives_forward(&p.path[0], &p.path[1]));
+        let c = cusps(&p.path);
+        assert!(!c.is_empty(), "no cusp");
+        let stop = p.path[c[0]];
+        assert!((stop[0] - 14.4).abs() < 0.3 && (stop[1] - 10.0).abs() < 1e-9, "stops at {stop:?}");
+        let back = p.path.iter().skip(c[0]).position(|q| *q == from).expect("comes back to where it was") + c[0];
+        assert!(p.path[back..].len() > 10, "then the new path");
+        assert!(!drives_forward(&p.path[back - 1], &p.path[back]), "backing up to where it was");
+        let end = p.path.last().unwrap();
+        assert!((end[0] - 2.0).hypot(end[1] - 10.0) < 0.5);
     }
 
     /// Forward 5 m along y = 10 to a cusp at (10, 10, 0), then backing up round a 3 m arc

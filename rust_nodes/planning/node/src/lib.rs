@@ -118,27 +118,27 @@ impl PlannerNode {
     /// With a goal and no path (the last re-plan failed): plan again, with the full planning
     /// time since the controller has stopped the UGV (None: nothing to do).
     pub fn retry(&mut self) -> Option<PlanOutcome> {
-        let (mut planner, cost, grid, from, goal) = self.retry_request()?;
-        let out = planner.set_goal(&Costmap { grid, data: &cost }, from, goal);
+        let (mut planner, cost, grid, from) = self.retry_request()?;
+        let out = planner.retry(&Costmap { grid, data: &cost }, from)?;
         self.retry_finish(planner);
         Some(out)
     }
 
     /// What a retry needs, copied, so that it can plan without holding the node (map updates
-    /// keep coming meanwhile): the planner, the costmap, its grid, the UGV's pose and the goal.
-    pub fn retry_request(&self) -> Option<(Planner, Vec<i8>, GridSpec, Pose2, Pose2)> {
+    /// keep coming meanwhile): the planner, the costmap, its grid and the UGV's pose; None
+    /// without a goal, or with a path.
+    pub fn retry_request(&self) -> Option<(Planner, Vec<i8>, GridSpec, Pose2)> {
         let from = self.ugv?;
         let grid = self.map.spec?;
-        let goal = self.planner.goal.filter(|_| self.planner.path.is_empty())?;
-        Some((self.planner.clone(), self.map.cost.clone(), grid, from, goal))
+        self.planner.goal.filter(|_| self.planner.path.is_empty())?;
+        Some((self.planner.clone(), self.map.cost.clone(), grid, from))
     }
 
-    /// Take a retry's planner if nothing changed meanwhile (same goal, still no path).
+    /// Take a retry's planner (`Planner::retry` on the copy) if nothing changed meanwhile (same
+    /// goal, still no path).
     pub fn retry_finish(&mut self, planner: Planner) -> bool {
         if self.planner.goal == planner.goal && self.planner.path.is_empty() {
-            let replans = self.planner.replans;
             self.planner = planner;
-            self.planner.replans = replans;
             return true;
         }
         false

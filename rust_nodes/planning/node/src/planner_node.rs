@@ -124,8 +124,8 @@ fn main() {
     while rosrust::is_ok() {
         std::thread::sleep(std::time::Duration::from_secs(1));
         // plan on a copy, so that map updates are not held up for the planning time
-        let Some((mut planner, cost, grid, from, goal)) = node.lock().unwrap().retry_request() else { continue };
-        let out = planner.set_goal(&snow_plan::Costmap { grid, data: &cost }, from, goal);
+        let Some((mut planner, cost, grid, from)) = node.lock().unwrap().retry_request() else { continue };
+        let Some(out) = planner.retry(&snow_plan::Costmap { grid, data: &cost }, from) else { continue };
         match out.result {
             Ok(r) if r.exact => {
                 let mut n = node.lock().unwrap();
