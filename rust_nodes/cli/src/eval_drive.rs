@@ -13,7 +13,7 @@ use snow_sim::scenario::{ScenarioConfig, Sim};
 use snow_sim::world::{World, ROCK, TREE};
 use std::time::Instant;
 
-use crate::eval_seg::median;
+use crate::eval_seg::{median, p90};
 
 pub struct DriveOpts {
     pub max_time_s: f64,
@@ -302,6 +302,11 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
         "reached_rate": reached as f64 / n.max(1) as f64,
         "cross_track_rms_m": rms, "cross_track_max_m": max,
         "replan_ms": if replan_ms.is_empty() { Value::Null } else { json!(median(&mut replan_ms)) },
+        // the spread of the same re-plans (a re-plan from a moving UGV whose stopping place has
+        // no path plans twice, from there and then from its pose)
+        "replan_ms_p90": if replan_ms.is_empty() { Value::Null } else { json!(p90(&mut replan_ms)) },
+        "replan_ms_max": replan_ms.iter().copied().reduce(f64::max),
+        "n_replans": replan_ms.len(),
         "teb_ms": if teb_ms.is_empty() { Value::Null } else { json!(median(&mut teb_ms)) },
         "n_runs": n, "runs": runs,
         "local_trajectory": if o.teb.is_some() { "teb" } else { "none (pure pursuit on the global path)" },

@@ -2,6 +2,7 @@
 // (distance, segments, interpolation) and an asymptotically optimal SE(2) planner (RRT*) in
 // ReedsSheppStateSpace with state validity and cost from a costmap.
 #include <ompl/base/PlannerTerminationCondition.h>
+#include <mutex>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/objectives/StateCostIntegralObjective.h>
 #include <ompl/base/spaces/DubinsStateSpace.h>
@@ -213,12 +214,13 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
               int max_cost, int allow_unknown, double unknown_cost, double cost_weight, double radius, const double* start,
               const double* goal, double time_limit, double simplify_time, int planner_kind, unsigned int seed, double step,
               int cheap_cost, double cheap_bias, double reverse_factor, double cusp_penalty, double* out, int cap, double* stats) {
-  static bool seeded = false;
-  if (!seeded) {
+  // once per process, before any of OMPL's random streams exists (plans may run on two
+  // threads at once: Planner::replan_in)
+  static std::once_flag seeded;
+  std::call_once(seeded, [seed] {
     ompl::RNG::setSeed(seed);
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);
-    seeded = true;
-  }
+  });
   SnowCostmap m{data, w, h, res, ox, oy, circles, n_circles, max_cost, allow_unknown, unknown_cost, cost_weight, reverse_factor, cusp_penalty};
   auto space = std::make_shared<ob::ReedsSheppStateSpace>(radius);
   ob::RealVectorBounds b(2);

@@ -483,16 +483,23 @@ impl Planner {
         let goal = self.goal.expect("replan without a goal");
         // moving: from where the UGV can stop on the current path, that path kept up to there
         let lead = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.lead_in(from) } else { None };
-        let mut result = match &lead {
-            Some((_, start)) => plan(map, *start, goal, t, &self.cfg),
-            None => plan(map, from, goal, t, &self.cfg),
+        // and from its pose at the same time, on a second thread, for when no path starts there
+        // (one after the other, such a re-plan took 330-385 ms, twice the planning time)
+        let cfg = &self.cfg;
+        let (mut result, from_pose) = match &lead {
+            Some((_, start)) => std::thread::scope(|s| {
+                let h = s.spawn(|| plan(map, from, goal, t, cfg));
+                let r = plan(map, *start, goal, t, cfg);
+                (r, Some(h.join().expect("the planning thread panicked")))
+            }),
+            None => (plan(map, from, goal, t, cfg), None),
         };
         let mut prefix: Vec<Pose2> = Vec::new();
-        if let Some((lead, stop)) = lead {
+        if let (Some((lead, stop)), Some(from_pose)) = (lead, from_pose) {
             if matches!(&result, Ok(r) if r.exact) {
                 prefix = lead;
             } else {
-                result = plan(map, from, goal, t, &self.cfg);
+                result = from_pose;
                 // a path from the pose that begins against the motion, or turns back before
                 // the UGV can stop: it brakes to where it stops first whatever the path says,
                 // then comes back (it ran past such a path's start by up to 1.1 m, off it); the
