@@ -137,7 +137,9 @@ fn main() {
             Err(e) => {
                 ros_warn_throttle!(5.0, "planner: retry failed: {e}");
             }
-            _ => {}
+            Ok(_) => {
+                ros_warn_throttle!(10.0, "planner: retry: no path from ({:.1}, {:.1}) in {} s; the UGV stands, retrying every second", from[0], from[1], planner.cfg.planning_time_s);
+            }
         }
     }
 }
