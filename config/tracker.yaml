@@ -28,6 +28,9 @@
 #                      of where it was lost, growing at this speed while lost (<= 0: anywhere);
 #                      a detection beyond is a false one (the mission's controller stops the UGV
 #                      while it is not tracked, so launch/mission.launch lowers the speed)
+#   track.turning_radius_m, track.yaw_rate_margin  the yaw rate is held within (speed + 2 sigma)
+#                      / turning radius + margin (rad/s): a car-like UGV turns no faster (<= 0: off)
+#   track.keep_heading_s  a lost track restarted within this many seconds keeps its heading
 model: ""
 threads: 2
 conf: 0.25
@@ -58,3 +61,6 @@ track:
   flip_speed: 0.6
   reacquire_radius_m: 6.0
   reacquire_speed: 2.0
+  turning_radius_m: 1.96
+  yaw_rate_margin: 0.2
+  keep_heading_s: 10.0

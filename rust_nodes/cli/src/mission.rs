@@ -400,6 +400,16 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             track_series.push((o.0, e));
         }
     }
+    // the tracked heading against the truth (deg): what the planner starts from and the
+    // controller steers by
+    let yaw_of = |o: &Odometry| (o.header.stamp.seconds(), snow_msgs::grid::yaw_of(&o.pose.pose.orientation).unwrap_or(f64::NAN));
+    let yaw_truth: Vec<(f64, f64)> = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry").iter().map(yaw_of).collect();
+    let track_yaw: Vec<f64> = decode_all::<Odometry>(&msgs, "/ugv/odometry")
+        .iter()
+        .map(yaw_of)
+        .filter_map(|(t, y)| nearest(&yaw_truth, t, 0.011).map(|q| snow_common::frames::wrap_angle(y - q).abs().to_degrees()))
+        .filter(|e| e.is_finite())
+        .collect();
     // segmentation on the fly: the node's masks against the truth, by stamp
     let truth_masks: BTreeMap<u64, Image> = decode_all::<Image>(&msgs, "/sim/road_mask").into_iter().map(|i| (i.header.stamp.nanos() as u64, i)).collect();
     let mut seg = Confusion::default();
@@ -463,6 +473,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
     let formed = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.on_road && e.state >= 2).count());
     let (xt_stats, ekf_stats, track_stats) = (stats(&xt), stats(&ekf), stats(&track));
+    let yaw_stats = stats(&track_yaw);
     let r = json!({
         "bag": bag.display().to_string(),
         "seed": seed,
@@ -481,6 +492,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "cross_track": xt_stats, "cross_track_rms_m": xt_stats["rms_m"], "cross_track_max_m": xt_stats["max_m"],
         "ekf": ekf_stats, "ekf_rms_m": ekf_stats["rms_m"], "ekf_max_m": ekf_stats["max_m"],
         "track": track_stats, "track_rms_m": track_stats["rms_m"], "track_max_m": track_stats["max_m"],
+        "track_yaw_rms_deg": yaw_stats["rms_m"], "track_yaw_max_deg": yaw_stats["max_m"],
         "seg_frames": n_seg, "seg_road_iou": if n_seg > 0 { Some(seg.iou()) } else { None },
         "replans": replans,
         "drifts_formed_on_road": formed,
@@ -522,6 +534,7 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
         ("cross_track_rms_m", "cross-track error RMS (m)", 3), ("cross_track_max_m", "cross-track error max (m)", 3),
         ("ekf_rms_m", "EKF position error RMS (m)", 3), ("ekf_max_m", "EKF position error max (m)", 3),
         ("track_rms_m", "UGV tracking error RMS (m)", 3), ("track_max_m", "UGV tracking error max (m)", 3),
+        ("track_yaw_rms_deg", "UGV tracked heading error RMS (deg)", 1), ("track_yaw_max_deg", "UGV tracked heading error max (deg)", 1),
         ("seg_road_iou", "road U-Net IoU on the fly", 3), ("replans", "re-plans", 0), ("drifts_formed_on_road", "drifts formed on the road", 0),
         ("real_time_factor", "sim seconds per wall second", 2),
     ] {
@@ -739,15 +752,15 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
     std::fs::create_dir_all(&base.out)?;
     std::fs::write(base.out.join("batch.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = format!(
-        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m; EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | replans |\n|---|---|---|---|---|---|---|---|\n",
+        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m; EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | replans |\n|---|---|---|---|---|---|---|---|---|\n",
         r["seeds"].as_str().unwrap_or(""), r["success_rate"].as_f64().unwrap_or(0.0), runs.len(), f(&r["cross_track_rms_m"], 3), f(&r["cross_track_max_m"], 3),
         f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0)
     );
     for x in &runs {
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} / {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} |\n",
             x["seed"], x["success"], f(&x["final_distance_m"], 2), f(&x["sim_time_s"], 0), f(&x["cross_track_rms_m"], 3), f(&x["cross_track_max_m"], 3),
-            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), x["replans"]
+            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), x["replans"]
         ));
     }
     std::fs::write(base.out.join("batch.md"), md)?;

@@ -151,7 +151,24 @@ pub fn footprint_centres(p: Pose2, circles_x_m: &[f64]) -> impl Iterator<Item = 
 
 /// The first pose of `path` (from index `from`) whose footprint is not clear.
 pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig) -> Option<usize> {
-    (from..path.len()).find(|&i| !map.pose_clear(path[i], cfg))
+    first_blocked_by(path, from, map, cfg, None)
+}
+
+/// As `first_blocked`, with the cells round the UGV standing at `ugv` passable, as `plan`
+/// clears them for a start (`clear_footprint`): a path planned from a UGV stopped at a drift's
+/// edge begins on such cells, and judged on the raw map it was "blocked" by every update near
+/// it, re-planned at once in the re-planning time, dropped when that found nothing, planned
+/// again by the next retry, and so on (the short course's seed 4 stood for minutes).
+pub fn first_blocked_by(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig, ugv: Option<Pose2>) -> Option<usize> {
+    let r = START_CLEARANCE_M + map.grid.resolution;
+    let near_ugv = |x: f64, y: f64| ugv.is_some_and(|u| footprint_centres(u, &cfg.circles_x_m).any(|(cx, cy)| (x - cx).hypot(y - cy) <= r));
+    (from..path.len()).find(|&i| {
+        !footprint_centres(path[i], &cfg.circles_x_m).all(|(x, y)| match map.at(x, y) {
+            None => false,
+            Some(v) if v < 0 => cfg.allow_unknown || near_ugv(x, y),
+            Some(v) => v < cfg.max_cost || near_ugv(x, y),
+        })
+    })
 }
 
 /// The step from pose a to pose b is driven forwards (along a's heading), not backing up.
@@ -272,8 +289,17 @@ pub(crate) mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// RRT* plans for a wall-clock time: the tests that plan run one at a time (cargo runs
+    /// tests on as many threads as there are cores, and a moving re-plan plans on two threads:
+    /// on 2 cores, plans of 1 s that always succeed alone failed now and then).
+    pub(crate) fn one_planner_at_a_time() -> std::sync::MutexGuard<'static, ()> {
+        static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
+        LOCK.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
     #[test]
     fn reeds_shepp_segments_agree_with_ompl_distance() {
+        let _serial = tests::one_planner_at_a_time();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let r = 2.0;
         for _ in 0..200 {
@@ -319,6 +345,7 @@ pub(crate) mod tests {
 
     #[test]
     fn plans_are_clear_within_the_turning_radius_and_keep_to_the_road() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, d) = road_map();
         let map = Costmap { grid: g, data: &d };
         let cfg = PlannerConfig::default();
@@ -337,6 +364,7 @@ pub(crate) mod tests {
 
     #[test]
     fn a_drift_on_the_path_forces_a_path_around_it() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = road_map();
         let cfg = PlannerConfig::default();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
@@ -366,6 +394,7 @@ pub(crate) mod tests {
 
     #[test]
     fn bad_requests_are_refused() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, d) = road_map();
         let map = Costmap { grid: g, data: &d };
         let cfg = PlannerConfig::default();
@@ -454,6 +483,8 @@ pub struct Planner {
     pub goal_planned: bool,
     /// The cusp pose last checked by `reconnect_at_cusp` (each cusp is looked at once).
     pub cusp_checked: Option<Pose2>,
+    /// `ugv` holds a tracked pose (`track` was called).
+    pub tracked: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -615,6 +646,7 @@ impl Planner {
     /// past a cusp it has not reached; set `speed` first).
     pub fn track(&mut self, ugv: Pose2) {
         self.ugv = ugv;
+        self.tracked = true;
         self.progress = advance(&self.path, self.progress, ugv, self.speed);
     }
 
@@ -642,7 +674,7 @@ impl Planner {
         if !near {
             return None;
         }
-        if first_blocked(&self.path, self.progress, map, &self.cfg).is_some() {
+        if self.first_blocked_ahead(map).is_some() {
             return Some(self.replan(map, from, Trigger::Blocked));
         }
         if self.rising_ahead(map).is_some() {
@@ -749,7 +781,13 @@ impl Planner {
 
     /// The rest of the path is clear on this map.
     pub fn path_clear(&self, map: &Costmap) -> bool {
-        first_blocked(&self.path, self.progress, map, &self.cfg).is_none()
+        self.first_blocked_ahead(map).is_none()
+    }
+
+    /// The first blocked pose of the rest of the path, the cells round the tracked UGV taken as
+    /// passable (`first_blocked_by`).
+    pub fn first_blocked_ahead(&self, map: &Costmap) -> Option<usize> {
+        first_blocked_by(&self.path, self.progress, map, &self.cfg, self.tracked.then_some(self.ugv))
     }
 }
 
@@ -758,6 +796,7 @@ mod planner_tests {
     use super::*;
     #[test]
     fn progress_waits_at_a_cusp() {
+        let _serial = tests::one_planner_at_a_time();
         // forward 5 m along y = 0, then backwards 5 m along a line 0.3 m beside it (heading kept)
         let mut path: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
         path.extend((1..=20).map(|i| [5.0 - i as f64 * 0.25, 0.3 * (i as f64 / 20.0).min(1.0), 0.0]));
@@ -782,6 +821,7 @@ mod planner_tests {
 
     #[test]
     fn the_planner_replans_only_when_a_change_blocks_its_path() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
@@ -811,6 +851,43 @@ mod planner_tests {
         assert!((p.path[0][0] - mid[0]).hypot(p.path[0][1] - mid[1]) < 1e-6, "re-planned from the UGV's pose");
     }
 
+    #[test]
+    fn a_path_from_a_ugv_standing_at_a_drifts_edge_is_not_blocked_by_the_cells_under_it() {
+        let _serial = tests::one_planner_at_a_time();
+        // the UGV stands with its front circle in a drift's inscribed ring (it braked into the
+        // edge), the way out backs up and round
+        let (g, mut d) = open_map();
+        let ugv: Pose2 = [10.0, 15.0, 0.0];
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            let r = (x - 12.2).hypot(y - 15.0);
+            if r < 1.2 {
+                d[k] = LETHAL;
+            } else if r < 2.0 {
+                d[k] = INSCRIBED;
+            }
+        }
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, ..Default::default() });
+        p.track(ugv);
+        let map = Costmap { grid: g, data: &d };
+        assert!(!map.pose_clear(ugv, &p.cfg), "the UGV's footprint is on the ring");
+        assert!(p.set_goal(&map, ugv, [25.0, 15.0, 0.0]).result.unwrap().exact);
+        assert!(first_blocked(&p.path, 0, &map, &p.cfg) == Some(0), "on the raw map the path's start is blocked");
+        assert!(p.path_clear(&map), "with the cells round the standing UGV passable it is not");
+        // an update near the path that blocks nothing: no re-plan (it was re-planned at every update)
+        let k = g.index(9.0, 16.5).unwrap();
+        d[k] = 30;
+        let map = Costmap { grid: g, data: &d };
+        assert!(p.on_map_change(&map, &[k as u32], ugv).is_none());
+        assert_eq!(p.replans, 0);
+        // snow on the path beyond the UGV's footprint still blocks it
+        let mid = p.path[p.path.len() / 2];
+        let changed = lethal_disc(&g, &mut d, mid, 1.0);
+        let map = Costmap { grid: g, data: &d };
+        assert!(p.first_blocked_ahead(&map).is_some());
+        assert_eq!(p.on_map_change(&map, &changed, ugv).map(|o| o.trigger), Some(Trigger::Blocked));
+    }
+
     /// A lethal disc (a drift) of radius r round `at`: the cells changed.
     fn lethal_disc(g: &GridSpec, d: &mut [i8], at: Pose2, r: f64) -> Vec<u32> {
         let mut changed = Vec::new();
@@ -826,6 +903,7 @@ mod planner_tests {
 
     #[test]
     fn a_replan_while_moving_keeps_the_way_to_where_the_ugv_can_stop() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
@@ -880,6 +958,7 @@ mod planner_tests {
 
     #[test]
     fn snow_rising_on_the_path_ahead_replans_before_it_blocks() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
@@ -933,6 +1012,7 @@ mod planner_tests {
 
     #[test]
     fn a_failed_first_plan_is_retried_with_the_full_planning_time() {
+        let _serial = tests::one_planner_at_a_time();
         let (g, d) = tests::road_map();
         let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
         let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
@@ -962,6 +1042,7 @@ mod planner_tests {
 
     #[test]
     fn a_path_from_a_moving_ugvs_pose_that_begins_against_its_motion_brakes_first() {
+        let _serial = tests::one_planner_at_a_time();
         // an open 40 x 20 m map, a wall across it from x = 11 on; the UGV at x = 10 heading
         // +x at 1.5 m/s on a path into the wall that the map now blocks, its goal behind it
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 160, height: 80 };
@@ -1032,6 +1113,7 @@ mod planner_tests {
 
     #[test]
     fn a_cusp_reached_with_the_heading_off_is_reconnected_from_the_ugvs_pose() {
+        let _serial = tests::one_planner_at_a_time();
         let path = cusp_path();
         assert_eq!(cusps(&path), vec![20]);
         let (g, d) = open_map();
@@ -1063,6 +1145,7 @@ mod planner_tests {
 
     #[test]
     fn a_cusp_reached_on_the_path_or_not_yet_reached_keeps_the_path() {
+        let _serial = tests::one_planner_at_a_time();
         let path = cusp_path();
         let (g, d) = open_map();
         let map = Costmap { grid: g, data: &d };

@@ -40,11 +40,21 @@ pub struct TrackConfig {
     /// `reacquire_speed` (m/s) while lost; <= 0: anywhere.
     pub reacquire_radius_m: f64,
     pub reacquire_speed: f64,
+    /// The UGV is car-like: it turns no faster than its speed over its turning radius (m; the
+    /// simulated UGV's 1.2 m wheelbase / tan(0.55 rad) = 1.96 m), so the yaw rate estimate is
+    /// held within (speed + 2 sigma) / turning_radius_m + yaw_rate_margin (rad/s). Unbounded, a
+    /// rate the modulo-pi axes keep agreeing with (-pi/4 per 5 Hz frame) spun the heading of a
+    /// standing UGV at -3.9 rad/s for minutes. <= 0: no bound.
+    pub turning_radius_m: f64,
+    pub yaw_rate_margin: f64,
+    /// A lost track restarted within this many seconds (and within reach) starts with the lost
+    /// track's heading; 0: the heading starts afresh.
+    pub keep_heading_s: f64,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6, reacquire_radius_m: 6.0, reacquire_speed: 2.0 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0 }
     }
 }
 
@@ -87,13 +97,14 @@ pub struct Track {
     pending_axis: Option<f64>,
     active: bool,
     disagree: u32,
-    /// Where and when the last track was last fixed (None: never tracked).
+    /// Where and when the last track was last fixed (None: never tracked), and its heading then.
     lost_at: Option<(Vector2<f64>, f64)>,
+    lost_yaw: Option<f64>,
 }
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None }
     }
 
     pub fn is_active(&self) -> bool {
@@ -112,6 +123,7 @@ impl Track {
         self.x = f * self.x;
         self.p = f * self.p * f.transpose() + qm;
         if let Some((y, r)) = self.yaw {
+            let r = self.bounded_rate(r);
             let fy = Matrix2::new(1.0, dt, 0.0, 1.0);
             let qy = self.cfg.yaw_accel_noise.powi(2);
             let qym = Matrix2::new(dt.powi(4) / 4.0 * qy, dt.powi(3) / 2.0 * qy, dt.powi(3) / 2.0 * qy, dt * dt * qy);
@@ -119,6 +131,19 @@ impl Track {
             self.yaw_p = fy * self.yaw_p * fy.transpose() + qym;
         }
         self.t = t;
+    }
+
+    /// The yaw rate held within what a car-like UGV at the estimated speed can turn
+    /// (`TrackConfig::turning_radius_m`).
+    fn bounded_rate(&self, r: f64) -> f64 {
+        let c = &self.cfg;
+        if !(c.turning_radius_m > 0.0) {
+            return r;
+        }
+        let v = Vector2::new(self.x[2], self.x[3]).norm();
+        let sigma_v = self.p[(2, 2)].max(self.p[(3, 3)]).sqrt();
+        let max = (v + 2.0 * sigma_v) / c.turning_radius_m + c.yaw_rate_margin.max(0.0);
+        r.clamp(-max, max)
     }
 
     /// Fuse a position fix (odom, m) and optionally a yaw modulo pi, at time `t` (s).
@@ -146,13 +171,24 @@ impl Track {
                     return FixOutcome::TooFar(d);
                 }
             }
+            // a restart within reach keeps the lost track's heading (the axis candidate nearest
+            // it): a car-like UGV stopped while untracked has turned little, and the axis alone
+            // leaves front and back open until it drives off (the planner and the controller
+            // took its pose with the heading half the time turned round)
+            let kept = self.lost_yaw.filter(|_| self.lost_at.is_some_and(|(_, t0)| t - t0 < self.cfg.keep_heading_s)).map(|old| match yaw_mod_pi {
+                Some(a) if wrap_angle(a - old).abs() <= PI / 2.0 => a,
+                Some(a) => wrap_angle(a + PI),
+                None => old,
+            });
             self.t = t;
             self.x = Vector4::new(pos.x, pos.y, 0.0, 0.0);
             self.p = Matrix4::from_diagonal(&Vector4::new(r[(0, 0)], r[(1, 1)], 4.0, 4.0));
-            self.yaw = None;
+            self.yaw = kept.map(|y| (y, 0.0));
+            self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2) + 0.04, 0.0, 0.0, 0.25);
             self.pending_axis = yaw_mod_pi;
             self.last_fix = t;
             self.lost_at = Some((pos, t));
+            self.lost_yaw = kept;
             self.active = true;
             self.disagree = 0;
             if let Some(y) = yaw_full {
@@ -179,6 +215,7 @@ impl Track {
         self.p = ikh * self.p * ikh.transpose() + k * r * k.transpose();
         self.last_fix = t;
         self.lost_at = Some((Vector2::new(self.x[0], self.x[1]), t));
+        self.lost_yaw = self.yaw.map(|y| y.0);
         if let (Some(full), Some((yaw, rate))) = (yaw_full, self.yaw) {
             if wrap_angle(full - yaw).abs() > PI / 2.0 {
                 // count only cues the motion backs: the UGV clearly driving the way the cue
@@ -221,7 +258,7 @@ impl Track {
                     return;
                 }
                 let k = self.yaw_p.column(0) / s;
-                self.yaw = Some((wrap_angle(yaw + k[0] * innov), rate + k[1] * innov));
+                self.yaw = Some((wrap_angle(yaw + k[0] * innov), self.bounded_rate(rate + k[1] * innov)));
                 let kh = Matrix2::new(k[0], 0.0, k[1], 0.0);
                 let ikh = Matrix2::identity() - kh;
                 self.yaw_p = ikh * self.yaw_p * ikh.transpose() + k * k.transpose() * rv;
@@ -396,5 +433,53 @@ mod tests {
         let mut tr = Track::new(TrackConfig { reacquire_radius_m: 0.0, ..Default::default() });
         drive(&mut tr, 0.0, 3.0, Vector2::zeros(), 1.0, 0.0, false);
         assert_eq!(tr.fix(5.0, Vector2::new(-70.0, 2.0), None, 0.15), FixOutcome::Started);
+    }
+    #[test]
+    fn a_spinning_heading_estimate_comes_back_to_the_standing_ugvs() {
+        // a standing UGV (heading 3.0) whose yaw rate estimate has run away to -3.9 rad/s (seen
+        // in a mission: about -pi/4 per 5 Hz frame, a rate the axis measurements, known only
+        // modulo pi, go on agreeing with): the car-like UGV cannot turn faster than its speed
+        // over its turning radius, so the rate is bounded and the heading locks back on
+        let mut tr = Track::new(TrackConfig::default());
+        let p = Vector2::new(-44.0, 9.4);
+        tr.fix_full(0.0, p, Some(3.0), Some(3.0), 0.15);
+        for i in 1..10 {
+            tr.fix_full(0.2 * i as f64, p, Some(3.0 - PI), Some(3.0), 0.15);
+        }
+        tr.yaw = Some((1.0, -3.9));
+        let mut worst_late = 0.0f64;
+        for i in 10..60 {
+            let t = 0.2 * i as f64;
+            let axis = if i % 2 == 0 { 3.0 } else { 3.0 - PI };
+            tr.fix_full(t, p + Vector2::new(0.01 * (i % 3) as f64, 0.0), Some(axis), None, 0.15);
+            let s = tr.state_at(t).unwrap();
+            if i >= 35 {
+                let e = wrap_angle(s.yaw.unwrap() - 3.0);
+                worst_late = worst_late.max(e.abs().min(PI - e.abs()));
+            }
+        }
+        let s = tr.state_at(11.8).unwrap();
+        assert!(worst_late < 0.1, "the axis is back within 0.1 rad after 5 s: worst {worst_late}");
+        assert!(s.yaw_rate.abs() < 0.3, "{}", s.yaw_rate);
+    }
+    #[test]
+    fn a_track_restarted_near_where_it_was_lost_keeps_its_heading() {
+        let mut tr = Track::new(TrackConfig::default());
+        let end = drive(&mut tr, 0.0, 4.0, Vector2::zeros(), 1.0, 1.0, true);
+        assert!(wrap_angle(tr.state_at(3.95).unwrap().yaw.unwrap() - 1.0).abs() < 0.05);
+        // not seen for 3 s (stopped meanwhile), then seen standing with the axis turned round
+        assert!(tr.state_at(6.0).is_none());
+        assert_eq!(tr.fix(7.0, end + Vector2::new(0.3, 0.2), Some(1.05 - PI), 0.15), FixOutcome::Started);
+        let s = tr.state_at(7.0).unwrap();
+        assert!(wrap_angle(s.yaw.expect("kept") - 1.05).abs() < 1e-9, "{:?}", s.yaw);
+        // without an axis: the old heading itself; lost for longer than keep_heading_s: afresh
+        let mut tr2 = Track::new(TrackConfig::default());
+        let end = drive(&mut tr2, 0.0, 4.0, Vector2::zeros(), 1.0, 1.0, true);
+        tr2.fix(6.0, end, None, 0.15);
+        assert!(wrap_angle(tr2.state_at(6.0).unwrap().yaw.unwrap() - 1.0).abs() < 0.05);
+        let mut tr3 = Track::new(TrackConfig { keep_heading_s: 2.0, ..Default::default() });
+        let end = drive(&mut tr3, 0.0, 4.0, Vector2::zeros(), 1.0, 1.0, true);
+        tr3.fix(7.0, end, Some(1.0), 0.15);
+        assert!(tr3.state_at(7.0).unwrap().yaw.is_none());
     }
 }

@@ -9,6 +9,16 @@ use snow_msgs::msg::std_msgs::Header;
 use snow_common::GridSpec;
 use snow_plan::{Costmap, PlanOutcome, Planner, PlannerConfig, Pose2, Reconnect};
 
+/// What became of a retry's path (`PlannerNode::retry_finish`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RetryTaken {
+    Taken,
+    /// A new goal or a path came meanwhile: the retry's is not needed.
+    Superseded,
+    /// The map changed meanwhile and blocks it: retry at once.
+    BlockedMeanwhile,
+}
+
 /// What a UGV pose made the planner do.
 #[derive(Clone, Debug)]
 pub enum OdomEvent {
@@ -119,8 +129,10 @@ impl PlannerNode {
     /// time since the controller has stopped the UGV (None: nothing to do).
     pub fn retry(&mut self) -> Option<PlanOutcome> {
         let (mut planner, cost, grid, from) = self.retry_request()?;
-        let out = planner.retry(&Costmap { grid, data: &cost }, from)?;
-        self.retry_finish(planner);
+        let mut out = planner.retry(&Costmap { grid, data: &cost }, from)?;
+        if self.retry_finish(planner) == RetryTaken::BlockedMeanwhile {
+            out.result = Err("the path found was blocked by a map update meanwhile".into());
+        }
         Some(out)
     }
 
@@ -135,13 +147,23 @@ impl PlannerNode {
     }
 
     /// Take a retry's planner (`Planner::retry` on the copy) if nothing changed meanwhile (same
-    /// goal, still no path).
-    pub fn retry_finish(&mut self, planner: Planner) -> bool {
-        if self.planner.goal == planner.goal && self.planner.path.is_empty() {
-            self.planner = planner;
-            return true;
+    /// goal, still no path) and its path is clear on the map as it is now: planned for 2 s on a
+    /// copy, it was often blocked by an update that came meanwhile, and taken, then dropped at
+    /// the next update by a re-plan in the re-planning time that found nothing.
+    pub fn retry_finish(&mut self, mut planner: Planner) -> RetryTaken {
+        if self.planner.goal != planner.goal || !self.planner.path.is_empty() {
+            return RetryTaken::Superseded;
         }
-        false
+        let Some(grid) = self.map.spec else { return RetryTaken::Superseded };
+        // the UGV as tracked now (it stands, but the track moves)
+        if self.planner.tracked {
+            planner.track(self.planner.ugv);
+        }
+        if !planner.path_clear(&Costmap { grid, data: &self.map.cost }) {
+            return RetryTaken::BlockedMeanwhile;
+        }
+        self.planner = planner;
+        RetryTaken::Taken
     }
 
     pub fn path(&self) -> Path {
@@ -306,6 +328,45 @@ mod tests {
         // kept, and the same map again re-plans no more
         assert!(!n.path().poses.is_empty());
         assert!(n.on_update(&map_update(&g, &cells, &risen, &risen, 2, header("odom"))).unwrap().is_none());
+    }
+
+    #[test]
+    fn a_retry_path_blocked_by_an_update_meanwhile_is_not_taken() {
+        let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
+        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 3.0 { 1 } else { 40 }).collect();
+        let mut n = PlannerNode::new(PlannerParams::default());
+        let mut o = Odometry::default();
+        o.header = header("odom");
+        o.pose.pose = pose(0.0, 0.0);
+        n.on_odometry(&o).unwrap();
+        // the whole corridor blocked at x = 30: the goal gets no path
+        let mut wall = cost.clone();
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 30.0).abs() < 1.0 {
+                wall[k] = 100;
+            }
+        }
+        n.on_costmap(&occupancy_grid(&g, &wall, header("odom"))).unwrap();
+        assert!(!n.on_goal(&PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) }).unwrap().result.unwrap().exact);
+        // the wall goes; a retry plans on a copy, and meanwhile snow crosses the road at x = 15
+        n.on_update(&map_update(&g, &(0..g.len() as u32).collect::<Vec<_>>(), &cost, &cost, 1, header("odom"))).unwrap();
+        let (mut planner, copy, grid, from) = n.retry_request().expect("no path: a retry");
+        assert!(planner.retry(&Costmap { grid, data: &copy }, from).unwrap().result.unwrap().exact);
+        let (mut snow, mut cells) = (cost.clone(), Vec::new());
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 15.0).abs() < 1.0 {
+                snow[k] = 100;
+                cells.push(k as u32);
+            }
+        }
+        n.on_update(&map_update(&g, &cells, &snow, &snow, 2, header("odom"))).unwrap();
+        assert_eq!(n.retry_finish(planner.clone()), RetryTaken::BlockedMeanwhile);
+        assert!(n.path().poses.is_empty(), "not taken: the UGV keeps standing");
+        // the snow goes again: the same path is taken
+        n.on_update(&map_update(&g, &cells, &cost, &cost, 3, header("odom"))).unwrap();
+        assert_eq!(n.retry_finish(planner), RetryTaken::Taken);
+        assert!(!n.path().poses.is_empty());
+        assert!(n.retry().is_none(), "a path: nothing to retry");
     }
 
     #[test]

@@ -13,7 +13,7 @@ use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
-use snow_plan_node::{OdomEvent, PlannerNode, PlannerParams};
+use snow_plan_node::{OdomEvent, PlannerNode, PlannerParams, RetryTaken};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -121,17 +121,27 @@ fn main() {
     ros_info!("planner: Reeds-Shepp radius {} m, RRT* {} s ({} s to re-plan), listening", params.planner.turning_radius_m, params.planner.planning_time_s, params.planner.replanning_time_s);
     // a goal without a path (a re-plan failed): try again every second (wall time: a sim clock
     // that has stopped must not keep the node from shutting down)
+    let mut again = false;
     while rosrust::is_ok() {
-        std::thread::sleep(std::time::Duration::from_secs(1));
+        if !std::mem::take(&mut again) {
+            std::thread::sleep(std::time::Duration::from_secs(1));
+        }
         // plan on a copy, so that map updates are not held up for the planning time
         let Some((mut planner, cost, grid, from)) = node.lock().unwrap().retry_request() else { continue };
         let Some(out) = planner.retry(&snow_plan::Costmap { grid, data: &cost }, from) else { continue };
         match out.result {
             Ok(r) if r.exact => {
                 let mut n = node.lock().unwrap();
-                if n.retry_finish(planner) {
-                    let _ = path_pub.send(n.path());
-                    ros_info!("planner: retry: new path {:.1} m ({:.0} ms)", r.length_m, r.solve_ms);
+                match n.retry_finish(planner) {
+                    RetryTaken::Taken => {
+                        let _ = path_pub.send(n.path());
+                        ros_info!("planner: retry: new path {:.1} m ({:.0} ms)", r.length_m, r.solve_ms);
+                    }
+                    RetryTaken::BlockedMeanwhile => {
+                        ros_info!("planner: retry: the path found ({:.1} m) was blocked by a map update meanwhile; again at once", r.length_m);
+                        again = true;
+                    }
+                    RetryTaken::Superseded => {}
                 }
             }
             Err(e) => {
