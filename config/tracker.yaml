@@ -31,6 +31,8 @@
 #   track.turning_radius_m, track.yaw_rate_margin  the yaw rate is held within (speed + 2 sigma)
 #                      / turning radius + margin (rad/s): a car-like UGV turns no faster (<= 0: off)
 #   track.keep_heading_s  a lost track restarted within this many seconds keeps its heading
+#                      (before the front cue, which can be wrong for a UGV standing in snow)
+#   track.yaw_hold_s   no yaw fused for this long: the yaw rate is taken as 0 (<= 0: off)
 model: ""
 threads: 2
 conf: 0.25
@@ -64,3 +66,4 @@ track:
   turning_radius_m: 1.96
   yaw_rate_margin: 0.2
   keep_heading_s: 10.0
+  yaw_hold_s: 0.5

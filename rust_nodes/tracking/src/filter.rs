@@ -50,11 +50,14 @@ pub struct TrackConfig {
     /// A lost track restarted within this many seconds (and within reach) starts with the lost
     /// track's heading; 0: the heading starts afresh.
     pub keep_heading_s: f64,
+    /// No yaw fused for this long (s): the yaw rate is taken as 0, the heading held (a rate
+    /// from a few noisy axes turned a standing UGV's heading by 1.5 rad in 2 s). <= 0: off.
+    pub yaw_hold_s: f64,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0, yaw_hold_s: 0.5 }
     }
 }
 
@@ -100,11 +103,13 @@ pub struct Track {
     /// Where and when the last track was last fixed (None: never tracked), and its heading then.
     lost_at: Option<(Vector2<f64>, f64)>,
     lost_yaw: Option<f64>,
+    /// When a yaw was last fused (or the heading started).
+    last_yaw_fix: f64,
 }
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0 }
     }
 
     pub fn is_active(&self) -> bool {
@@ -123,7 +128,8 @@ impl Track {
         self.x = f * self.x;
         self.p = f * self.p * f.transpose() + qm;
         if let Some((y, r)) = self.yaw {
-            let r = self.bounded_rate(r);
+            let held = self.cfg.yaw_hold_s > 0.0 && self.t - self.last_yaw_fix >= self.cfg.yaw_hold_s;
+            let r = if held { 0.0 } else { self.bounded_rate(r) };
             let fy = Matrix2::new(1.0, dt, 0.0, 1.0);
             let qy = self.cfg.yaw_accel_noise.powi(2);
             let qym = Matrix2::new(dt.powi(4) / 4.0 * qy, dt.powi(3) / 2.0 * qy, dt.powi(3) / 2.0 * qy, dt * dt * qy);
@@ -181,6 +187,7 @@ impl Track {
                 None => old,
             });
             self.t = t;
+            self.last_yaw_fix = t;
             self.x = Vector4::new(pos.x, pos.y, 0.0, 0.0);
             self.p = Matrix4::from_diagonal(&Vector4::new(r[(0, 0)], r[(1, 1)], 4.0, 4.0));
             self.yaw = kept.map(|y| (y, 0.0));
@@ -191,7 +198,10 @@ impl Track {
             self.lost_yaw = kept;
             self.active = true;
             self.disagree = 0;
-            if let Some(y) = yaw_full {
+            // the front cue starts a heading only where none is kept: a UGV standing in snow
+            // at a drift's edge showed a steadily wrong cue, and a restart on it turned the
+            // heading round for good (it stood; only cues backed by motion turn it back)
+            if let Some(y) = yaw_full.filter(|_| kept.is_none()) {
                 self.yaw = Some((y, 0.0));
                 self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
             }
@@ -235,6 +245,7 @@ impl Track {
                 self.disagree = 0;
             }
         } else if let (Some(full), None) = (yaw_full, self.yaw) {
+            self.last_yaw_fix = t;
             self.yaw = Some((full, 0.0));
             self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
         }
@@ -259,6 +270,7 @@ impl Track {
                 }
                 let k = self.yaw_p.column(0) / s;
                 self.yaw = Some((wrap_angle(yaw + k[0] * innov), self.bounded_rate(rate + k[1] * innov)));
+                self.last_yaw_fix = self.t;
                 let kh = Matrix2::new(k[0], 0.0, k[1], 0.0);
                 let ikh = Matrix2::identity() - kh;
                 self.yaw_p = ikh * self.yaw_p * ikh.transpose() + k * k.transpose() * rv;
@@ -271,6 +283,7 @@ impl Track {
                     let z = if wrap_angle(axis - motion).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
                     self.yaw = Some((z, 0.0));
                     self.yaw_p = Matrix2::new(rv, 0.0, 0.0, 0.25);
+                    self.last_yaw_fix = self.t;
                 }
             }
         }
@@ -477,9 +490,30 @@ mod tests {
         let end = drive(&mut tr2, 0.0, 4.0, Vector2::zeros(), 1.0, 1.0, true);
         tr2.fix(6.0, end, None, 0.15);
         assert!(wrap_angle(tr2.state_at(6.0).unwrap().yaw.unwrap() - 1.0).abs() < 0.05);
+        // a front cue at the restart pointing backwards (a half-buried UGV's) does not turn it
+        let mut tr4 = Track::new(TrackConfig::default());
+        let end = drive(&mut tr4, 0.0, 4.0, Vector2::zeros(), 1.0, 1.0, true);
+        assert_eq!(tr4.fix_full(6.0, end, Some(1.0), Some(1.0 - PI), 0.15), FixOutcome::Started);
+        assert!(wrap_angle(tr4.state_at(6.0).unwrap().yaw.unwrap() - 1.0).abs() < 1e-9);
         let mut tr3 = Track::new(TrackConfig { keep_heading_s: 2.0, ..Default::default() });
         let end = drive(&mut tr3, 0.0, 4.0, Vector2::zeros(), 1.0, 1.0, true);
         tr3.fix(7.0, end, Some(1.0), 0.15);
         assert!(tr3.state_at(7.0).unwrap().yaw.is_none());
+    }
+    #[test]
+    fn without_yaw_fixes_the_heading_is_held_not_turned_on() {
+        let mut tr = Track::new(TrackConfig::default());
+        let p = Vector2::new(5.0, 5.0);
+        tr.fix_full(0.0, p, Some(0.2), Some(0.2), 0.15);
+        tr.fix_full(0.2, p, Some(0.2), None, 0.15);
+        // a rate picked up from noise, then 2 s of fixes without an axis (the box at the edge)
+        tr.yaw = Some((0.2, 0.7));
+        for i in 2..12 {
+            tr.fix_full(0.2 * i as f64, p, None, None, 0.15);
+        }
+        let s = tr.state_at(2.2).unwrap();
+        // held from the first prediction that starts 0.5 s after the last yaw (0.2 s steps)
+        assert!(wrap_angle(s.yaw.unwrap() - 0.2).abs() < 0.7 * (0.5 + 0.2) + 0.02, "held after 0.5 s: {:?}", s.yaw);
+        assert_eq!(s.yaw_rate, 0.0);
     }
 }
