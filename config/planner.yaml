@@ -7,6 +7,8 @@
 #   planner.cost_weight        cost per metre = 1 + cost_weight * cell cost / 100
 #   planner.planning_time_s, replanning_time_s, simplify_time_s   RRT* time for a goal / after a
 #                              blocking map change; cost-aware shortcuts after it
+#   planner.retry_time_max_s   a retry (no path; the UGV stands) that finds nothing doubles the
+#                              next one's time from planning_time_s up to this
 #   planner.planner            rrtstar or informed (InformedRRTstar)
 #   planner.seed               OMPL's random seed (set once per process)
 #   planner.step_m             spacing of the path's poses
@@ -34,6 +36,7 @@ planner:
   cost_weight: 10.0
   planning_time_s: 2.0
   replanning_time_s: 0.15
+  retry_time_max_s: 8.0
   simplify_time_s: 0.05
   planner: rrtstar
   seed: 1

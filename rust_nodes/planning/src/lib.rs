@@ -33,6 +33,10 @@ pub struct PlannerConfig {
     /// Planning time for a new goal, and for a re-plan after a map change (s).
     pub planning_time_s: f64,
     pub replanning_time_s: f64,
+    /// Each retry that finds no path doubles the next one's time, from planning_time_s up to
+    /// this (s): the UGV stands meanwhile, and the long detours round a drift that blocks the
+    /// road were found by a 2 s RRT* only now and then (the short course's seed 5 stood 90 s).
+    pub retry_time_max_s: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
     pub planner: String,
@@ -94,6 +98,7 @@ impl Default for PlannerConfig {
             cost_weight: 10.0,
             planning_time_s: 2.0,
             replanning_time_s: 0.15,
+            retry_time_max_s: 8.0,
             simplify_time_s: 0.05,
             planner: "rrtstar".into(),
             seed: 1,
@@ -485,6 +490,8 @@ pub struct Planner {
     pub cusp_checked: Option<Pose2>,
     /// `ugv` holds a tracked pose (`track` was called).
     pub tracked: bool,
+    /// Retries in a row that found no path (`retry_time_max_s`).
+    pub failed_retries: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -502,6 +509,7 @@ impl Planner {
     pub fn set_goal(&mut self, map: &Costmap, from: Pose2, goal: Pose2) -> PlanOutcome {
         self.goal = Some(goal);
         self.goal_planned = false;
+        self.failed_retries = 0;
         self.replan(map, from, Trigger::NewGoal)
     }
 
@@ -559,6 +567,7 @@ impl Planner {
                 self.note_planned_cost(map);
                 self.progress = 0;
                 self.goal_planned = true;
+                self.failed_retries = 0;
                 if trigger != Trigger::NewGoal {
                     self.replans += 1;
                 }
@@ -638,8 +647,19 @@ impl Planner {
     /// `Blocked` (a re-plan).
     pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
         let trigger = if self.goal_planned { Trigger::Blocked } else { Trigger::NewGoal };
-        let t = self.cfg.planning_time_s;
-        (self.goal.is_some() && self.path.is_empty()).then(|| self.replan_in(map, from, trigger, t))
+        let t = self.retry_time_s();
+        let out = (self.goal.is_some() && self.path.is_empty()).then(|| self.replan_in(map, from, trigger, t))?;
+        if !matches!(&out.result, Ok(r) if r.exact) {
+            self.failed_retries += 1;
+        }
+        Some(out)
+    }
+
+    /// The next retry's planning time: planning_time_s doubled for each retry in a row that
+    /// found nothing, at most retry_time_max_s.
+    pub fn retry_time_s(&self) -> f64 {
+        let c = &self.cfg;
+        (c.planning_time_s * 2f64.powi(self.failed_retries.min(16) as i32)).min(c.retry_time_max_s.max(c.planning_time_s))
     }
 
     /// Advance the progress index to the pose nearest the UGV (within the next 40 poses, not
@@ -1038,6 +1058,19 @@ mod planner_tests {
         let r = o.result.unwrap();
         assert!(r.exact && p.replans == 1 && !p.path.is_empty());
         assert!(r.solve_ms > 500.0, "planned for {} ms: the re-planning time (50 ms), not the full 1 s", r.solve_ms);
+        // retries that find nothing double the next one's time, up to retry_time_max_s; a path
+        // found starts again from planning_time_s
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 0.1, retry_time_max_s: 0.35, ..Default::default() });
+        p.set_goal(&Costmap { grid: g, data: &wall }, start, goal);
+        let mut times = Vec::new();
+        for _ in 0..4 {
+            times.push(p.retry_time_s());
+            let o = p.retry(&Costmap { grid: g, data: &wall }, start).expect("no path: retried");
+            assert!(!o.result.unwrap().exact);
+        }
+        assert_eq!(times, [0.1, 0.2, 0.35, 0.35]);
+        assert!(p.retry(&Costmap { grid: g, data: &d }, start).unwrap().result.unwrap().exact);
+        assert_eq!(p.retry_time_s(), 0.1);
     }
 
     #[test]

@@ -130,7 +130,9 @@ impl PlannerNode {
     pub fn retry(&mut self) -> Option<PlanOutcome> {
         let (mut planner, cost, grid, from) = self.retry_request()?;
         let mut out = planner.retry(&Costmap { grid, data: &cost }, from)?;
-        if self.retry_finish(planner) == RetryTaken::BlockedMeanwhile {
+        if !matches!(&out.result, Ok(r) if r.exact) {
+            self.retry_failed(&planner);
+        } else if self.retry_finish(planner) == RetryTaken::BlockedMeanwhile {
             out.result = Err("the path found was blocked by a map update meanwhile".into());
         }
         Some(out)
@@ -144,6 +146,14 @@ impl PlannerNode {
         let grid = self.map.spec?;
         self.planner.goal.filter(|_| self.planner.path.is_empty())?;
         Some((self.planner.clone(), self.map.cost.clone(), grid, from))
+    }
+
+    /// A retry on a copy found no path: the next one plans for longer (`Planner::retry_time_s`),
+    /// if nothing changed meanwhile.
+    pub fn retry_failed(&mut self, planner: &Planner) {
+        if self.planner.goal == planner.goal && self.planner.path.is_empty() {
+            self.planner.failed_retries = planner.failed_retries;
+        }
     }
 
     /// Take a retry's planner (`Planner::retry` on the copy) if nothing changed meanwhile (same

@@ -128,6 +128,7 @@ fn main() {
         }
         // plan on a copy, so that map updates are not held up for the planning time
         let Some((mut planner, cost, grid, from)) = node.lock().unwrap().retry_request() else { continue };
+        let t_used = planner.retry_time_s();
         let Some(out) = planner.retry(&snow_plan::Costmap { grid, data: &cost }, from) else { continue };
         match out.result {
             Ok(r) if r.exact => {
@@ -145,10 +146,13 @@ fn main() {
                 }
             }
             Err(e) => {
+                node.lock().unwrap().retry_failed(&planner);
                 ros_warn_throttle!(5.0, "planner: retry failed: {e}");
             }
             Ok(_) => {
-                ros_warn_throttle!(10.0, "planner: retry: no path from ({:.1}, {:.1}) in {} s; the UGV stands, retrying every second", from[0], from[1], planner.cfg.planning_time_s);
+                let t = planner.retry_time_s();
+                node.lock().unwrap().retry_failed(&planner);
+                ros_warn_throttle!(10.0, "planner: retry: no path from ({:.1}, {:.1}) in {} s; the UGV stands, retrying every second, next for {t} s", from[0], from[1], t_used);
             }
         }
     }
