@@ -117,6 +117,15 @@ impl PlannerNode {
         Ok(self.planner.set_goal(&Costmap { grid, data: &self.map.cost }, from, [p.x, p.y, yaw]))
     }
 
+    /// This goal is the one being retried (no path yet): planning it again at once, under the
+    /// node's lock for the planning time, would only start the retries' lengthening over (the
+    /// mission re-sends its goal every 5 s until a path comes).
+    pub fn retrying(&self, g: &PoseStamped) -> bool {
+        let p = &g.pose.position;
+        let same = |q: Pose2| (q[0] - p.x).abs() < 1e-6 && (q[1] - p.y).abs() < 1e-6 && yaw_of(&g.pose.orientation).is_some_and(|y| snow_common::frames::wrap_angle(y - q[2]).abs() < 1e-6);
+        g.header.frame_id == self.params.node.odom_frame && self.planner.path.is_empty() && self.planner.goal.is_some_and(same)
+    }
+
     /// A map update: applied; the path re-checked and re-planned when it is blocked.
     pub fn on_update(&mut self, u: &MapUpdate) -> Result<Option<PlanOutcome>, String> {
         self.map.update(u)?;
@@ -358,6 +367,8 @@ mod tests {
         }
         n.on_costmap(&occupancy_grid(&g, &wall, header("odom"))).unwrap();
         assert!(!n.on_goal(&PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) }).unwrap().result.unwrap().exact);
+        assert!(n.retrying(&PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) }), "the same goal again: left to the retries");
+        assert!(!n.retrying(&PoseStamped { header: header("odom"), pose: pose(50.0, 0.0) }), "another goal is planned");
         // the wall goes; a retry plans on a copy, and meanwhile snow crosses the road at x = 15
         n.on_update(&map_update(&g, &(0..g.len() as u32).collect::<Vec<_>>(), &cost, &cost, 1, header("odom"))).unwrap();
         let (mut planner, copy, grid, from) = n.retry_request().expect("no path: a retry");

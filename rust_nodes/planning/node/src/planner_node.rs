@@ -9,7 +9,7 @@
 //! the stretch after the cusp is re-connected from its pose by a one-way (Dubins) curve.
 //!
 //! Parameters: config/planner.yaml (every field with its default).
-use rosrust::{ros_err_throttle, ros_info, ros_warn, ros_warn_throttle};
+use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn, ros_warn_throttle};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
@@ -97,6 +97,10 @@ fn main() {
     let goal_cb = |node: Arc<Mutex<PlannerNode>>, pub_: Arc<rosrust::Publisher<Path>>| {
         move |g: PoseStamped| {
             let mut n = node.lock().unwrap();
+            if n.retrying(&g) {
+                ros_info_throttle!(10.0, "planner: goal ({:.1}, {:.1}) again: no path yet, the retries go on (next for {} s)", g.pose.position.x, g.pose.position.y, n.planner.retry_time_s());
+                return;
+            }
             match n.on_goal(&g) {
                 Ok(out) => match out.result {
                     Ok(r) if r.exact => {
