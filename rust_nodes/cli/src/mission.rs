@@ -338,7 +338,9 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         }
     }
     let phase_t = |name: &str| phases.iter().find(|(_, p)| p == name).map(|(t, _)| *t);
-    let ugv_truth: Vec<(f64, [f64; 3])> = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry").iter().map(xy_odom).collect();
+    let ugv_truth_odom = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry");
+    let ugv_tracked = decode_all::<Odometry>(&msgs, "/ugv/odometry");
+    let ugv_truth: Vec<(f64, [f64; 3])> = ugv_truth_odom.iter().map(xy_odom).collect();
     let status: Vec<(f64, UgvStatus)> = decode_all::<UgvStatus>(&msgs, "/sim/ugv/status").into_iter().map(|s| (s.header.stamp.seconds(), s)).collect();
     let (t_first, t_last) = (ugv_truth.first().map_or(0.0, |x| x.0), ugv_truth.last().map_or(0.0, |x| x.0));
     let end = ugv_truth.last().map(|x| x.1).context("no UGV ground truth in the bag")?;
@@ -393,7 +395,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     }
     let mut track = Vec::new();
     let mut track_series = Vec::new();
-    for o in decode_all::<Odometry>(&msgs, "/ugv/odometry").iter().map(xy_odom) {
+    for o in ugv_tracked.iter().map(xy_odom) {
         if let Some(q) = nearest(&ugv_truth, o.0, 0.011) {
             let e = (o.1[0] - q[0]).hypot(o.1[1] - q[1]);
             track.push(e);
@@ -403,8 +405,8 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     // the tracked heading against the truth (deg): what the planner starts from and the
     // controller steers by
     let yaw_of = |o: &Odometry| (o.header.stamp.seconds(), snow_msgs::grid::yaw_of(&o.pose.pose.orientation).unwrap_or(f64::NAN));
-    let yaw_truth: Vec<(f64, f64)> = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry").iter().map(yaw_of).collect();
-    let track_yaw: Vec<f64> = decode_all::<Odometry>(&msgs, "/ugv/odometry")
+    let yaw_truth: Vec<(f64, f64)> = ugv_truth_odom.iter().map(yaw_of).collect();
+    let track_yaw: Vec<f64> = ugv_tracked
         .iter()
         .map(yaw_of)
         .filter_map(|(t, y)| nearest(&yaw_truth, t, 0.011).map(|q| snow_common::frames::wrap_angle(y - q).abs().to_degrees()))

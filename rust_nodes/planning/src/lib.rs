@@ -135,16 +135,21 @@ impl Costmap<'_> {
     }
     /// Is the footprint at this pose clear (the planner's own validity rule)?
     pub fn pose_clear(&self, p: Pose2, cfg: &PlannerConfig) -> bool {
-        footprint_centres(p, &cfg.circles_x_m).all(|(x, y)| match self.at(x, y) {
-            None => false,
-            Some(v) if v < 0 => cfg.allow_unknown,
-            Some(v) => v < cfg.max_cost,
-        })
+        footprint_centres(p, &cfg.circles_x_m).all(|(x, y)| self.at(x, y).is_some_and(|v| cell_clear(v, cfg)))
     }
     /// The largest cost under the footprint's circle centres (unknown and outside as 0: the
     /// re-costing rule compares costs, pose_clear judges unknown).
     pub fn pose_cost(&self, p: Pose2, cfg: &PlannerConfig) -> i16 {
         footprint_centres(p, &cfg.circles_x_m).map(|(x, y)| self.at(x, y).unwrap_or(0).max(0) as i16).max().unwrap_or(0)
+    }
+}
+
+/// May a footprint circle's centre lie on a cell of this cost (-1 unknown)? The planner's rule.
+pub fn cell_clear(v: i8, cfg: &PlannerConfig) -> bool {
+    if v < 0 {
+        cfg.allow_unknown
+    } else {
+        v < cfg.max_cost
     }
 }
 
@@ -168,11 +173,7 @@ pub fn first_blocked_by(path: &[Pose2], from: usize, map: &Costmap, cfg: &Planne
     let r = START_CLEARANCE_M + map.grid.resolution;
     let near_ugv = |x: f64, y: f64| ugv.is_some_and(|u| footprint_centres(u, &cfg.circles_x_m).any(|(cx, cy)| (x - cx).hypot(y - cy) <= r));
     (from..path.len()).find(|&i| {
-        !footprint_centres(path[i], &cfg.circles_x_m).all(|(x, y)| match map.at(x, y) {
-            None => false,
-            Some(v) if v < 0 => cfg.allow_unknown || near_ugv(x, y),
-            Some(v) => v < cfg.max_cost || near_ugv(x, y),
-        })
+        !footprint_centres(path[i], &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y)))
     })
 }
 
