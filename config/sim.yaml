@@ -92,6 +92,7 @@ drift_window_s:
 drift_growth_s:
 - 8.0
 - 20.0
+detour_clearance_m: 4.0
 truth_rate_hz: 50.0
 ugv_route:
 - 0.15

@@ -58,6 +58,10 @@ pub struct ScenarioConfig {
     pub forming_drifts: u32,
     pub drift_window_s: (f64, f64),
     pub drift_growth_s: (f64, f64),
+    /// No tree or rock reaches within this of a drift on the road (its major radius + this, m):
+    /// the way round it that the scenario keeps (0: none kept; a drift across the road between
+    /// trees can then leave no way to the goal at all).
+    pub detour_clearance_m: f64,
     /// Ground-truth publication rate (Hz).
     pub truth_rate_hz: f64,
     /// UGV start and goal as fractions of the main road's length.
@@ -90,6 +94,7 @@ impl Default for ScenarioConfig {
             forming_drifts: 2,
             drift_window_s: (20.0, 90.0),
             drift_growth_s: (8.0, 20.0),
+            detour_clearance_m: 4.0,
             truth_rate_hz: 50.0,
             ugv_route: (0.15, 0.75),
             track_course: false,
@@ -194,6 +199,10 @@ impl Sim {
                 growth_s: rng.gen_range(cfg.drift_growth_s.0..cfg.drift_growth_s.1),
                 on_road: true,
             });
+        }
+        if cfg.detour_clearance_m > 0.0 {
+            let discs: Vec<[f64; 3]> = world.drifts.iter().filter(|d| d.on_road).map(|d| [d.x, d.y, d.r_major + cfg.detour_clearance_m]).collect();
+            world.keep_clear(&discs);
         }
         let g0 = world.height(start[0], start[1]);
         let uav_start = Vector3::new(start[0], start[1], g0 + cfg.uav.altitude_m);

@@ -530,6 +530,108 @@ impl World {
     }
 
     /// Add a drift that will form later (from a scenario).
+    /// Take out the trees and rocks that reach into any of the discs `[x, y, r]`, and re-stamp
+    /// the surface: the scenario keeps a way round every drift on the road (a drift across the
+    /// road with trees close on both sides would leave no way to the goal at all). Returns how
+    /// many objects were taken out. Dynamic drifts keep their height at the time last applied.
+    pub fn keep_clear(&mut self, discs: &[[f64; 3]]) -> usize {
+        let reaches = |x: f64, y: f64, r: f64| discs.iter().any(|d| (x - d[0]).hypot(y - d[1]) < d[2] + r);
+        let before = self.trees.len() + self.rocks.len();
+        self.trees.retain(|t| !reaches(t.x, t.y, t.radius));
+        self.rocks.retain(|o| !reaches(o.x, o.y, o.radius));
+        let removed = before - self.trees.len() - self.rocks.len();
+        if removed == 0 {
+            return 0;
+        }
+        for c in self.class.iter_mut() {
+            if *c == TREE || *c == ROCK {
+                *c = POWDER;
+            }
+        }
+        self.static_surface = self.ground.clone();
+        self.stamp_objects();
+        self.surface = self.static_surface.clone();
+        let t = self.applied_drift_t;
+        let dynamic: Vec<Drift> = self.drifts.iter().filter(|d| !d.is_initial() && d.height_at(t) > 0.0).copied().collect();
+        for d in &dynamic {
+            self.for_cells(d.x, d.y, d.r_major, |w, k, x, y| {
+                w.surface[k] += (d.height_at(t) * d.shape(x, y)) as f32;
+            });
+        }
+        let n = self.n;
+        self.update_tiles(0, 0, n, n);
+        removed
+    }
+
+    /// The shortest way (m, 4-connected cells) for a disc of radius `body_r` from `from` to `to` over cells of `step` (m),
+    /// clear of trees and rocks (their whole footprint, as the costmap sees them) and of snow
+    /// `max_depth` deep or more, with the dynamic drifts at their full height? None: no way at all (the scenario's check that a mission
+    /// can be done, rust_nodes/sim/tests/feasible.rs).
+    pub fn route_length(&self, from: [f64; 2], to: [f64; 2], body_r: f64, max_depth: f64, step: f64) -> Option<f64> {
+        let m = (2.0 * self.half / step).floor() as usize;
+        let idx = |x: f64, y: f64| -> Option<usize> {
+            let (i, j) = (((x + self.half) / step).floor(), ((y + self.half) / step).floor());
+            (i >= 0.0 && j >= 0.0 && (i as usize) < m && (j as usize) < m).then(|| j as usize * m + i as usize)
+        };
+        let centre = |k: usize| ((k % m) as f64 * step + step / 2.0 - self.half, (k / m) as f64 * step + step / 2.0 - self.half);
+        let mut blocked = vec![false; m * m];
+        let mut block_disc = |x: f64, y: f64, r: f64, blocked: &mut Vec<bool>| {
+            let n = (r / step).ceil() as isize + 1;
+            let Some(k0) = idx(x, y) else { return };
+            let (i0, j0) = ((k0 % m) as isize, (k0 / m) as isize);
+            for j in (j0 - n).max(0)..=(j0 + n).min(m as isize - 1) {
+                for i in (i0 - n).max(0)..=(i0 + n).min(m as isize - 1) {
+                    let k = j as usize * m + i as usize;
+                    let (cx, cy) = centre(k);
+                    if (cx - x).hypot(cy - y) < r {
+                        blocked[k] = true;
+                    }
+                }
+            }
+        };
+        for t in &self.trees {
+            block_disc(t.x, t.y, t.radius + body_r, &mut blocked);
+        }
+        for o in &self.rocks {
+            block_disc(o.x, o.y, o.radius + body_r, &mut blocked);
+        }
+        let dynamic: Vec<&Drift> = self.drifts.iter().filter(|d| !d.is_initial()).collect();
+        for k in 0..m * m {
+            let (x, y) = centre(k);
+            let c = self.cell(y) * self.n + self.cell(x);
+            let mut depth = (self.static_surface[c] - self.ground[c]) as f64;
+            if self.class[c] == TREE || self.class[c] == ROCK {
+                continue;
+            }
+            depth += dynamic.iter().map(|d| d.full_height * d.shape(x, y)).sum::<f64>();
+            if depth >= max_depth {
+                block_disc(x, y, body_r, &mut blocked);
+            }
+        }
+        let (Some(a), Some(b)) = (idx(from[0], from[1]), idx(to[0], to[1])) else { return None };
+        let mut dist = vec![u32::MAX; m * m];
+        let mut queue = std::collections::VecDeque::from([a]);
+        dist[a] = 0;
+        while let Some(k) = queue.pop_front() {
+            if k == b {
+                return Some(dist[k] as f64 * step);
+            }
+            let (i, j) = ((k % m) as isize, (k / m) as isize);
+            for (di, dj) in [(-1, 0), (1, 0), (0, -1), (0, 1)] {
+                let (p, q) = (i + di, j + dj);
+                if p < 0 || q < 0 || p >= m as isize || q >= m as isize {
+                    continue;
+                }
+                let n = q as usize * m + p as usize;
+                if dist[n] == u32::MAX && (!blocked[n] || n == b) {
+                    dist[n] = dist[k] + 1;
+                    queue.push_back(n);
+                }
+            }
+        }
+        None
+    }
+
     pub fn add_drift(&mut self, d: Drift) {
         self.drifts.push(d);
     }
@@ -652,6 +754,40 @@ mod tests {
     use super::*;
     fn small() -> World {
         World::generate(5, &WorldConfig { size_m: 200.0, resolution: 0.2, ..Default::default() })
+    }
+
+    #[test]
+    fn keep_clear_takes_out_the_objects_in_the_discs_and_restamps() {
+        let mut w = small();
+        let t = w.trees[w.trees.len() / 2].clone();
+        let (n_trees, n_rocks) = (w.trees.len(), w.rocks.len());
+        let k = w.cell(t.y) * w.n + w.cell(t.x);
+        assert_eq!(w.class[k], TREE);
+        assert!(w.height(t.x, t.y) > w.ground_height(t.x, t.y) + 1.0);
+        // a disc 3 m off the tree's centre that reaches into it
+        let removed = w.keep_clear(&[[t.x + 3.0, t.y, 3.0 - t.radius + 0.1]]);
+        assert!(removed >= 1 && w.trees.len() + w.rocks.len() == n_trees + n_rocks - removed);
+        assert!(!w.trees.iter().any(|o| o.x == t.x && o.y == t.y));
+        assert_eq!(w.class[k], POWDER);
+        assert!((w.height(t.x, t.y) - w.ground_height(t.x, t.y)).abs() < 0.05, "the cone is gone");
+        assert!(!w.hits_obstacle(t.x, t.y, 0.5));
+        // the other objects are still there, stamped
+        let o = w.trees.iter().find(|o| (o.x - t.x).hypot(o.y - t.y) > 20.0).unwrap();
+        assert!(w.height(o.x, o.y) > w.ground_height(o.x, o.y) + 1.0);
+        assert_eq!(w.keep_clear(&[[t.x, t.y, 0.01]]), 0, "nothing left there to take out");
+    }
+
+    #[test]
+    fn a_route_goes_round_objects_and_deep_snow_or_there_is_none() {
+        let mut w = small();
+        let road = w.roads[0].clone();
+        let (a, b) = (road.at(40.0).0, road.at(70.0).0);
+        let free = w.route_length(a, b, 0.8, 0.45, 0.25).expect("along the road");
+        assert!(free >= 30.0 * 0.95 && free <= 30.0 * 1.5, "{free}");
+        // a drift across the road 60 m wide and 2 m high: no way past it within the world
+        let (p, h) = road.at(55.0);
+        w.add_drift(Drift { id: 99, x: p[0], y: p[1], r_major: 400.0, r_minor: 3.0, yaw: h + std::f64::consts::FRAC_PI_2, full_height: 2.0, start_time: 10.0, growth_s: 5.0, on_road: true });
+        assert_eq!(w.route_length(a, b, 0.8, 0.45, 0.25), None);
     }
     #[test]
     fn world_is_deterministic_and_has_roads_with_junctions_and_obstacles() {
