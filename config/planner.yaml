@@ -9,6 +9,9 @@
 #                              blocking map change; cost-aware shortcuts after it
 #   planner.retry_time_max_s   a retry (no path; the UGV stands) that finds nothing doubles the
 #                              next one's time from planning_time_s up to this
+#   planner.blocked_keep_m     the map blocks the path and a re-plan finds nothing: the path is
+#                              kept up to this far before the block (the UGV drives on while
+#                              retries look for a way) if 1 m or more is left ahead; 0: stop at once
 #   planner.planner            rrtstar or informed (InformedRRTstar)
 #   planner.seed               OMPL's random seed (set once per process)
 #   planner.step_m             spacing of the path's poses
@@ -37,6 +40,7 @@ planner:
   planning_time_s: 2.0
   replanning_time_s: 0.15
   retry_time_max_s: 8.0
+  blocked_keep_m: 3.0
   simplify_time_s: 0.05
   planner: rrtstar
   seed: 1

@@ -164,9 +164,11 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                     let (Some(a), Some(b)) = (g.cell(d.x - r, d.y - r), g.cell(d.x + r, d.y + r)) else { continue };
                     changed.extend(costmap_region(&sim.world, &g, &o.cost, &mut cost, (a.0, a.1, b.0 + 1, b.1 + 1)));
                 }
-                if planner.path.is_empty() {
-                    // the last re-plan failed (the UGV stands): try again
+                if planner.needs_path() {
+                    // the last re-plan failed (the UGV stands, or drives on to short of the
+                    // block on the clear part of its path): try again
                     let first = !planner.goal_planned;
+                    let kept = planner.path.len();
                     if let Some(out) = planner.retry(&Costmap { grid: g, data: &cost }, [s.x, s.y, s.yaw]) {
                         let (exact, ms, length) = match &out.result {
                             Ok(r) => (r.exact, r.solve_ms, r.length_m),
@@ -181,7 +183,7 @@ pub fn eval(seeds: &[u64], o: &DriveOpts, quiet: bool) -> Result<Value> {
                         } else if exact {
                             replans += 1;
                         }
-                        if exact {
+                        if exact || planner.path.len() != kept {
                             pursuit.set_path(&planner.path);
                         }
                     }

@@ -145,6 +145,22 @@ fn strip_ansi(l: &str) -> String {
     out
 }
 
+/// The nodes roslaunch said died ("[planner-12] process has died [pid 4711, exit code 1, ...]"),
+/// as (node name without roslaunch's "-N", exit code as roslaunch wrote it).
+fn deaths(roslaunch_output: &str) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    for line in roslaunch_output.lines().map(strip_ansi) {
+        let Some(at) = line.find("] process has died [") else { continue };
+        let Some(open) = line[..at].rfind('[') else { continue };
+        let proc_name = &line[open + 1..at];
+        let node = proc_name.rsplit_once('-').filter(|(_, n)| n.chars().all(|c| c.is_ascii_digit())).map_or(proc_name, |(a, _)| a);
+        let rest = &line[at..];
+        let code = rest.split("exit code ").nth(1).map(|c| c.split([',', ']']).next().unwrap_or("").trim().to_string()).unwrap_or_default();
+        out.push((node.to_string(), code));
+    }
+    out
+}
+
 fn stop(child: &mut Child, grace: Duration) {
     let pid = child.id() as i32;
     let _ = Command::new("kill").args(["-INT", &pid.to_string()]).status();
@@ -282,6 +298,23 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     r["weather"] = json!(o.weather);
     r["link_outages"] = json!(o.link_outages);
     r["killed"] = json!(killed);
+    // nodes that died on their own (not killed by the run's --kill faults): the mission fails,
+    // loudly, whatever became of the UGV (a node dead at the start left runs "out of time")
+    let said = [o.out.join("roslaunch.log"), o.out.join("roslaunch.err")].iter().map(|p| std::fs::read_to_string(p).unwrap_or_default()).collect::<Vec<_>>().join("\n");
+    let mut kills_left: Vec<String> = killed.iter().filter_map(|k| k["node"].as_str().map(String::from)).collect();
+    let mut died = Vec::new();
+    for (node, code) in deaths(&said) {
+        if let Some(i) = kills_left.iter().position(|k| *k == node) {
+            kills_left.remove(i);
+            continue;
+        }
+        eprintln!("[mission] seed {}: node {node} died (exit code {code})", o.seed);
+        died.push(json!({"node": node, "exit_code": code}));
+    }
+    if !died.is_empty() {
+        r["success"] = json!(false);
+    }
+    r["died"] = json!(died);
     if !o.render_at.is_empty() {
         let cfg = std::env::current_dir()?.join("rviz/snow_nav.rviz");
         match crate::render::render(&crate::render::RenderOpts { bag: Some(bag.clone()), config: cfg, at: o.render_at.clone(), window_s: 6.0, out: o.out.join("render"), size: (1400, 900) }) {
@@ -519,6 +552,14 @@ fn f(v: &Value, d: usize) -> String {
     v.as_f64().map_or("n/a".into(), |x| format!("{x:.d$}"))
 }
 
+/// A per-class count list ([control, map, telemetry]) as "a, b, c".
+fn per_class(v: &Value) -> String {
+    match v.as_array() {
+        Some(a) => a.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(", "),
+        None => v.to_string(),
+    }
+}
+
 pub fn write_report(r: &Value, out: &Path) -> Result<()> {
     let mut md = format!(
         "# snow_nav mission: seed {}, {} scenario, {} weather\n\n**{}**: the UGV ended {} m from the goal (tolerance {GOAL_TOLERANCE_M} m){}{}.\n\n",
@@ -544,9 +585,9 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
     }
     if let Some(l) = r["link"].as_object() {
         md.push_str(&format!(
-            "\nLink: {} bytes sent (control {}, map {}, telemetry {}) vs {} bytes streaming full grids and everything: {:.1} % saved. Lost {:?}, dropped unsent {:?} (control, map, telemetry); {} s down.\n",
+            "\nLink: {} bytes sent (control {}, map {}, telemetry {}) vs {} bytes streaming full grids and everything: {:.1} % saved. Messages lost {}, dropped unsent {} (control, map, telemetry); {} s down.\n",
             l["sent_total_bytes"], l["sent_bytes"]["control"], l["sent_bytes"]["map"], l["sent_bytes"]["telemetry"], l["stream_bytes"],
-            100.0 * l["saving"].as_f64().unwrap_or(0.0), l["lost_msgs"], l["dropped_msgs"], l["down_s"]
+            100.0 * l["saving"].as_f64().unwrap_or(0.0), per_class(&l["lost_msgs"]), per_class(&l["dropped_msgs"]), l["down_s"]
         ));
     }
     if let Some(c) = r["cpu_cores"].as_object() {
@@ -556,6 +597,10 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
         for (k, x) in v {
             md.push_str(&format!("| {k} | {x:.3} |\n"));
         }
+    }
+    if let Some(d) = r["died"].as_array().filter(|d| !d.is_empty()) {
+        let l: Vec<String> = d.iter().map(|x| format!("{} (exit code {})", x["node"].as_str().unwrap_or("?"), x["exit_code"].as_str().unwrap_or("?"))).collect();
+        md.push_str(&format!("\n**Nodes that died on their own** (the run counts as a failure): {}. Their logs are under ros/log/.\n", l.join(", ")));
     }
     if r["killed"].as_array().is_some_and(|k| !k.is_empty()) {
         md.push_str(&format!("\nKilled during the run (respawned by roslaunch): {}\n", r["killed"]));
@@ -710,7 +755,8 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
             Err(e) => json!({"seed": s, "success": false, "error": format!("{e:#}")}),
         };
         if !quiet {
-            let why = r["error"].as_str().map(|e| format!(": {e}")).unwrap_or_default();
+            let died: Vec<&str> = r["died"].as_array().map(|d| d.iter().filter_map(|x| x["node"].as_str()).collect()).unwrap_or_default();
+            let why = r["error"].as_str().map(|e| format!(": {e}")).unwrap_or_else(|| if died.is_empty() { String::new() } else { format!(": died: {}", died.join(", ")) });
             eprintln!("[batch] seed {s}: {}{why}", if r["success"].as_bool() == Some(true) { "success" } else { "FAILED" });
         }
         runs.push(r);
@@ -776,5 +822,30 @@ mod tests {
     fn roslaunch_errors_lose_their_colours() {
         assert_eq!(super::strip_ansi("\u{1b}[31mRLException: [mission.launch] is neither a launch file\u{1b}[0m"), "RLException: [mission.launch] is neither a launch file");
         assert_eq!(super::strip_ansi("plain"), "plain");
+    }
+
+    #[test]
+    fn nodes_that_died_are_read_from_roslaunchs_output() {
+        let said = "started core service [/rosout]\n\u{1b}[31m[planner-12] process has died [pid 4711, exit code 1, cmd /x/planner_node __name:=planner].\nlog file: /tmp/planner-12*.log\u{1b}[0m\n\
+                    [tracker-9] process has died [pid 99, exit code -9, cmd /x/tracker_node].\n\
+                    REQUIRED process [snow_sim-1] has died!\nprocess has finished cleanly\n";
+        assert_eq!(super::deaths(said), vec![("planner".to_string(), "1".to_string()), ("tracker".to_string(), "-9".to_string())]);
+        assert!(super::deaths("all fine\n").is_empty());
+    }
+
+    #[test]
+    fn the_markdown_report_writes_counts_as_numbers() {
+        let r = serde_json::json!({
+            "seed": 5, "success": false, "failure": "out of time",
+            "link": {"sent_total_bytes": 10, "sent_bytes": {"control": 1, "map": 8, "telemetry": 1}, "stream_bytes": 100, "saving": 0.9,
+                     "lost_msgs": [0, 2, 0], "dropped_msgs": [519, 0, 382], "down_s": 0},
+        });
+        let dir = std::env::temp_dir().join(format!("snow_nav_report_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        super::write_report(&r, &dir).unwrap();
+        let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        assert!(md.contains("Messages lost 0, 2, 0, dropped unsent 519, 0, 382 (control, map, telemetry)"), "{md}");
+        assert!(!md.contains("Array") && !md.contains("Number("), "{md}");
     }
 }

@@ -37,6 +37,12 @@ pub struct PlannerConfig {
     /// this (s): the UGV stands meanwhile, and the long detours round a drift that blocks the
     /// road were found by a 2 s RRT* only now and then (the short course's seed 5 stood 90 s).
     pub retry_time_max_s: f64,
+    /// A re-plan after the map blocked the path that finds nothing keeps the path's clear part
+    /// up to this far (m) before the first blocked pose, when that leaves at least 1 m ahead of
+    /// the UGV: it drives on while the retries look for a way (it stood at every such block,
+    /// blocks 10-30 m ahead on a detour through powder among them, for 2-30 s each). 0: off
+    /// (the path is dropped and the UGV stops at once).
+    pub blocked_keep_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
     pub planner: String,
@@ -99,6 +105,7 @@ impl Default for PlannerConfig {
             planning_time_s: 2.0,
             replanning_time_s: 0.15,
             retry_time_max_s: 8.0,
+            blocked_keep_m: 3.0,
             simplify_time_s: 0.05,
             planner: "rrtstar".into(),
             seed: 1,
@@ -493,6 +500,9 @@ pub struct Planner {
     pub tracked: bool,
     /// Retries in a row that found no path (`retry_time_max_s`).
     pub failed_retries: u32,
+    /// The path is the clear part of a blocked one (`blocked_keep_m`), not a way to the goal:
+    /// retries go on as without a path.
+    pub partial: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -511,6 +521,7 @@ impl Planner {
         self.goal = Some(goal);
         self.goal_planned = false;
         self.failed_retries = 0;
+        self.partial = false;
         self.replan(map, from, Trigger::NewGoal)
     }
 
@@ -569,6 +580,7 @@ impl Planner {
                 self.progress = 0;
                 self.goal_planned = true;
                 self.failed_retries = 0;
+                self.partial = false;
                 if trigger != Trigger::NewGoal {
                     self.replans += 1;
                 }
@@ -576,10 +588,44 @@ impl Planner {
             // re-costing found nothing better in its time: the old path is still clear, kept,
             // judged from now on against this map (so it is not re-planned again at once)
             _ if trigger == Trigger::Rising => self.note_planned_cost(map),
+            // blocked far enough ahead: drive on up to short of the block meanwhile
+            _ if trigger == Trigger::Blocked && self.keep_clear_part(map) => {}
             // no path: none is published, the controller stops (the old one is blocked)
-            _ => self.path.clear(),
+            _ => {
+                self.path.clear();
+                self.partial = false;
+            }
         }
         PlanOutcome { trigger, result }
+    }
+
+    /// The path blocked and no new one found: keep it up to `blocked_keep_m` before its first
+    /// blocked pose ahead, if that leaves 1 m or more ahead of the UGV (a path already cut,
+    /// still clear, is kept as it is). Whether it was kept.
+    fn keep_clear_part(&mut self, map: &Costmap) -> bool {
+        let keep = self.cfg.blocked_keep_m;
+        if !(keep > 0.0) || self.path.len() < 2 || self.progress >= self.path.len() {
+            return false;
+        }
+        let Some(blocked) = self.first_blocked_ahead(map) else { return self.partial };
+        let along = |i: usize| path_length(&self.path[self.progress..=i.max(self.progress)]);
+        let limit = along(blocked) - keep;
+        let mut end = self.progress;
+        while end + 1 < blocked && along(end + 1) <= limit {
+            end += 1;
+        }
+        if along(end) < 1.0 {
+            return false;
+        }
+        self.path.truncate(end + 1);
+        self.planned_cost.truncate(end + 1);
+        self.partial = true;
+        true
+    }
+
+    /// There is no way to the goal yet: no path, or only the clear part of a blocked one.
+    pub fn needs_path(&self) -> bool {
+        self.goal.is_some() && (self.path.is_empty() || self.partial)
     }
 
     /// Where the UGV, moving at `speed`, will have stopped (braking at replan_brake_mps2 after
@@ -641,15 +687,16 @@ impl Planner {
         Some((d, self.replan(map, self.ugv, Trigger::OffPath)))
     }
 
-    /// With a goal and no path (the last plan or re-plan failed), try again from `from` with the
-    /// full planning time: the controller has stopped the UGV, there is no latency to keep (with
+    /// With a goal and no path (the last plan or re-plan failed; or only the clear part of a
+    /// blocked one, `partial`), try again from `from` with the full planning time: the
+    /// controller has stopped the UGV (or drives it on to short of the block), there is no latency to keep (with
     /// the re-planning time, a UGV stopped at a drift's edge, its only way out a long one backing
     /// up, stood for 146 s). The trigger is `NewGoal` while the goal never had a path, else
     /// `Blocked` (a re-plan).
     pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
         let trigger = if self.goal_planned { Trigger::Blocked } else { Trigger::NewGoal };
         let t = self.retry_time_s();
-        let out = (self.goal.is_some() && self.path.is_empty()).then(|| self.replan_in(map, from, trigger, t))?;
+        let out = self.needs_path().then(|| self.replan_in(map, from, trigger, t))?;
         if !matches!(&out.result, Ok(r) if r.exact) {
             self.failed_retries += 1;
         }
@@ -870,6 +917,67 @@ mod planner_tests {
         assert_eq!(p.replans, 1);
         assert!(p.path_clear(&map));
         assert!((p.path[0][0] - mid[0]).hypot(p.path[0][1] - mid[1]) < 1e-6, "re-planned from the UGV's pose");
+    }
+
+    #[test]
+    fn blocked_with_no_way_round_the_ugv_drives_on_to_short_of_the_block() {
+        let _serial = tests::one_planner_at_a_time();
+        let (g, mut d) = tests::road_map();
+        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, ..Default::default() };
+        let mut p = Planner::new(cfg.clone());
+        assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
+        let old = p.path.clone();
+        for k in (0..old.len() / 4).step_by(10) {
+            p.track(old[k]);
+        }
+        let at = p.progress;
+        // snow across the whole map at x = 40: no way to the goal at all
+        let open = d.clone();
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 40.0).abs() < 1.0 {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        let blocked = first_blocked(&old, at, &map, &cfg).unwrap();
+        let to_block = path_length(&old[at..=blocked]);
+        let o = p.on_map_change(&map, &changed, old[at]).expect("blocked: re-plan");
+        assert!(!o.result.unwrap().exact);
+        assert!(p.partial && p.needs_path(), "only the clear part: the retries go on");
+        let ahead = path_length(&p.path[p.progress..]);
+        assert!((ahead - (to_block - 3.0)).abs() < 0.3, "kept {ahead:.2} m of {to_block:.2} m to the block");
+        assert_eq!(&p.path[..], &old[..p.path.len()], "the old path's first part");
+        assert!(p.path_clear(&map));
+        // a retry that finds nothing keeps it as it is
+        let n = p.path.len();
+        assert!(!p.retry(&map, p.path[p.progress]).unwrap().result.unwrap().exact);
+        assert_eq!((p.path.len(), p.partial), (n, true));
+        // the UGV drove on to 5 m before the block, and snow falls 1.75 m ahead of it: nothing
+        // worth keeping (under 1 m), the path is dropped and the UGV stops
+        let near = (at..old.len()).find(|&i| path_length(&old[at..=i]) >= to_block - 5.0).unwrap();
+        for k in (at..=near).step_by(10).chain([near]) {
+            p.track(old[k]);
+        }
+        assert_eq!(p.progress, near);
+        let more = lethal_disc(&g, &mut d, old[near + 7], 0.3);
+        let map = Costmap { grid: g, data: &d };
+        p.on_map_change(&map, &more, old[near]).expect("blocked again");
+        assert!(p.path.is_empty() && !p.partial && p.needs_path());
+        // the snow goes: a retry finds the way, a whole path again (given the time for it)
+        (p.cfg.planning_time_s, p.cfg.retry_time_max_s) = (1.0, 1.0);
+        let map = Costmap { grid: g, data: &open };
+        assert!(p.retry(&map, old[near]).unwrap().result.unwrap().exact);
+        assert!(!p.partial && !p.needs_path());
+        // off: the blocked path is dropped at once
+        let mut q = Planner::new(PlannerConfig { blocked_keep_m: 0.0, ..cfg });
+        assert!(q.set_goal(&Costmap { grid: g, data: &open }, start, goal).result.unwrap().exact);
+        let map = Costmap { grid: g, data: &d };
+        q.on_map_change(&map, &changed, start);
+        assert!(q.path.is_empty() && !q.partial);
     }
 
     #[test]

@@ -575,7 +575,7 @@ impl World {
         };
         let centre = |k: usize| ((k % m) as f64 * step + step / 2.0 - self.half, (k / m) as f64 * step + step / 2.0 - self.half);
         let mut blocked = vec![false; m * m];
-        let mut block_disc = |x: f64, y: f64, r: f64, blocked: &mut Vec<bool>| {
+        let block_disc = |x: f64, y: f64, r: f64, blocked: &mut Vec<bool>| {
             let n = (r / step).ceil() as isize + 1;
             let Some(k0) = idx(x, y) else { return };
             let (i0, j0) = ((k0 % m) as isize, (k0 / m) as isize);

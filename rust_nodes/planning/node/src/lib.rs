@@ -123,7 +123,7 @@ impl PlannerNode {
     pub fn retrying(&self, g: &PoseStamped) -> bool {
         let p = &g.pose.position;
         let same = |q: Pose2| (q[0] - p.x).abs() < 1e-6 && (q[1] - p.y).abs() < 1e-6 && yaw_of(&g.pose.orientation).is_some_and(|y| snow_common::frames::wrap_angle(y - q[2]).abs() < 1e-6);
-        g.header.frame_id == self.params.node.odom_frame && self.planner.path.is_empty() && self.planner.goal.is_some_and(same)
+        g.header.frame_id == self.params.node.odom_frame && self.planner.needs_path() && self.planner.goal.is_some_and(same)
     }
 
     /// A map update: applied; the path re-checked and re-planned when it is blocked.
@@ -134,8 +134,8 @@ impl PlannerNode {
         Ok(self.planner.on_map_change(&Costmap { grid, data: &self.map.cost }, &u.cells, from))
     }
 
-    /// With a goal and no path (the last re-plan failed): plan again, with the full planning
-    /// time since the controller has stopped the UGV (None: nothing to do).
+    /// With a goal and no path (the last re-plan failed), or only the clear part of a blocked
+    /// one: plan again, with the full planning time (None: nothing to do).
     pub fn retry(&mut self) -> Option<PlanOutcome> {
         let (mut planner, cost, grid, from) = self.retry_request()?;
         let mut out = planner.retry(&Costmap { grid, data: &cost }, from)?;
@@ -153,14 +153,16 @@ impl PlannerNode {
     pub fn retry_request(&self) -> Option<(Planner, Vec<i8>, GridSpec, Pose2)> {
         let from = self.ugv?;
         let grid = self.map.spec?;
-        self.planner.goal.filter(|_| self.planner.path.is_empty())?;
+        if !self.planner.needs_path() {
+            return None;
+        }
         Some((self.planner.clone(), self.map.cost.clone(), grid, from))
     }
 
     /// A retry on a copy found no path: the next one plans for longer (`Planner::retry_time_s`),
     /// if nothing changed meanwhile.
     pub fn retry_failed(&mut self, planner: &Planner) {
-        if self.planner.goal == planner.goal && self.planner.path.is_empty() {
+        if self.planner.goal == planner.goal && self.planner.needs_path() {
             self.planner.failed_retries = planner.failed_retries;
         }
     }
@@ -170,7 +172,7 @@ impl PlannerNode {
     /// copy, it was often blocked by an update that came meanwhile, and taken, then dropped at
     /// the next update by a re-plan in the re-planning time that found nothing.
     pub fn retry_finish(&mut self, mut planner: Planner) -> RetryTaken {
-        if self.planner.goal != planner.goal || !self.planner.path.is_empty() {
+        if self.planner.goal != planner.goal || !self.planner.needs_path() {
             return RetryTaken::Superseded;
         }
         let Some(grid) = self.map.spec else { return RetryTaken::Superseded };
@@ -242,8 +244,9 @@ mod tests {
         let out = n.on_update(&map_update(&g, &cells, &cost2, &cost2, 1, header("odom"))).unwrap().expect("blocked: re-plan");
         assert!(out.result.unwrap().exact);
         assert!(n.planner.path.iter().all(|q| (q[0] - 30.0).hypot(q[1]) > 2.6), "the new path avoids the drift");
-        // the whole corridor blocked ahead: no path (the old one is dropped: the controller
-        // stops), retries fail until the blockage goes, then one succeeds
+        // the whole corridor blocked ahead: no path to the goal (the old one is kept up to 3 m
+        // short of the block, planner.blocked_keep_m), retries fail until the blockage goes,
+        // then one succeeds
         let mut wall = cost2.clone();
         let mut wcells = Vec::new();
         for k in 0..g.len() {
@@ -255,7 +258,7 @@ mod tests {
         }
         let out = n.on_update(&map_update(&g, &wcells, &wall, &wall, 2, header("odom"))).unwrap().expect("blocked: re-plan");
         assert!(!matches!(out.result, Ok(ref r) if r.exact));
-        assert!(n.path().poses.is_empty(), "an empty path stops the controller");
+        assert!(n.planner.partial && n.path().poses.last().is_some_and(|q| q.pose.position.x < 40.0 - 3.0), "the clear part, short of the block");
         assert!(!matches!(n.retry().unwrap().result, Ok(ref r) if r.exact));
         n.on_update(&map_update(&g, &wcells, &cost2, &cost2, 3, header("odom"))).unwrap();
         assert!(matches!(n.retry().unwrap().result, Ok(ref r) if r.exact), "the way is open again");
@@ -388,6 +391,48 @@ mod tests {
         assert_eq!(n.retry_finish(planner), RetryTaken::Taken);
         assert!(!n.path().poses.is_empty());
         assert!(n.retry().is_none(), "a path: nothing to retry");
+    }
+
+    #[test]
+    fn a_path_blocked_far_ahead_is_kept_short_of_the_block_while_the_retries_go_on() {
+        let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
+        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 3.0 { 1 } else { 40 }).collect();
+        let mut n = PlannerNode::new(PlannerParams::default());
+        let mut o = Odometry::default();
+        o.header = header("odom");
+        o.pose.pose = pose(0.0, 0.0);
+        n.on_odometry(&o).unwrap();
+        n.on_costmap(&occupancy_grid(&g, &cost, header("odom"))).unwrap();
+        let goal = PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) };
+        assert!(n.on_goal(&goal).unwrap().result.unwrap().exact);
+        // snow across the whole map at x = 30: no way round
+        let (mut wall, mut cells) = (cost.clone(), Vec::new());
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 30.0).abs() < 1.0 {
+                wall[k] = 100;
+                cells.push(k as u32);
+            }
+        }
+        let out = n.on_update(&map_update(&g, &cells, &wall, &wall, 1, header("odom"))).unwrap().expect("blocked: re-plan");
+        assert!(!out.result.unwrap().exact);
+        let path = n.path();
+        let end = path.poses.last().expect("the clear part is kept").pose.position.x;
+        assert!(end > 24.0 && end < 27.5, "kept up to x = {end:.2}, 3 m before the block's footprint");
+        assert!(n.planner.partial && n.retrying(&goal), "the mission's re-sent goal leaves it to the retries");
+        // a retry on a copy while the UGV drives on: nothing yet
+        let (mut planner, copy, grid, from) = n.retry_request().expect("only a part: a retry");
+        assert!(!planner.retry(&Costmap { grid, data: &copy }, from).unwrap().result.unwrap().exact);
+        n.retry_failed(&planner);
+        assert_eq!(n.planner.failed_retries, 1);
+        assert_eq!(n.path().poses.len(), path.poses.len(), "the part is still driven");
+        // the snow goes: the next retry's whole path is taken
+        n.on_update(&map_update(&g, &cells, &cost, &cost, 2, header("odom"))).unwrap();
+        let (mut planner, copy, grid, from) = n.retry_request().unwrap();
+        assert!(planner.retry(&Costmap { grid, data: &copy }, from).unwrap().result.unwrap().exact);
+        assert_eq!(n.retry_finish(planner), RetryTaken::Taken);
+        assert!(!n.planner.partial && n.retry_request().is_none());
+        let end = n.path().poses.last().unwrap().pose.position.x;
+        assert!((end - 55.0).abs() < 0.1, "to the goal: {end}");
     }
 
     #[test]

@@ -46,6 +46,12 @@ fn main() {
                 _ if out.trigger == snow_plan::Trigger::Rising => {
                     ros_info!("planner: snow rose on the path; no better path found in {} s, the current one kept", n.params.planner.replanning_time_s);
                 }
+                Ok(_) if n.planner.partial => {
+                    // the UGV drives on to short of the block while the retries look for a way
+                    let _ = p2.send(n.path());
+                    let ahead = snow_plan::path_length(&n.planner.path[n.planner.progress.min(n.planner.path.len() - 1)..]);
+                    ros_warn!("planner: the map blocked the path and no new path was found in {} s; the clear {ahead:.1} m ahead kept, retrying every second", n.params.planner.replanning_time_s);
+                }
                 Ok(_) => {
                     // the old path is blocked: an empty one stops the controller until a retry finds one
                     let _ = p2.send(n.path());
