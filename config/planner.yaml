@@ -12,6 +12,8 @@
 #   planner.blocked_keep_m     the map blocks the path and a re-plan finds nothing: the path is
 #                              kept up to this far before the block (the UGV drives on while
 #                              retries look for a way) if 1 m or more is left ahead; 0: stop at once
+#   planner.sample_margin_m    RRT* samples within the box round start and goal grown by this,
+#                              doubled for each retry that found nothing; 0: the whole costmap
 #   planner.planner            rrtstar or informed (InformedRRTstar)
 #   planner.seed               OMPL's random seed (set once per process)
 #   planner.step_m             spacing of the path's poses
@@ -41,6 +43,7 @@ planner:
   replanning_time_s: 0.15
   retry_time_max_s: 8.0
   blocked_keep_m: 3.0
+  sample_margin_m: 10.0
   simplify_time_s: 0.05
   planner: rrtstar
   seed: 1

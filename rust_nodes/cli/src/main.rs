@@ -120,7 +120,8 @@ struct MissionArgs {
     /// Keep the camera images in the bag (large).
     #[arg(long)]
     full_bag: bool,
-    /// Delete the bag after the report (batch runs).
+    /// Delete the bag after the report (batch: the bags of failed runs are kept without it, the
+    /// successful runs' always deleted).
     #[arg(long)]
     drop_bag: bool,
     /// Render rviz/snow_nav.rviz from the bag at these times (s from its start, comma-separated)
@@ -834,7 +835,7 @@ fn main() -> Result<()> {
         }
         Cmd::Batch { seeds: s, m, out, json } => {
             let seeds = seeds(&s)?;
-            let r = mission::batch(&seeds, &m.opts(0, &out, json, false)?, json)?;
+            let r = mission::batch(&seeds, &m.opts(0, &out, json, true)?, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {

@@ -746,14 +746,23 @@ fn plots(msgs: &[BagMessage], r: &Value, truth: &[(f64, [f64; 3])], plans: &[&(f
 pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
     let mut runs = Vec::new();
     for (i, &s) in seeds.iter().enumerate() {
+        // base.keep_bag: the bags of failed runs are kept to look into (a run's reasons are in
+        // its bag alone); a successful run's is dropped
         let o = MissionOpts { seed: s, out: base.out.join(format!("seed_{s}")), quiet, ..base.clone() };
         if !quiet {
             eprintln!("[batch] mission {}/{}: seed {s}", i + 1, seeds.len());
         }
-        let r = match run(&o) {
+        let mut r = match run(&o) {
             Ok(r) => r,
             Err(e) => json!({"seed": s, "success": false, "error": format!("{e:#}")}),
         };
+        if r["success"].as_bool() == Some(true) {
+            if let Some(b) = r["bag"].as_str() {
+                let _ = std::fs::remove_file(b);
+                r["bag"] = Value::Null;
+                std::fs::write(o.out.join("report.json"), serde_json::to_string_pretty(&r)?)?;
+            }
+        }
         if !quiet {
             let died: Vec<&str> = r["died"].as_array().map(|d| d.iter().filter_map(|x| x["node"].as_str()).collect()).unwrap_or_default();
             let why = r["error"].as_str().map(|e| format!(": {e}")).unwrap_or_else(|| if died.is_empty() { String::new() } else { format!(": died: {}", died.join(", ")) });

@@ -43,6 +43,13 @@ pub struct PlannerConfig {
     /// blocks 10-30 m ahead on a detour through powder among them, for 2-30 s each). 0: off
     /// (the path is dropped and the UGV stops at once).
     pub blocked_keep_m: f64,
+    /// RRT* samples (and the path stays) within the box round the start and the goal grown by
+    /// this (m), doubled for each retry in a row that found nothing; 0: the whole costmap. On
+    /// the costmaps of the short course's seed 5 (a bag of the eleventh session), from the UGV
+    /// standing at a drift to the goal 25-40 m on: 2 s plans over the whole 220 m map found a
+    /// way 1 and 4 times in 10, with a 20 m margin 8 in 10, with 10 m 10 in 10; 0.15 s re-plans
+    /// 0 in 20 and, with 10 m, 12 in 20 (docs/planning.md).
+    pub sample_margin_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
     pub planner: String,
@@ -106,6 +113,7 @@ impl Default for PlannerConfig {
             replanning_time_s: 0.15,
             retry_time_max_s: 8.0,
             blocked_keep_m: 3.0,
+            sample_margin_m: 10.0,
             simplify_time_s: 0.05,
             planner: "rrtstar".into(),
             seed: 1,
@@ -255,6 +263,26 @@ pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_
 }
 
 /// Plan on a costmap with the config's planner (the start's footprint cleared first).
+/// The part of `map` within the box round `a` and `b` grown by `margin` (m): its grid and cells
+/// (the whole map if the box misses it).
+pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> (GridSpec, Vec<i8>) {
+    let g = map.grid;
+    let r = g.resolution;
+    let lo = |v: f64, o: f64, n: usize| (((v - o) / r).floor().max(0.0) as usize).min(n);
+    let hi = |v: f64, o: f64, n: usize| (((v - o) / r).ceil().max(0.0) as usize).min(n);
+    let (i0, i1) = (lo(a[0].min(b[0]) - margin, g.origin[0], g.width), hi(a[0].max(b[0]) + margin, g.origin[0], g.width));
+    let (j0, j1) = (lo(a[1].min(b[1]) - margin, g.origin[1], g.height), hi(a[1].max(b[1]) + margin, g.origin[1], g.height));
+    if i1 <= i0 || j1 <= j0 {
+        return (g, map.data.to_vec());
+    }
+    let mut d = Vec::with_capacity((i1 - i0) * (j1 - j0));
+    for j in j0..j1 {
+        d.extend_from_slice(&map.data[j * g.width + i0..j * g.width + i1]);
+    }
+    let grid = GridSpec { origin: [g.origin[0] + i0 as f64 * r, g.origin[1] + j0 as f64 * r], resolution: r, width: i1 - i0, height: j1 - j0 };
+    (grid, d)
+}
+
 pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
     let mut cleared: Option<Vec<i8>> = None;
     if !map.pose_clear(start, cfg) {
@@ -273,6 +301,11 @@ pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &Planner
     if !map.pose_clear(goal, cfg) {
         return Err(format!("goal ({:.1}, {:.1}) is not clear on the costmap", goal[0], goal[1]));
     }
+    let cropped = (cfg.sample_margin_m > 0.0).then(|| crop(map, start, goal, cfg.sample_margin_m));
+    let map = match &cropped {
+        Some((grid, d)) => &Costmap { grid: *grid, data: d },
+        None => map,
+    };
     let circles: Vec<[f64; 2]> = cfg.circles_x_m.iter().map(|&x| [x, 0.0]).collect();
     ompl::plan(&ompl::PlanRequest {
         data: map.data,
@@ -696,7 +729,12 @@ impl Planner {
     pub fn retry(&mut self, map: &Costmap, from: Pose2) -> Option<PlanOutcome> {
         let trigger = if self.goal_planned { Trigger::Blocked } else { Trigger::NewGoal };
         let t = self.retry_time_s();
-        let out = self.needs_path().then(|| self.replan_in(map, from, trigger, t))?;
+        // the sampling box grows with the retries that found nothing
+        let margin = self.cfg.sample_margin_m;
+        self.cfg.sample_margin_m = margin * 2f64.powi(self.failed_retries.min(8) as i32);
+        let out = self.needs_path().then(|| self.replan_in(map, from, trigger, t));
+        self.cfg.sample_margin_m = margin;
+        let out = out?;
         if !matches!(&out.result, Ok(r) if r.exact) {
             self.failed_retries += 1;
         }
@@ -917,6 +955,41 @@ mod planner_tests {
         assert_eq!(p.replans, 1);
         assert!(p.path_clear(&map));
         assert!((p.path[0][0] - mid[0]).hypot(p.path[0][1] - mid[1]) < 1e-6, "re-planned from the UGV's pose");
+    }
+
+    #[test]
+    fn rrt_samples_round_start_and_goal_and_the_box_grows_with_failed_retries() {
+        let _serial = tests::one_planner_at_a_time();
+        // 80 m x 80 m of road-cheap snow, a wall at x = 20 from y = 0 to 45: the only way from
+        // (10, 10) to (30, 10) goes round its end, 35 m beyond the start-goal box
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.5, width: 160, height: 160 };
+        let d: Vec<i8> = (0..g.len()).map(|k| {
+            let (x, y) = g.center_of(k);
+            if (x - 20.0).abs() < 1.5 && y < 45.0 { LETHAL } else { 1 }
+        }).collect();
+        let map = Costmap { grid: g, data: &d };
+        // the crop keeps each cell where it is
+        let (cg, cd) = crop(&map, [10.0, 10.0, 0.0], [30.0, 10.0, 0.0], 10.0);
+        assert_eq!((cg.origin, cg.width, cg.height), ([0.0, 0.0], 80, 40));
+        for (x, y) in [(0.2, 0.2), (19.0, 5.0), (20.0, 19.9), (39.9, 19.9)] {
+            assert_eq!(cd[cg.index(x, y).unwrap()], d[g.index(x, y).unwrap()], "({x}, {y})");
+        }
+        assert!(cg.index(10.0, 25.0).is_none(), "beyond the margin");
+        assert_eq!(crop(&map, [500.0, 500.0, 0.0], [600.0, 500.0, 0.0], 10.0).0, g, "a box off the map: the whole map");
+        let cfg = PlannerConfig { planning_time_s: 0.5, retry_time_max_s: 0.5, road_sample_bias: 0.0, ..Default::default() };
+        let (start, goal) = ([10.0, 10.0, 0.0], [30.0, 10.0, 0.0]);
+        let mut p = Planner::new(cfg.clone());
+        assert!(!p.set_goal(&map, start, goal).result.unwrap().exact, "within 10 m of the box there is no way");
+        let mut tries = 0;
+        while !p.retry(&map, start).unwrap().result.unwrap().exact {
+            tries += 1;
+            assert!(tries < 4, "the box grows 20, 40, 80 m: found by now");
+        }
+        assert!(p.path.iter().any(|q| q[1] > 45.0), "round the wall's end");
+        assert_eq!(p.cfg.sample_margin_m, 10.0, "the configured margin is kept");
+        // over the whole map (0) it is found at once
+        let mut q = Planner::new(PlannerConfig { sample_margin_m: 0.0, planning_time_s: 2.0, ..cfg });
+        assert!(q.set_goal(&map, start, goal).result.unwrap().exact);
     }
 
     #[test]
