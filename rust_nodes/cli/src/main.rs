@@ -12,6 +12,7 @@ mod eval_drive;
 mod eval_ekf;
 mod eval_forming;
 mod eval_map;
+mod eval_plan;
 mod eval_seg;
 mod eval_track;
 mod mission;
@@ -402,6 +403,33 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The global planner on a recorded mission's costmap at one moment (/map/costmap +
+    /// /map/updates up to then), from the UGV's tracked pose to the goal, --tries times: how
+    /// often RRT* finds a way in --time s (`snow_nav mission` keeps its bag; a batch keeps the
+    /// failed runs').
+    PlanAt {
+        #[arg(long)]
+        bag: PathBuf,
+        /// Seconds from the bag's start.
+        #[arg(long)]
+        at: f64,
+        /// Goal x,y,yaw (odom); default: the last /ugv/goal before --at.
+        #[arg(long, value_delimiter = ',', num_args = 3, allow_negative_numbers = true)]
+        goal: Option<Vec<f64>>,
+        #[arg(long, default_value_t = 10)]
+        tries: usize,
+        /// RRT* time per plan (s).
+        #[arg(long, default_value_t = 2.0)]
+        time: f64,
+        /// planner_node's parameter file (as config/planner.yaml); the defaults without it.
+        #[arg(long)]
+        planner_config: Option<PathBuf>,
+        /// Override planner.sample_margin_m (0: the whole costmap).
+        #[arg(long, allow_negative_numbers = true)]
+        margin: Option<f64>,
+        #[arg(long)]
+        json: bool,
+    },
     /// Closed-loop drives (slip on): the OMPL Reeds-Shepp planner on a costmap from the ground
     /// truth, pure pursuit on the true UGV pose, start to goal along the road while drifts form
     /// on it (re-planning when they block the path).
@@ -740,6 +768,23 @@ fn main() -> Result<()> {
                 println!("all: costmap lethal {:.2} s median / {:.2} s least before the snow can trap the UGV; first lethal cell {:.2} s median / {:.2} s max late; cells {:.2} s median / {:.2} s p90; height lag {:.2} m (formed: {:.2} m); never lethal {:.3}",
                     r["warning_median_s"].as_f64().unwrap_or(f64::NAN), r["warning_min_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_median_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_max_s"].as_f64().unwrap_or(f64::NAN), r["delay_median_s"].as_f64().unwrap_or(f64::NAN),
                     r["delay_p90_s"].as_f64().unwrap_or(f64::NAN), r["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["formed_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["missed_fraction"].as_f64().unwrap_or(f64::NAN));
+            }
+        }
+        Cmd::Eval(EvalCmd::PlanAt { bag, at, goal, tries, time, planner_config, margin, json }) => {
+            let mut cfg = match planner_config {
+                Some(p) => snow_common::config::load_yaml::<snow_plan_node::PlannerParams>(&p)?.planner,
+                None => Default::default(),
+            };
+            if let Some(m) = margin {
+                cfg.sample_margin_m = m;
+            }
+            let goal = goal.map(|g| [g[0], g[1], g[2]]);
+            let r = eval_plan::run(&eval_plan::PlanAtOpts { bag: &bag, at, goal, tries, time_s: time, cfg })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                let f = |k: &str| r[k].as_f64().map_or("-".into(), |v| format!("{v:.1}"));
+                println!("found a way {} of {} times in {} s (margin {} m); median length {} m, cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("cost_median"));
             }
         }
         Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, planner_config, trace, json }) => {

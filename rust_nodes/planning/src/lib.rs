@@ -45,10 +45,10 @@ pub struct PlannerConfig {
     pub blocked_keep_m: f64,
     /// RRT* samples (and the path stays) within the box round the start and the goal grown by
     /// this (m), doubled for each retry in a row that found nothing; 0: the whole costmap. On
-    /// the costmaps of the short course's seed 5 (a bag of the eleventh session), from the UGV
-    /// standing at a drift to the goal 25-40 m on: 2 s plans over the whole 220 m map found a
-    /// way 1 and 4 times in 10, with a 20 m margin 8 in 10, with 10 m 10 in 10; 0.15 s re-plans
-    /// 0 in 20 and, with 10 m, 12 in 20 (docs/planning.md).
+    /// the costmaps of the short course's seed 5 (a mission bag of the eleventh session), from
+    /// the UGV standing at a drift to the goal 25-40 m on, `snow_nav eval plan-at`: 2 s plans
+    /// over the whole 220 m map found a way 4 and 1 times in 10, within 10 m 10 and 9 in 10;
+    /// 0.15 s re-plans 0 and 4 in 20 (docs/planning.md, "Eleventh session").
     pub sample_margin_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
