@@ -325,16 +325,23 @@ mod tests {
         assert!(n.on_odometry(&o).unwrap().is_none());
     }
 
-    #[test]
-    fn snow_rising_on_the_road_ahead_replans_and_a_failed_recost_keeps_the_path() {
+    /// A 70 m x 20 m costmap with a road along y = 0 (cost 1 within `half_width`, 40 beside it)
+    /// and a planner node with it and the UGV at the origin.
+    fn corridor(half_width: f64) -> (GridSpec, Vec<i8>, PlannerNode) {
         let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
-        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 2.0 { 1 } else { 40 }).collect();
+        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < half_width { 1 } else { 40 }).collect();
         let mut n = PlannerNode::new(PlannerParams::default());
         let mut o = Odometry::default();
         o.header = header("odom");
         o.pose.pose = pose(0.0, 0.0);
         n.on_odometry(&o).unwrap();
         n.on_costmap(&occupancy_grid(&g, &cost, header("odom"))).unwrap();
+        (g, cost, n)
+    }
+
+    #[test]
+    fn snow_rising_on_the_road_ahead_replans_and_a_failed_recost_keeps_the_path() {
+        let (g, cost, mut n) = corridor(2.0);
         assert!(n.on_goal(&PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) }).unwrap().result.unwrap().exact);
         // snow building up across the road 10 m ahead: 1 -> 70, passable, not blocking
         let (mut risen, mut cells) = (cost.clone(), Vec::new());
@@ -395,14 +402,7 @@ mod tests {
 
     #[test]
     fn a_path_blocked_far_ahead_is_kept_short_of_the_block_while_the_retries_go_on() {
-        let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
-        let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 3.0 { 1 } else { 40 }).collect();
-        let mut n = PlannerNode::new(PlannerParams::default());
-        let mut o = Odometry::default();
-        o.header = header("odom");
-        o.pose.pose = pose(0.0, 0.0);
-        n.on_odometry(&o).unwrap();
-        n.on_costmap(&occupancy_grid(&g, &cost, header("odom"))).unwrap();
+        let (g, cost, mut n) = corridor(3.0);
         let goal = PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) };
         assert!(n.on_goal(&goal).unwrap().result.unwrap().exact);
         // snow across the whole map at x = 30: no way round
