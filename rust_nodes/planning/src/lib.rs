@@ -641,13 +641,18 @@ impl Planner {
             return false;
         }
         let Some(blocked) = self.first_blocked_ahead(map) else { return self.partial };
-        let along = |i: usize| path_length(&self.path[self.progress..=i.max(self.progress)]);
-        let limit = along(blocked) - keep;
-        let mut end = self.progress;
-        while end + 1 < blocked && along(end + 1) <= limit {
+        let limit = path_length(&self.path[self.progress..=blocked.max(self.progress)]) - keep;
+        // the last pose within `limit` of the progress along the path, and how far along it is
+        let (mut end, mut along) = (self.progress, 0.0);
+        while end + 1 < blocked {
+            let step = path_length(&self.path[end..=end + 1]);
+            if along + step > limit {
+                break;
+            }
+            along += step;
             end += 1;
         }
-        if along(end) < 1.0 {
+        if along < 1.0 {
             return false;
         }
         self.path.truncate(end + 1);
