@@ -263,9 +263,9 @@ pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_
 }
 
 /// Plan on a costmap with the config's planner (the start's footprint cleared first).
-/// The part of `map` within the box round `a` and `b` grown by `margin` (m): its grid and cells
-/// (the whole map if the box misses it).
-pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> (GridSpec, Vec<i8>) {
+/// The part of `map` within the box round `a` and `b` grown by `margin` (m): its grid and cells;
+/// None if the box misses the map (plan on the whole map then).
+pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> Option<(GridSpec, Vec<i8>)> {
     let g = map.grid;
     let r = g.resolution;
     let lo = |v: f64, o: f64, n: usize| (((v - o) / r).floor().max(0.0) as usize).min(n);
@@ -273,17 +273,23 @@ pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> (GridSpec, Vec<i8
     let (i0, i1) = (lo(a[0].min(b[0]) - margin, g.origin[0], g.width), hi(a[0].max(b[0]) + margin, g.origin[0], g.width));
     let (j0, j1) = (lo(a[1].min(b[1]) - margin, g.origin[1], g.height), hi(a[1].max(b[1]) + margin, g.origin[1], g.height));
     if i1 <= i0 || j1 <= j0 {
-        return (g, map.data.to_vec());
+        return None;
     }
     let mut d = Vec::with_capacity((i1 - i0) * (j1 - j0));
     for j in j0..j1 {
         d.extend_from_slice(&map.data[j * g.width + i0..j * g.width + i1]);
     }
     let grid = GridSpec { origin: [g.origin[0] + i0 as f64 * r, g.origin[1] + j0 as f64 * r], resolution: r, width: i1 - i0, height: j1 - j0 };
-    (grid, d)
+    Some((grid, d))
 }
 
 pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
+    plan_within(map, start, goal, time_s, cfg.sample_margin_m, cfg)
+}
+
+/// `plan` sampling within the box round start and goal grown by `margin` (m; <= 0: the whole
+/// map) instead of the config's `sample_margin_m`.
+pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
     let mut cleared: Option<Vec<i8>> = None;
     if !map.pose_clear(start, cfg) {
         let mut d = map.data.to_vec();
@@ -301,7 +307,7 @@ pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &Planner
     if !map.pose_clear(goal, cfg) {
         return Err(format!("goal ({:.1}, {:.1}) is not clear on the costmap", goal[0], goal[1]));
     }
-    let cropped = (cfg.sample_margin_m > 0.0).then(|| crop(map, start, goal, cfg.sample_margin_m));
+    let cropped = if margin > 0.0 { crop(map, start, goal, margin) } else { None };
     let map = match &cropped {
         Some((grid, d)) => &Costmap { grid: *grid, data: d },
         None => map,
@@ -389,14 +395,19 @@ pub(crate) mod tests {
         (g, d)
     }
 
+    /// Start and goal on `road_map`'s road, near its two ends, heading along it.
+    pub fn road_ends() -> (Pose2, Pose2) {
+        let on_road = |x: f64| [x, 20.0 + 8.0 * (x / 60.0 * 6.283).sin(), 0.9];
+        (on_road(3.0), on_road(57.0))
+    }
+
     #[test]
     fn plans_are_clear_within_the_turning_radius_and_keep_to_the_road() {
         let _serial = tests::one_planner_at_a_time();
         let (g, d) = road_map();
         let map = Costmap { grid: g, data: &d };
         let cfg = PlannerConfig::default();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = road_ends();
         let r = plan(&map, start, goal, 1.0, &cfg).unwrap();
         assert!(r.exact, "no path in 1 s");
         assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none(), "the path collides");
@@ -413,8 +424,7 @@ pub(crate) mod tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = road_map();
         let cfg = PlannerConfig::default();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = road_ends();
         let first = plan(&Costmap { grid: g, data: &d }, start, goal, 1.0, &cfg).unwrap();
         // a drift (lethal, inflated) across the middle of the road's width at x = 30, leaving the
         // road's lower edge and the off-road below it free
@@ -560,10 +570,11 @@ impl Planner {
 
     fn replan(&mut self, map: &Costmap, from: Pose2, trigger: Trigger) -> PlanOutcome {
         let t = if trigger == Trigger::NewGoal { self.cfg.planning_time_s } else { self.cfg.replanning_time_s };
-        self.replan_in(map, from, trigger, t)
+        self.replan_in(map, from, trigger, t, self.cfg.sample_margin_m)
     }
 
-    fn replan_in(&mut self, map: &Costmap, from: Pose2, trigger: Trigger, t: f64) -> PlanOutcome {
+    /// Re-plan with planning time `t` (s), sampling within `margin` (m) round start and goal.
+    fn replan_in(&mut self, map: &Costmap, from: Pose2, trigger: Trigger, t: f64, margin: f64) -> PlanOutcome {
         let goal = self.goal.expect("replan without a goal");
         // moving: from where the UGV can stop on the current path, that path kept up to there
         let lead = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.lead_in(from) } else { None };
@@ -572,11 +583,11 @@ impl Planner {
         let cfg = &self.cfg;
         let (mut result, from_pose) = match &lead {
             Some((_, start)) => std::thread::scope(|s| {
-                let h = s.spawn(|| plan(map, from, goal, t, cfg));
-                let r = plan(map, *start, goal, t, cfg);
+                let h = s.spawn(|| plan_within(map, from, goal, t, margin, cfg));
+                let r = plan_within(map, *start, goal, t, margin, cfg);
                 (r, Some(h.join().expect("the planning thread panicked")))
             }),
-            None => (plan(map, from, goal, t, cfg), None),
+            None => (plan_within(map, from, goal, t, margin, cfg), None),
         };
         let mut prefix: Vec<Pose2> = Vec::new();
         if let (Some((lead, stop)), Some(from_pose)) = (lead, from_pose) {
@@ -735,11 +746,8 @@ impl Planner {
         let trigger = if self.goal_planned { Trigger::Blocked } else { Trigger::NewGoal };
         let t = self.retry_time_s();
         // the sampling box grows with the retries that found nothing
-        let margin = self.cfg.sample_margin_m;
-        self.cfg.sample_margin_m = margin * 2f64.powi(self.failed_retries.min(8) as i32);
-        let out = self.needs_path().then(|| self.replan_in(map, from, trigger, t));
-        self.cfg.sample_margin_m = margin;
-        let out = out?;
+        let margin = self.cfg.sample_margin_m * 2f64.powi(self.failed_retries.min(8) as i32);
+        let out = self.needs_path().then(|| self.replan_in(map, from, trigger, t, margin))?;
         if !matches!(&out.result, Ok(r) if r.exact) {
             self.failed_retries += 1;
         }
@@ -934,8 +942,7 @@ mod planner_tests {
     fn the_planner_replans_only_when_a_change_blocks_its_path() {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = tests::road_ends();
         // the logic under test, not the speed: time enough for the re-plan on this small map
         let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, ..Default::default() });
         let o = p.set_goal(&Costmap { grid: g, data: &d }, start, goal);
@@ -974,13 +981,13 @@ mod planner_tests {
         }).collect();
         let map = Costmap { grid: g, data: &d };
         // the crop keeps each cell where it is
-        let (cg, cd) = crop(&map, [10.0, 10.0, 0.0], [30.0, 10.0, 0.0], 10.0);
+        let (cg, cd) = crop(&map, [10.0, 10.0, 0.0], [30.0, 10.0, 0.0], 10.0).unwrap();
         assert_eq!((cg.origin, cg.width, cg.height), ([0.0, 0.0], 80, 40));
         for (x, y) in [(0.2, 0.2), (19.0, 5.0), (20.0, 19.9), (39.9, 19.9)] {
             assert_eq!(cd[cg.index(x, y).unwrap()], d[g.index(x, y).unwrap()], "({x}, {y})");
         }
         assert!(cg.index(10.0, 25.0).is_none(), "beyond the margin");
-        assert_eq!(crop(&map, [500.0, 500.0, 0.0], [600.0, 500.0, 0.0], 10.0).0, g, "a box off the map: the whole map");
+        assert!(crop(&map, [500.0, 500.0, 0.0], [600.0, 500.0, 0.0], 10.0).is_none(), "a box off the map: none (the whole map is planned on)");
         let cfg = PlannerConfig { planning_time_s: 0.5, retry_time_max_s: 0.5, road_sample_bias: 0.0, ..Default::default() };
         let (start, goal) = ([10.0, 10.0, 0.0], [30.0, 10.0, 0.0]);
         let mut p = Planner::new(cfg.clone());
@@ -1001,8 +1008,7 @@ mod planner_tests {
     fn blocked_with_no_way_round_the_ugv_drives_on_to_short_of_the_block() {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = tests::road_ends();
         let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, ..Default::default() };
         let mut p = Planner::new(cfg.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
@@ -1112,8 +1118,7 @@ mod planner_tests {
     fn a_replan_while_moving_keeps_the_way_to_where_the_ugv_can_stop() {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = tests::road_ends();
         let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() };
         let mut p = Planner::new(quick.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
@@ -1167,8 +1172,7 @@ mod planner_tests {
     fn snow_rising_on_the_path_ahead_replans_before_it_blocks() {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = tests::road_ends();
         let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() });
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
@@ -1221,8 +1225,7 @@ mod planner_tests {
     fn a_failed_first_plan_is_retried_with_the_full_planning_time() {
         let _serial = tests::one_planner_at_a_time();
         let (g, d) = tests::road_map();
-        let start = [3.0, 20.0 + 8.0 * (3.0f64 / 60.0 * 6.283).sin(), 0.9];
-        let goal = [57.0, 20.0 + 8.0 * (57.0f64 / 60.0 * 6.283).sin(), 0.9];
+        let (start, goal) = tests::road_ends();
         // a wall across the whole map: no path
         let mut wall = d.clone();
         for k in 0..g.len() {
