@@ -23,7 +23,8 @@
 #   track.init_speed   speed (m/s) above which motion fixes the heading when the front is unknown
 #   track.lost_after   seconds without a fix before the track is lost (/ugv/tracking false)
 #   track.flip_after   front cues in a row against the heading, backed by motion, to turn it round
-#   track.flip_speed   speed (m/s) above which motion backs such a cue
+#   track.flip_speed   speed (m/s) above which motion backs such a cue (the track's displacement
+#                      in each of the last two seconds, the two within 45 deg)
 #   track.reacquire_radius_m, track.reacquire_speed  a lost track restarts only within this radius
 #                      of where it was lost, growing at this speed while lost (<= 0: anywhere);
 #                      a detection beyond is a false one (the mission's controller stops the UGV
@@ -33,6 +34,10 @@
 #   track.keep_heading_s  a lost track restarted within this many seconds keeps its heading
 #                      (before the front cue, which can be wrong for a UGV standing in snow)
 #   track.yaw_hold_s   no yaw fused for this long: the yaw rate is taken as 0 (<= 0: off)
+#   track.motion_speed, track.motion_gate  while the UGV clearly moves (above this speed, m/s,
+#                      judged as for flip_speed), an axis more than motion_gate (rad) off its line
+#                      of motion is not fused; above twice the speed a heading that far off is put
+#                      back on it (<= 0: off)
 model: ""
 threads: 2
 conf: 0.25
@@ -60,10 +65,12 @@ track:
   init_speed: 0.3
   lost_after: 1.0
   flip_after: 5
-  flip_speed: 0.6
+  flip_speed: 0.35
   reacquire_radius_m: 6.0
   reacquire_speed: 2.0
   turning_radius_m: 1.96
   yaw_rate_margin: 0.2
   keep_heading_s: 10.0
   yaw_hold_s: 0.5
+  motion_speed: 0.3
+  motion_gate: 0.7

@@ -34,7 +34,9 @@ pub struct TrackConfig {
     /// Consecutive full-heading measurements (front told from back) that disagree with the
     /// track's heading by more than 90 degrees before the heading is turned round.
     pub flip_after: u32,
-    /// Speed (m/s) above which the direction of motion may back a front cue against the heading.
+    /// Speed (m/s) above which the direction of motion may back a front cue against the heading
+    /// (the track's displacement over each of the last two seconds, the two within 45 deg of
+    /// each other: see `Track::moving`).
     pub flip_speed: f64,
     /// A lost track restarts only within this radius (m) of where it was lost, growing at
     /// `reacquire_speed` (m/s) while lost; <= 0: anywhere.
@@ -53,11 +55,22 @@ pub struct TrackConfig {
     /// No yaw fused for this long (s): the yaw rate is taken as 0, the heading held (a rate
     /// from a few noisy axes turned a standing UGV's heading by 1.5 rad in 2 s). <= 0: off.
     pub yaw_hold_s: f64,
+    /// A car-like UGV moves along its axis (forward or back): while it clearly moves (above
+    /// `motion_speed`, judged as for `flip_speed`), an axis more than `motion_gate` (rad) from the
+    /// line of motion is not fused, and above twice that speed a heading more than that from it
+    /// is put back on it (the candidate nearest the heading, so forward and back are kept; at
+    /// the lower speed a stuck UGV's scattered fixes made lines of noise that it was put on). A run of wrong axes turned
+    /// a UGV driving at 1.2 m/s by 60 deg in a second against its motion, then round for good
+    /// (mission seed 2, twelfth session); a heading held while the UGV turned at 0.45 m/s, then
+    /// an axis 80 deg off fused through the gate its grown variance opened, did the same (seed
+    /// 7). `motion_speed` <= 0: off.
+    pub motion_speed: f64,
+    pub motion_gate: f64,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.6, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0, yaw_hold_s: 0.5 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.35, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0, yaw_hold_s: 0.5, motion_speed: 0.3, motion_gate: 0.7 }
     }
 }
 
@@ -105,11 +118,16 @@ pub struct Track {
     lost_yaw: Option<f64>,
     /// When a yaw was last fused (or the heading started).
     last_yaw_fix: f64,
+    /// The filtered position after each accepted fix over the last `2 * MOTION_HALF_S` s.
+    recent: std::collections::VecDeque<(f64, Vector2<f64>)>,
 }
+
+/// The motion of the last 2 s is judged in two halves of this length (s).
+const MOTION_HALF_S: f64 = 1.0;
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0 }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default() }
     }
 
     pub fn is_active(&self) -> bool {
@@ -198,6 +216,8 @@ impl Track {
             self.lost_yaw = kept;
             self.active = true;
             self.disagree = 0;
+            self.recent.clear();
+            self.recent.push_back((t, pos));
             // the front cue starts a heading only where none is kept: a UGV standing in snow
             // at a drift's edge showed a steadily wrong cue, and a restart on it turned the
             // heading round for good (it stood; only cues backed by motion turn it back)
@@ -226,14 +246,16 @@ impl Track {
         self.last_fix = t;
         self.lost_at = Some((Vector2::new(self.x[0], self.x[1]), t));
         self.lost_yaw = self.yaw.map(|y| y.0);
+        self.recent.push_back((t, Vector2::new(self.x[0], self.x[1])));
+        while self.recent.front().is_some_and(|(ti, _)| t - ti > 2.0 * MOTION_HALF_S) {
+            self.recent.pop_front();
+        }
         if let (Some(full), Some((yaw, rate))) = (yaw_full, self.yaw) {
             if wrap_angle(full - yaw).abs() > PI / 2.0 {
                 // count only cues the motion backs: the UGV clearly driving the way the cue
                 // points (a stuck or half-buried vehicle's cue can be steadily wrong, and its
                 // velocity estimate is noise around zero)
-                let v = Vector2::new(self.x[2], self.x[3]);
-                let sigma_v = self.p[(2, 2)].max(self.p[(3, 3)]).sqrt();
-                let moving_with_cue = v.norm() >= self.cfg.flip_speed.max(3.0 * sigma_v) && wrap_angle(v.y.atan2(v.x) - full).abs() < PI / 4.0;
+                let moving_with_cue = self.moving(self.cfg.flip_speed).is_some_and(|dir| wrap_angle(dir - full).abs() < PI / 4.0);
                 if moving_with_cue {
                     self.disagree += 1;
                 }
@@ -249,14 +271,62 @@ impl Track {
             self.yaw = Some((full, 0.0));
             self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
         }
+        self.keep_to_motion();
         if let Some(axis) = yaw_mod_pi {
             self.fuse_yaw(axis);
         }
         FixOutcome::Accepted
     }
 
+    /// The direction of motion (rad) while the UGV clearly moves at `speed` (m/s) or more: the
+    /// track moved at least `speed * MOTION_HALF_S` in each of the last two halves, the two
+    /// within 45 deg of each other; the direction is the last half's. None otherwise. (The
+    /// filter's velocity is no such sign: a stuck, half-buried UGV's fixes, scattered by 0.5 m,
+    /// gave it 0.5-0.9 m/s in any direction; its 3 sigma, about 0.9 m/s at 5 fixes a second, left
+    /// out a UGV driving at 0.5 m/s.)
+    fn moving(&self, speed: f64) -> Option<f64> {
+        if !(speed > 0.0) {
+            return None;
+        }
+        let &(t2, p2) = self.recent.back()?;
+        let at = |t: f64| self.recent.iter().find(|(ti, _)| *ti >= t - 0.05).copied();
+        let (t0, p0) = self.recent.front().copied()?;
+        if t2 - t0 < 2.0 * MOTION_HALF_S - 0.25 {
+            return None;
+        }
+        let (_, p1) = at(t2 - MOTION_HALF_S)?;
+        let (a, b) = (p1 - p0, p2 - p1);
+        let min = speed * MOTION_HALF_S;
+        if a.norm() < min || b.norm() < min || a.angle(&b) > PI / 4.0 {
+            return None;
+        }
+        Some(b.y.atan2(b.x))
+    }
+
+    /// The line of motion (rad, either way along it) while the UGV clearly moves, else None.
+    fn motion_line(&self) -> Option<f64> {
+        self.moving(self.cfg.motion_speed)
+    }
+
+    /// A heading more than `motion_gate` off the line of motion of a UGV clearly moving at twice
+    /// `motion_speed` is put back on it (the candidate nearest the heading).
+    fn keep_to_motion(&mut self) {
+        if let (Some(line), Some((yaw, _))) = (self.moving(2.0 * self.cfg.motion_speed), self.yaw) {
+            if off_line(yaw, line) > self.cfg.motion_gate {
+                let back = if wrap_angle(line - yaw).abs() <= PI / 2.0 { line } else { wrap_angle(line + PI) };
+                self.yaw = Some((back, 0.0));
+                self.yaw_p = Matrix2::new(self.cfg.motion_gate.powi(2) / 4.0, 0.0, 0.0, 0.25);
+                self.last_yaw_fix = self.t;
+            }
+        }
+    }
+
     fn fuse_yaw(&mut self, axis: f64) {
         let rv = self.cfg.yaw_sigma.powi(2);
+        // an axis across the line of motion is not the UGV's (clutter, a part of it hidden)
+        if self.yaw.is_some() && self.motion_line().is_some_and(|line| off_line(axis, line) > self.cfg.motion_gate) {
+            return;
+        }
         match self.yaw {
             Some((yaw, rate)) => {
                 // the candidate nearest the prediction
@@ -313,6 +383,12 @@ impl Track {
     pub fn pending_axis(&self) -> Option<f64> {
         self.pending_axis
     }
+}
+
+/// How far (rad, 0..pi/2) the line through angle `a` is from the line through `line`.
+fn off_line(a: f64, line: f64) -> f64 {
+    let d = wrap_angle(a - line).abs();
+    d.min(PI - d)
 }
 
 #[cfg(test)]
@@ -500,6 +576,107 @@ mod tests {
         tr3.fix(7.0, end, Some(1.0), 0.15);
         assert!(tr3.state_at(7.0).unwrap().yaw.is_none());
     }
+    #[test]
+    fn axes_turning_away_from_the_line_of_motion_do_not_turn_the_heading_of_a_driving_ugv() {
+        // mission seed 2 (twelfth session): driving at 1.2 m/s, heading 1.6 rad, a run of axes
+        // each a little on from the last (each within the yaw gate of the heading they had
+        // pulled on, the rate following them) took the heading 60 deg off the motion in a
+        // second, and then round
+        let heading: f64 = 1.6;
+        let dir = Vector2::new(heading.cos(), heading.sin());
+        let run = |cfg: TrackConfig| {
+            let mut tr = Track::new(cfg);
+            let end = drive(&mut tr, 0.0, 5.0, Vector2::zeros(), 1.2, heading, false);
+            let mut worst = 0.0f64;
+            for i in 0..30 {
+                let t = 5.0 + 0.1 * i as f64;
+                let axis = if i < 15 { heading + 0.06 * (i + 1) as f64 } else { heading };
+                tr.fix(t, end + dir * 1.2 * (t - 5.0), Some(axis), 0.15);
+                worst = worst.max(wrap_angle(tr.state_at(t).unwrap().yaw.unwrap() - heading).abs());
+            }
+            (worst, wrap_angle(tr.state_at(7.9).unwrap().yaw.unwrap() - heading).abs())
+        };
+        let (worst, end) = run(TrackConfig::default());
+        assert!(worst < 0.75, "kept within the motion gate of the motion: {worst} rad off at worst");
+        assert!(end < 0.1, "back on the heading once the axes are: {end} rad off");
+        // without the motion check the same axes take it off and it stays off
+        let (worst_off, _) = run(TrackConfig { motion_speed: 0.0, ..Default::default() });
+        assert!(worst_off > 1.0, "the case is one the check is needed for: {worst_off} rad");
+    }
+
+    #[test]
+    fn a_heading_held_through_a_slow_turn_is_not_taken_off_by_an_axis_across_the_motion() {
+        // seed 7: turning at 0.45 m/s from -0.35 to -0.8 rad with no axis for 1.4 s (the heading
+        // held at -0.35, its variance growing), then an axis at 1.4 rad
+        let mut tr = Track::new(TrackConfig::default());
+        let mut p = drive(&mut tr, 0.0, 4.0, Vector2::zeros(), 0.45, -0.35, false);
+        let mut worst = 0.0f64;
+        for i in 0..25 {
+            let t = 4.0 + 0.2 * i as f64;
+            let heading = (-0.35 - 0.06 * i as f64).max(-0.8);
+            p += Vector2::new(heading.cos(), heading.sin()) * 0.45 * 0.2;
+            let axis = match i {
+                0..=6 => None,
+                7..=9 => Some(1.4),
+                _ => Some(heading),
+            };
+            tr.fix(t, p, axis, 0.15);
+            worst = worst.max(wrap_angle(tr.state_at(t).unwrap().yaw.unwrap() - heading).abs());
+        }
+        assert!(worst < 0.8, "{worst} rad off at worst");
+        assert!(wrap_angle(tr.state_at(8.8).unwrap().yaw.unwrap() + 0.8).abs() < 0.1, "{:?}", tr.state_at(8.8).unwrap().yaw);
+    }
+
+    #[test]
+    fn a_stuck_ugvs_scattered_fixes_neither_turn_nor_reset_its_heading() {
+        // seed 10 (twelfth session): stuck in a drift for 200 s, its fixes scattered by up to
+        // 0.6 m; the filter's velocity reached 0.9 m/s in any direction. A steady wrong front
+        // cue and axes 0.3 rad off either way must not turn the heading round or put it on a
+        // line of noise
+        let run = |cfg: TrackConfig| {
+            let mut tr = Track::new(cfg);
+            let p = Vector2::new(-3.8, 41.6);
+            tr.fix_full(0.0, p, Some(0.06), Some(0.06), 0.15);
+            let mut rng = 12345u64;
+            let mut u = || {
+                rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+            };
+            let mut worst = 0.0f64;
+            for i in 1..1000 {
+                let t = 0.2 * i as f64;
+                let n = Vector2::new(u(), u()) * 1.0;
+                let axis = 0.06 + 0.6 * u();
+                tr.fix_full(t, p + n, Some(axis), Some(0.06 - PI), 0.15);
+                if let Some(s) = tr.state_at(t) {
+                    worst = worst.max(wrap_angle(s.yaw.unwrap() - 0.06).abs());
+                }
+            }
+            worst
+        };
+        let worst = run(TrackConfig::default());
+        // the axes' own scatter (0.3 rad either way) is all there is: no more than without the
+        // motion checks and with cues never turning it
+        let plain = run(TrackConfig { motion_speed: 0.0, flip_speed: 100.0, ..Default::default() });
+        assert!(worst < 0.6 && worst <= plain + 0.02, "{worst} rad off at worst ({plain} without the motion checks)");
+    }
+
+    #[test]
+    fn a_heading_turned_round_comes_back_when_a_slowly_driving_ugv_shows_its_front() {
+        // after seed 2's flip the UGV drove on at 0.3-0.5 m/s (the controller slows for the
+        // heading it believes is turned round) with the cue against the heading throughout
+        let heading: f64 = 0.3;
+        let dir = Vector2::new(heading.cos(), heading.sin());
+        let mut tr = Track::new(TrackConfig::default());
+        let end = drive(&mut tr, 0.0, 5.0, Vector2::zeros(), 0.45, heading, false);
+        tr.yaw = Some((heading + PI, 0.0));
+        for i in 0..20 {
+            let t = 5.0 + 0.1 * i as f64;
+            tr.fix_full(t, end + dir * 0.45 * (t - 5.0), Some(heading), Some(heading), 0.15);
+        }
+        assert!(wrap_angle(tr.state_at(6.9).unwrap().yaw.unwrap() - heading).abs() < 0.1, "{:?}", tr.state_at(6.9).unwrap().yaw);
+    }
+
     #[test]
     fn without_yaw_fixes_the_heading_is_held_not_turned_on() {
         let mut tr = Track::new(TrackConfig::default());
