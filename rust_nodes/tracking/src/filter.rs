@@ -120,6 +120,11 @@ pub struct Track {
     last_yaw_fix: f64,
     /// The filtered position after each accepted fix over the last `2 * MOTION_HALF_S` s.
     recent: std::collections::VecDeque<(f64, Vector2<f64>)>,
+    /// The track's path length (m) since a yaw was last fused, and the yaw variance then.
+    travelled: f64,
+    fused_var: f64,
+    /// The last axis that gate turned away, and how many in a row agreed with it.
+    beyond_reach: Option<(f64, u32)>,
 }
 
 /// The motion of the last 2 s is judged in two halves of this length (s).
@@ -127,7 +132,7 @@ const MOTION_HALF_S: f64 = 1.0;
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default() }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default(), travelled: 0.0, fused_var: 0.0, beyond_reach: None }
     }
 
     pub fn is_active(&self) -> bool {
@@ -218,6 +223,7 @@ impl Track {
             self.disagree = 0;
             self.recent.clear();
             self.recent.push_back((t, pos));
+            self.travelled = 0.0;
             // the front cue starts a heading only where none is kept: a UGV standing in snow
             // at a drift's edge showed a steadily wrong cue, and a restart on it turned the
             // heading round for good (it stood; only cues backed by motion turn it back)
@@ -225,6 +231,7 @@ impl Track {
                 self.yaw = Some((y, 0.0));
                 self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
             }
+            self.fused_var = self.yaw_p[(0, 0)];
             return FixOutcome::Started;
         }
         if t < self.t {
@@ -246,6 +253,9 @@ impl Track {
         self.last_fix = t;
         self.lost_at = Some((Vector2::new(self.x[0], self.x[1]), t));
         self.lost_yaw = self.yaw.map(|y| y.0);
+        if let Some(&(_, last)) = self.recent.back() {
+            self.travelled += (Vector2::new(self.x[0], self.x[1]) - last).norm();
+        }
         self.recent.push_back((t, Vector2::new(self.x[0], self.x[1])));
         while self.recent.front().is_some_and(|(ti, _)| t - ti > 2.0 * MOTION_HALF_S) {
             self.recent.pop_front();
@@ -274,6 +284,10 @@ impl Track {
         self.keep_to_motion();
         if let Some(axis) = yaw_mod_pi {
             self.fuse_yaw(axis);
+        }
+        if self.last_yaw_fix == self.t {
+            self.travelled = 0.0;
+            self.fused_var = self.yaw_p[(0, 0)];
         }
         FixOutcome::Accepted
     }
@@ -332,6 +346,27 @@ impl Track {
                 // the candidate nearest the prediction
                 let z = if wrap_angle(axis - yaw).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
                 let innov = wrap_angle(z - yaw);
+                // a heading held for a while (no yaw fused) has a wide gate: the axis must also
+                // be within what a car-like UGV can have turned over the path since, at its
+                // turning radius (seeds 6, 7 and 15 of the twelfth session: an axis 70-80 deg
+                // off, fused through the grown gate at 0.2-0.7 m/s, turned the heading round)
+                // (unless `flip_after` such axes in a row agree with each other: the heading is the
+                // one that is wrong, as when it spun on a standing UGV)
+                let held = self.cfg.yaw_hold_s > 0.0 && self.t - self.last_yaw_fix >= self.cfg.yaw_hold_s;
+                if held && self.cfg.turning_radius_m > 0.0 {
+                    let reach = self.travelled / self.cfg.turning_radius_m + self.cfg.yaw_gate * (self.fused_var + rv).sqrt();
+                    if innov.abs() > reach {
+                        let n = match self.beyond_reach {
+                            Some((a, n)) if off_line(axis, a) < 0.15 => n + 1,
+                            _ => 1,
+                        };
+                        self.beyond_reach = Some((axis, n));
+                        if n < self.cfg.flip_after.max(1) {
+                            return;
+                        }
+                    }
+                }
+                self.beyond_reach = None;
                 let s = self.yaw_p[(0, 0)] + rv;
                 // a wrong axis (clutter next to the vehicle, a tree over it) must not spin the
                 // heading: gated like the position
@@ -659,6 +694,37 @@ mod tests {
         // motion checks and with cues never turning it
         let plain = run(TrackConfig { motion_speed: 0.0, flip_speed: 100.0, ..Default::default() });
         assert!(worst < 0.6 && worst <= plain + 0.02, "{worst} rad off at worst ({plain} without the motion checks)");
+    }
+
+    #[test]
+    fn after_a_hold_an_axis_beyond_what_the_ugv_can_have_turned_is_not_fused() {
+        // seed 15 (twelfth session): slowing from 0.7 to 0.2 m/s, heading 1.5 rad, no axis for
+        // 2.4 s (the heading held, its variance growing), then axes 80 deg off came through the
+        // grown gate and the heading went round
+        let heading: f64 = 1.5;
+        let dir = Vector2::new(heading.cos(), heading.sin());
+        let run = |cfg: TrackConfig| {
+            let mut tr = Track::new(cfg);
+            let mut p = drive(&mut tr, 0.0, 4.0, Vector2::zeros(), 0.7, heading, false);
+            let mut worst = 0.0f64;
+            for i in 0..30 {
+                let t = 4.0 + 0.2 * i as f64;
+                p += dir * 0.2 * 0.2;
+                let axis = match i {
+                    0..=11 => None,
+                    12..=14 => Some(heading + 1.4),
+                    _ => Some(heading),
+                };
+                tr.fix(t, p, axis, 0.15);
+                worst = worst.max(wrap_angle(tr.state_at(t).unwrap().yaw.unwrap() - heading).abs());
+            }
+            worst
+        };
+        let worst = run(TrackConfig::default());
+        assert!(worst < 0.2, "{worst} rad off at worst");
+        // without the turning radius (no bound on the rate, no reach) the same axes turn it round
+        let ungated = run(TrackConfig { turning_radius_m: 0.0, ..Default::default() });
+        assert!(ungated > 1.0, "the case is one the gate is needed for: {ungated} rad");
     }
 
     #[test]
