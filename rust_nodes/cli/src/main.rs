@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 mod eval_drive;
 mod eval_ekf;
 mod eval_forming;
+mod eval_heading;
 mod eval_map;
 mod eval_plan;
 mod eval_seg;
@@ -430,6 +431,23 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The tracked UGV heading of a recorded mission against the truth (/ugv/odometry against
+    /// /sim/ugv/odometry): a line per --step s, and the spans where it was turned round (more
+    /// than 90 deg off).
+    Heading {
+        #[arg(long)]
+        bag: PathBuf,
+        /// Sim seconds (header stamps).
+        #[arg(long, default_value_t = 0.0)]
+        from: f64,
+        #[arg(long, default_value_t = 1e9)]
+        to: f64,
+        /// One line per this many seconds (0: the summary only).
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        #[arg(long)]
+        json: bool,
+    },
     /// Closed-loop drives (slip on): the OMPL Reeds-Shepp planner on a costmap from the ground
     /// truth, pure pursuit on the true UGV pose, start to goal along the road while drifts form
     /// on it (re-planning when they block the path).
@@ -785,6 +803,14 @@ fn main() -> Result<()> {
             } else {
                 let f = |k: &str| r[k].as_f64().map_or("-".into(), |v| format!("{v:.1}"));
                 println!("found a way {} of {} times in {} s (margin {} m); median length {} m, cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("cost_median"));
+            }
+        }
+        Cmd::Eval(EvalCmd::Heading { bag, from, to, step, json }) => {
+            let r = eval_heading::run(&eval_heading::HeadingOpts { bag: &bag, from, to, step: if json { 0.0 } else { step } })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                println!("tracked heading: {:.1} deg RMS, {:.1} max, turned round (> 90 deg off) for {:.1} s: {}", r["heading_rms_deg"].as_f64().unwrap_or(f64::NAN), r["heading_max_deg"].as_f64().unwrap_or(f64::NAN), r["turned_round_s"].as_f64().unwrap_or(0.0), r["turned_round_spans_s"]);
             }
         }
         Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, planner_config, trace, json }) => {
