@@ -9,6 +9,7 @@ use snow_common::frames::wrap_angle;
 use snow_msgs::bag::read_messages;
 use snow_msgs::grid::yaw_of;
 use snow_msgs::msg::nav_msgs::Odometry;
+use crate::mission::nearest;
 use std::path::Path;
 
 pub struct HeadingOpts<'a> {
@@ -20,14 +21,13 @@ pub struct HeadingOpts<'a> {
     pub step: f64,
 }
 
-/// (stamp s, x, y, yaw, speed m/s) of each odometry message with a valid orientation.
-type Sample = (f64, f64, f64, f64, f64);
+/// (stamp s, [x, y, yaw, speed m/s]) of an odometry message with a valid orientation.
+type Sample = (f64, [f64; 4]);
 
 fn sample(od: &Odometry) -> Option<Sample> {
     let p = &od.pose.pose.position;
     let v = &od.twist.twist.linear;
-    let t = od.header.stamp.nanos() as f64 * 1e-9;
-    yaw_of(&od.pose.pose.orientation).map(|yaw| (t, p.x, p.y, yaw, v.x.hypot(v.y)))
+    yaw_of(&od.pose.pose.orientation).map(|yaw| (od.header.stamp.seconds(), [p.x, p.y, yaw, v.x.hypot(v.y)]))
 }
 
 pub fn run(o: &HeadingOpts) -> Result<Value> {
@@ -44,29 +44,26 @@ pub fn run(o: &HeadingOpts) -> Result<Value> {
     tracked.sort_by(|a, b| a.0.total_cmp(&b.0));
     truth.sort_by(|a, b| a.0.total_cmp(&b.0));
     tracked.first().context("no /ugv/odometry in that time")?;
-    let nearest = |t: f64| {
-        let i = truth.partition_point(|s| s.0 < t);
-        let c = [i.saturating_sub(1), i.min(truth.len() - 1)];
-        *c.iter().map(|&k| &truth[k]).min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).unwrap()
-    };
+    // the truth within 11 ms, as the mission report takes it
+    tracked.retain(|s| nearest(&truth, s.0, 0.011).is_some());
+    tracked.first().context("no /sim/ugv/odometry within 11 ms of a tracked pose")?;
     let (mut sq, mut worst, mut round_s) = (0.0, 0.0f64, 0.0);
     let mut spans: Vec<[f64; 2]> = Vec::new();
     let mut next_print = o.from.max(tracked[0].0);
-    for (k, s) in tracked.iter().enumerate() {
-        let g = nearest(s.0);
-        let e = wrap_angle(s.3 - g.3).to_degrees();
+    for (k, &(t, s)) in tracked.iter().enumerate() {
+        let g = nearest(&truth, t, 0.011).expect("kept above");
+        let e = wrap_angle(s[2] - g[2]).to_degrees();
         sq += e * e;
         worst = worst.max(e.abs());
         if e.abs() > 90.0 {
-            let dt = tracked.get(k + 1).map_or(0.0, |n| n.0 - s.0);
-            round_s += dt;
+            round_s += tracked.get(k + 1).map_or(0.0, |n| n.0 - t);
             match spans.last_mut() {
-                Some(sp) if k > 0 && sp[1] == tracked[k - 1].0 => sp[1] = s.0,
-                _ => spans.push([s.0, s.0]),
+                Some(sp) if k > 0 && sp[1] == tracked[k - 1].0 => sp[1] = t,
+                _ => spans.push([t, t]),
             }
         }
-        if o.step > 0.0 && s.0 >= next_print {
-            println!("{:7.1} s  true ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   tracked ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   off {:7.1} deg", s.0, g.1, g.2, g.3.to_degrees(), g.4, s.1, s.2, s.3.to_degrees(), s.4, e);
+        if o.step > 0.0 && t >= next_print {
+            println!("{:7.1} s  true ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   tracked ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   off {:7.1} deg", t, g[0], g[1], g[2].to_degrees(), g[3], s[0], s[1], s[2].to_degrees(), s[3], e);
             next_print += o.step;
         }
     }

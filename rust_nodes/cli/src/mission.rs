@@ -341,7 +341,7 @@ fn xy_odom(o: &Odometry) -> (f64, [f64; 3]) {
 }
 
 /// The truth sample nearest t (within tol s).
-fn nearest<'a, T>(v: &'a [(f64, T)], t: f64, tol: f64) -> Option<&'a T> {
+pub(crate) fn nearest<'a, T>(v: &'a [(f64, T)], t: f64, tol: f64) -> Option<&'a T> {
     let i = v.partition_point(|(s, _)| *s < t);
     [i.saturating_sub(1), i].iter().filter_map(|&k| v.get(k)).filter(|(s, _)| (s - t).abs() <= tol).min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).map(|(_, x)| x)
 }

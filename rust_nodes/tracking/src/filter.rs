@@ -151,8 +151,7 @@ impl Track {
         self.x = f * self.x;
         self.p = f * self.p * f.transpose() + qm;
         if let Some((y, r)) = self.yaw {
-            let held = self.cfg.yaw_hold_s > 0.0 && self.t - self.last_yaw_fix >= self.cfg.yaw_hold_s;
-            let r = if held { 0.0 } else { self.bounded_rate(r) };
+            let r = if self.yaw_held() { 0.0 } else { self.bounded_rate(r) };
             let fy = Matrix2::new(1.0, dt, 0.0, 1.0);
             let qy = self.cfg.yaw_accel_noise.powi(2);
             let qym = Matrix2::new(dt.powi(4) / 4.0 * qy, dt.powi(3) / 2.0 * qy, dt.powi(3) / 2.0 * qy, dt * dt * qy);
@@ -160,6 +159,11 @@ impl Track {
             self.yaw_p = fy * self.yaw_p * fy.transpose() + qym;
         }
         self.t = t;
+    }
+
+    /// No yaw fused for `yaw_hold_s` (as of the filter's time).
+    fn yaw_held(&self) -> bool {
+        self.cfg.yaw_hold_s > 0.0 && self.t - self.last_yaw_fix >= self.cfg.yaw_hold_s
     }
 
     /// The yaw rate held within what a car-like UGV at the estimated speed can turn
@@ -204,11 +208,7 @@ impl Track {
             // it): a car-like UGV stopped while untracked has turned little, and the axis alone
             // leaves front and back open until it drives off (the planner and the controller
             // took its pose with the heading half the time turned round)
-            let kept = self.lost_yaw.filter(|_| self.lost_at.is_some_and(|(_, t0)| t - t0 < self.cfg.keep_heading_s)).map(|old| match yaw_mod_pi {
-                Some(a) if wrap_angle(a - old).abs() <= PI / 2.0 => a,
-                Some(a) => wrap_angle(a + PI),
-                None => old,
-            });
+            let kept = self.lost_yaw.filter(|_| self.lost_at.is_some_and(|(_, t0)| t - t0 < self.cfg.keep_heading_s)).map(|old| yaw_mod_pi.map_or(old, |a| nearest_way(a, old)));
             self.t = t;
             self.last_yaw_fix = t;
             self.x = Vector4::new(pos.x, pos.y, 0.0, 0.0);
@@ -317,18 +317,12 @@ impl Track {
         Some(b.y.atan2(b.x))
     }
 
-    /// The line of motion (rad, either way along it) while the UGV clearly moves, else None.
-    fn motion_line(&self) -> Option<f64> {
-        self.moving(self.cfg.motion_speed)
-    }
-
     /// A heading more than `motion_gate` off the line of motion of a UGV clearly moving at twice
     /// `motion_speed` is put back on it (the candidate nearest the heading).
     fn keep_to_motion(&mut self) {
         if let (Some(line), Some((yaw, _))) = (self.moving(2.0 * self.cfg.motion_speed), self.yaw) {
             if off_line(yaw, line) > self.cfg.motion_gate {
-                let back = if wrap_angle(line - yaw).abs() <= PI / 2.0 { line } else { wrap_angle(line + PI) };
-                self.yaw = Some((back, 0.0));
+                self.yaw = Some((nearest_way(line, yaw), 0.0));
                 self.yaw_p = Matrix2::new(self.cfg.motion_gate.powi(2) / 4.0, 0.0, 0.0, 0.25);
                 self.last_yaw_fix = self.t;
             }
@@ -338,13 +332,13 @@ impl Track {
     fn fuse_yaw(&mut self, axis: f64) {
         let rv = self.cfg.yaw_sigma.powi(2);
         // an axis across the line of motion is not the UGV's (clutter, a part of it hidden)
-        if self.yaw.is_some() && self.motion_line().is_some_and(|line| off_line(axis, line) > self.cfg.motion_gate) {
+        if self.yaw.is_some() && self.moving(self.cfg.motion_speed).is_some_and(|line| off_line(axis, line) > self.cfg.motion_gate) {
             return;
         }
         match self.yaw {
             Some((yaw, rate)) => {
                 // the candidate nearest the prediction
-                let z = if wrap_angle(axis - yaw).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
+                let z = nearest_way(axis, yaw);
                 let innov = wrap_angle(z - yaw);
                 // a heading held for a while (no yaw fused) has a wide gate: the axis must also
                 // be within what a car-like UGV can have turned over the path since, at its
@@ -352,8 +346,7 @@ impl Track {
                 // off, fused through the grown gate at 0.2-0.7 m/s, turned the heading round)
                 // (unless `flip_after` such axes in a row agree with each other: the heading is the
                 // one that is wrong, as when it spun on a standing UGV)
-                let held = self.cfg.yaw_hold_s > 0.0 && self.t - self.last_yaw_fix >= self.cfg.yaw_hold_s;
-                if held && self.cfg.turning_radius_m > 0.0 {
+                if self.yaw_held() && self.cfg.turning_radius_m > 0.0 {
                     let reach = self.travelled / self.cfg.turning_radius_m + self.cfg.yaw_gate * (self.fused_var + rv).sqrt();
                     if innov.abs() > reach {
                         let n = match self.beyond_reach {
@@ -385,7 +378,7 @@ impl Track {
                 let v = Vector2::new(self.x[2], self.x[3]);
                 if v.norm() > self.cfg.init_speed && self.p[(2, 2)].max(self.p[(3, 3)]).sqrt() < 0.5 * v.norm() {
                     let motion = v.y.atan2(v.x);
-                    let z = if wrap_angle(axis - motion).abs() <= PI / 2.0 { axis } else { wrap_angle(axis + PI) };
+                    let z = nearest_way(axis, motion);
                     self.yaw = Some((z, 0.0));
                     self.yaw_p = Matrix2::new(rv, 0.0, 0.0, 0.25);
                     self.last_yaw_fix = self.t;
@@ -417,6 +410,15 @@ impl Track {
     /// The last axis seen before the heading was resolved.
     pub fn pending_axis(&self) -> Option<f64> {
         self.pending_axis
+    }
+}
+
+/// Of the two headings along the line through `axis` (known modulo pi), the one nearest `to`.
+fn nearest_way(axis: f64, to: f64) -> f64 {
+    if wrap_angle(axis - to).abs() <= PI / 2.0 {
+        axis
+    } else {
+        wrap_angle(axis + PI)
     }
 }
 
