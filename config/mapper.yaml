@@ -21,8 +21,10 @@
 #                        fit lose weight; road_weight: road cells count this much more as ground
 #   cost                 costmap: road / off_road base cost, raised snow ramps from raise_start_m to
 #                        lethal at lethal_height_m; snow risen rise_lethal_m above its reference height
-#                        over the ground (and half its neighbours by half that) is lethal at once (a
-#                        drift forming; 0: off, the default: see CostConfig::rise_lethal_m);
+#                        over the ground (and half its neighbours by half that) is lethal at once, for
+#                        rise_hold_s (a drift forming; 0: off); the reference follows the height with
+#                        rise_follow_s; only cells within rise_range_m of the point under the camera
+#                        are watched (see CostConfig::rise_lethal_m);
 #                        costmap_2d inflation (inscribed radius 99, then
 #                        98 exp(-cost_scaling_factor (d - inscribed)) out to inflation_radius_m)
 # explore (explorer_node; explore_lite's scheme):
@@ -73,7 +75,10 @@ mapper:
     off_road: 40
     raise_start_m: 0.15
     lethal_height_m: 0.45
-    rise_lethal_m: 0.0
+    rise_lethal_m: 0.15
+    rise_follow_s: 4.0
+    rise_hold_s: 2.0
+    rise_range_m: 10.0
     inscribed_radius_m: 0.8
     inflation_radius_m: 1.8
     cost_scaling_factor: 3.0

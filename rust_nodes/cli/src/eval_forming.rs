@@ -2,7 +2,9 @@
 //! hovers above the road before each seeded forming drift (where it escorts the UGV), the mapper
 //! (mapper_node's library) integrates its camera, and its products are updated at the node's
 //! rate. For each road cell under the drift: when the true snow depth reached the costmap's
-//! lethal height, and when the costmap first said lethal there. The UGV can only stop in front
+//! lethal height, and when the costmap first said lethal there; and the road cells lethal
+//! where the true snow is shallow (false alarms: the UAV flying along the road at
+//! `--escort-speed` shows those of the rise rule). The UGV can only stop in front
 //! of a drift that forms ahead of it if that delay is short (docs/mission.md).
 use anyhow::{bail, Result};
 use nalgebra::Vector3;
@@ -14,8 +16,11 @@ use crate::eval_seg::{median, p90};
 
 pub struct FormingEval<'a> {
     pub scenario: ScenarioConfig,
-    /// The UAV hovers this far before the drift's centre along the road (m).
+    /// The UAV hovers this far before the drift's centre along the road (m)...
     pub ahead_m: f64,
+    /// ...or, when > 0, flies along the road at this speed (m/s), as it does escorting the UGV,
+    /// passing that point when the drift starts to form.
+    pub escort_speed: f64,
     /// Camera pose from the EKF on the simulated IMU/GPS (true) or the truth.
     pub ekf: bool,
     /// Road mask: "unet" (the shipped model), "truth", "none".
@@ -46,12 +51,20 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         let cam = sim.cfg.camera.pinhole();
         let mut feed = crate::eval_map::CameraFeed::new(&sim, opt.ekf, opt.mask, opt.model, opt.threads)?;
         let mut m = Mapper::new(opt.mapper.clone()).map_err(anyhow::Error::msg)?;
-        // hover over the road before the drift, at the mission's altitude
+        // over the road before the drift at the mission's altitude: hovering, or flying along it
         let main = sim.world.roads[0].clone();
         let s_d = main.nearest(d.x, d.y, 0.25).unwrap_or(0.0);
-        let (p, _) = main.at((s_d - opt.ahead_m).max(0.0));
-        let z = sim.world.height(p[0], p[1]) + sim.cfg.uav.altitude_m;
-        sim.uav_setpoint(Vector3::new(p[0], p[1], z), None);
+        let uav_at = |sim: &mut Sim, t: f64| {
+            let s = s_d - opt.ahead_m + opt.escort_speed * (t - d.start_time);
+            let (p, _) = main.at(s.clamp(0.0, main.length()));
+            let z = sim.world.height(p[0], p[1]) + sim.cfg.uav.altitude_m;
+            sim.uav_setpoint(Vector3::new(p[0], p[1], z), None);
+        };
+        uav_at(&mut sim, 0.0);
+        // road cells lethal while the true snow there is shallow (none of the drifts' doing):
+        // what a rule that marks too much costs the planner
+        let mut false_cells = std::collections::HashSet::new();
+        let mut false_max = 0usize;
         // the road cells under the drift when fully formed, deeper than lethal then
         let lethal_h = opt.mapper.cost.lethal_height_m;
         let cells: Vec<usize> = (0..m.grid.len())
@@ -87,6 +100,27 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
             if t + 1e-9 >= next_upd {
                 next_upd = t + 1.0 / opt.update_rate_hz;
                 m.update_products();
+                if opt.escort_speed > 0.0 {
+                    uav_at(&mut sim, t);
+                }
+                let now_false: Vec<usize> = (0..m.cost.len())
+                    .filter(|&k| m.cost[k] == cost::LETHAL)
+                    .filter(|&k| {
+                        let (x, y) = m.grid.center_of(k);
+                        // shallow there and within 1 m round (the mapped flank of a drift is
+                        // the blur of its cells, not a false alarm)
+                        let shallow = (0..9).all(|i| {
+                            let a = i as f64 * std::f64::consts::FRAC_PI_4;
+                            let r = if i == 8 { 0.0 } else { 1.0 };
+                            sim.world.drift_depth(x + r * a.cos(), y + r * a.sin()) < 0.1
+                        });
+                        // (the UGV standing at its start is no false alarm either)
+                        let ugv = (x - sim.ugv.state.x).hypot(y - sim.ugv.state.y) < 2.0;
+                        sim.world.contains(x, y) && sim.world.is_road(x, y) && shallow && !ugv
+                    })
+                    .collect();
+                false_max = false_max.max(now_false.len());
+                false_cells.extend(now_false);
                 if t < d.start_time {
                     continue;
                 }
@@ -146,6 +180,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
             "first_stuck_true_s": first_stuck, "warning_s": warning.is_finite().then_some(warning),
             "delay_median_s": median(&mut dm), "delay_p90_s": p90(&mut dm), "height_lag_median_m": median(&mut lm),
             "formed_lag_median_m": median(&mut el),
+            "false_lethal_road_cells": false_cells.len(), "false_lethal_road_max": false_max,
         }));
         all_end.extend(&end_lags);
         pb.inc(1);
@@ -154,7 +189,8 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
     let missed: u64 = runs.iter().map(|r| r["missed_cells"].as_u64().unwrap_or(0)).sum();
     let cells: u64 = runs.iter().map(|r| r["road_cells"].as_u64().unwrap_or(0)).sum();
     Ok(json!({
-        "n_runs": runs.len(), "ahead_m": opt.ahead_m, "mask": opt.mask, "camera_pose": if opt.ekf { "ekf" } else { "truth" },
+        "n_runs": runs.len(), "ahead_m": opt.ahead_m, "escort_speed": opt.escort_speed,
+        "false_lethal_road_cells": runs.iter().map(|r| r["false_lethal_road_cells"].as_u64().unwrap_or(0)).sum::<u64>(), "mask": opt.mask, "camera_pose": if opt.ekf { "ekf" } else { "truth" },
         "map_rate_hz": opt.map_rate_hz, "update_rate_hz": opt.update_rate_hz, "lethal_height_m": opt.mapper.cost.lethal_height_m,
         "first_delay_median_s": median(&mut all_first.clone()),
         "warning_median_s": median(&mut all_warn.clone()), "warning_min_s": all_warn.iter().cloned().fold(f64::NAN, f64::min), "first_delay_max_s": all_first.iter().cloned().fold(f64::NAN, f64::max),

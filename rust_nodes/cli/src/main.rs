@@ -390,6 +390,10 @@ enum EvalCmd {
         /// The UAV hovers this far before the drift's centre along the road (m).
         #[arg(long, default_value_t = 8.0)]
         ahead: f64,
+        /// Instead of hovering, the UAV flies along the road at this speed (m/s, as escorting
+        /// the UGV), --ahead m before the drift's centre when it starts to form.
+        #[arg(long, default_value_t = 0.0)]
+        escort_speed: f64,
         #[command(flatten)]
         feed: FeedArgs,
         /// Frames integrated per second (the mission's mapper gets about 5).
@@ -763,7 +767,7 @@ fn main() -> Result<()> {
                     r["flight_time_s"].as_f64().unwrap_or(f64::NAN), r["ms_per_frame"].as_f64().unwrap_or(f64::NAN), r["products_ms"].as_f64().unwrap_or(f64::NAN));
             }
         }
-        Cmd::Eval(EvalCmd::Forming { seeds: s, sim_config, ahead, feed, map_rate, update_rate, config, json }) => {
+        Cmd::Eval(EvalCmd::Forming { seeds: s, sim_config, ahead, escort_speed, feed, map_rate, update_rate, config, json }) => {
             let (ekf, model) = feed.resolve()?;
             let FeedArgs { mask, threads, camera_pose, .. } = feed;
             let file: snow_map::NodeConfig = match config {
@@ -772,16 +776,16 @@ fn main() -> Result<()> {
             };
             let sim_config = sim_config.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/sim_short_mission.yaml"));
             let scenario: snow_sim::scenario::ScenarioConfig = snow_common::config::load_yaml(&sim_config)?;
-            let opt = eval_forming::FormingEval { scenario, ahead_m: ahead, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, update_rate_hz: update_rate, mapper: file.mapper };
+            let opt = eval_forming::FormingEval { scenario, ahead_m: ahead, escort_speed, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, update_rate_hz: update_rate, mapper: file.mapper };
             let r = eval_forming::eval(&seeds(&s)?, &opt, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
-                println!("drifts forming on the road, {} runs (mask {}, camera pose {}, {} frames/s, {} updates/s, UAV {} m before the drift)", r["n_runs"], mask, camera_pose, map_rate, update_rate, ahead);
+                println!("drifts forming on the road, {} runs (mask {}, camera pose {}, {} frames/s, {} updates/s, UAV {} m before the drift when it forms, flying at {} m/s); {} road cells lethal under shallow snow in all", r["n_runs"], mask, camera_pose, map_rate, update_rate, ahead, escort_speed, r["false_lethal_road_cells"]);
                 for run in r["runs"].as_array().unwrap() {
-                    println!("  seed {:>4}: costmap lethal {:.2} s before the snow can trap the UGV; first lethal cell {:.2} s after the truth, cells {:.2} s median / {:.2} s p90 late, height lag {:.2} m, {} of {} cells never lethal",
+                    println!("  seed {:>4}: costmap lethal {:.2} s before the snow can trap the UGV; first lethal cell {:.2} s after the truth, cells {:.2} s median / {:.2} s p90 late, height lag {:.2} m, {} of {} cells never lethal, {} road cells lethal under shallow snow",
                         run["seed"], run["warning_s"].as_f64().unwrap_or(f64::NAN), run["first_delay_s"].as_f64().unwrap_or(f64::NAN), run["delay_median_s"].as_f64().unwrap_or(f64::NAN), run["delay_p90_s"].as_f64().unwrap_or(f64::NAN),
-                        run["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), run["missed_cells"], run["road_cells"]);
+                        run["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), run["missed_cells"], run["road_cells"], run["false_lethal_road_cells"]);
                 }
                 println!("all: costmap lethal {:.2} s median / {:.2} s least before the snow can trap the UGV; first lethal cell {:.2} s median / {:.2} s max late; cells {:.2} s median / {:.2} s p90; height lag {:.2} m (formed: {:.2} m); never lethal {:.3}",
                     r["warning_median_s"].as_f64().unwrap_or(f64::NAN), r["warning_min_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_median_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_max_s"].as_f64().unwrap_or(f64::NAN), r["delay_median_s"].as_f64().unwrap_or(f64::NAN),

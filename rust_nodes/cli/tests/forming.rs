@@ -1,6 +1,6 @@
 //! `snow_nav eval forming` on one world: the mapper (true camera pose and road mask, to keep it
 //! quick) under a hovering UAV while a drift forms on the road. By height alone the costmap
-//! turns lethal after the truth does; the rise rule turns it lethal earlier.
+//! turns lethal after the truth does; the rise rule (on by default) turns it lethal earlier.
 use serde_json::Value;
 use std::process::Command;
 
@@ -14,16 +14,17 @@ fn forming(extra: &[&str]) -> Value {
 
 #[test]
 fn the_costmap_marks_a_forming_drift_and_the_rise_rule_marks_it_sooner() {
-    let base = forming(&[]);
+    let cfg = std::env::temp_dir().join(format!("snow_nav_forming_{}.yaml", std::process::id()));
+    std::fs::write(&cfg, "mapper:\n  cost:\n    rise_lethal_m: 0.0\n").unwrap();
+    let base = forming(&["--config", cfg.to_str().unwrap()]);
+    let _ = std::fs::remove_file(&cfg);
     let run = &base["runs"][0];
     assert!(run["road_cells"].as_u64().unwrap() > 50, "{run}");
     assert!(run["missed_cells"].as_u64().unwrap() * 10 < run["road_cells"].as_u64().unwrap(), "nearly every cell turns lethal: {run}");
     let first = run["first_delay_s"].as_f64().unwrap();
     assert!((0.0..3.0).contains(&first), "by height, lethal after the truth and within 3 s: {first}");
-    let cfg = std::env::temp_dir().join(format!("snow_nav_forming_{}.yaml", std::process::id()));
-    std::fs::write(&cfg, "mapper:\n  cost:\n    rise_lethal_m: 0.2\n").unwrap();
-    let rise = forming(&["--config", cfg.to_str().unwrap()]);
-    let _ = std::fs::remove_file(&cfg);
+    // the default: the rise rule on (config/mapper.yaml)
+    let rise = forming(&[]);
     let (w0, w1) = (base["warning_median_s"].as_f64().unwrap(), rise["warning_median_s"].as_f64().unwrap());
     assert!(w1 > w0 + 0.5, "the rise rule warns earlier: {w1} s vs {w0} s before the snow can trap the UGV");
     assert!(rise["runs"][0]["first_delay_s"].as_f64().unwrap() < 0.0, "lethal before the truth is at the lethal height");

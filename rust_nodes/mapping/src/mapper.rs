@@ -64,14 +64,31 @@ pub struct CostConfig {
     /// forming`, docs/mapping.md). The rise counts only where at least half of the eight
     /// neighbours rose by half of it too (one stray return lifts one cell). The reference is
     /// the mean of the cell's first four heights above the ground (grid updates) taken once
-    /// the ground fit's window around it is 60 % filled, then follows slowly (2 % an update)
-    /// while the cell is not rising. Measured against the ground model, not the elevation,
-    /// because odom z is the EKF's and wanders by tenths of a metre over a mission (cells and
-    /// ground move together). 0: off, the default: in the short mission an earlier reference
-    /// (the lowest height above ground seen, taken at once) marked the edges of the first
-    /// camera footprints (where the first ground fit was extrapolated) and scattered cells
-    /// lethal, and the UGV found no path (docs/mapping.md).
+    /// the ground fit's window around it is 60 % filled, then follows the height with
+    /// `rise_follow_s`; a risen cell is held lethal for `rise_hold_s`; only cells within
+    /// `rise_range_m` of the point under the camera are watched. Measured against the ground
+    /// model, not the elevation, because odom z is the EKF's and wanders by tenths of a metre
+    /// over a mission (cells and ground move together). 0: off. Earlier references (the
+    /// lowest height seen; the mean of four, followed only while not rising, over the whole
+    /// view) left cells at the edges of the view lethal for good, and the UGV found no path
+    /// (docs/mapping.md).
     pub rise_lethal_m: f64,
+    /// The rise rule's reference follows the cell's height above the ground with this time
+    /// constant (s), rising or not, so that a rise is one of the last seconds: a drift forming
+    /// rises steadily and stays ahead of it, while a height that a re-observation from another
+    /// place shifted once is followed and the cell freed again.
+    pub rise_follow_s: f64,
+    /// A cell that rose stays lethal this long (s) after it last did (then its height alone
+    /// decides: a formed drift is lethal by it).
+    pub rise_hold_s: f64,
+    /// The rule watches the cells within this distance (m) of the point under the camera (the
+    /// latest frame's): their references are taken and they are judged there only. Cells at
+    /// the edges of the view, seen obliquely and far, on a ground fit extrapolated there,
+    /// change height as the camera comes over them (`snow_nav eval forming --escort-speed`:
+    /// hundreds of road cells risen by 0.15 m per run, 15-21 m from the point under the
+    /// camera). Escorting, the UAV holds over the path a few metres ahead of the UGV, where a
+    /// drift forming in its way is. 0: the whole view.
+    pub rise_range_m: f64,
     /// UGV footprint: the inscribed radius (cells closer than it to a lethal one cost 99, a
     /// collision for the planner's footprint circles: the simulated UGV collides within 0.8 m
     /// of its centre) and the reach of the inflation.
@@ -88,7 +105,10 @@ impl Default for CostConfig {
             off_road: 40,
             raise_start_m: 0.15,
             lethal_height_m: 0.45,
-            rise_lethal_m: 0.0,
+            rise_lethal_m: 0.15,
+            rise_follow_s: 4.0,
+            rise_hold_s: 2.0,
+            rise_range_m: 10.0,
             inscribed_radius_m: 0.8,
             inflation_radius_m: 1.8,
             cost_scaling_factor: 3.0,
@@ -173,11 +193,14 @@ pub struct FrameStats {
 pub type Exclusion = (f64, f64, f64);
 
 /// The rise rule (`CostConfig::rise_lethal_m`): grid updates averaged into a cell's reference
-/// height, the least filled fraction of the ground fit's window for a reference to be taken,
-/// and how fast the reference follows (per update) while the cell is not rising.
+/// height, and the least filled fraction of the ground fit's window for a reference to be taken.
 const RISE_SAMPLES: u8 = 4;
 const RISE_SUPPORT: f32 = 0.6;
-const RISE_FOLLOW: f32 = 0.02;
+/// ...and how far beyond a disc kept out of the returns (the tracked UGV, whose body the disc
+/// misses by the track's error and lag) no cell is judged: there the UGV itself "rises" (in
+/// the short mission, before this, the cells round the UGV setting off turned lethal and
+/// blocked its path for 28 s).
+const RISE_UGV_MARGIN_M: f64 = 1.0;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct Rect {
@@ -201,6 +224,16 @@ pub struct Mapper {
     /// forming drift rises from), from `rise_n` grid updates (RISE_SAMPLES: settled).
     pub rise_ref: Vec<f32>,
     pub rise_n: Vec<u8>,
+    /// Until when (s) the rise rule holds the cell lethal (NaN: it never rose).
+    pub rise_until: Vec<f32>,
+    /// The latest frame's stamp (s), and the stamp at the last grid update (what the rise
+    /// rule's reference follows over).
+    pub now: f64,
+    rise_updated: f64,
+    /// The point under the latest frame's camera (odom x, y), and the discs its returns were
+    /// kept out of (the tracked UGV).
+    nadir: [f64; 2],
+    excluded: Vec<Exclusion>,
     /// Ground model at the cells (NaN where not known yet).
     pub ground: Vec<f32>,
     pub semantic: Vec<i8>,
@@ -233,6 +266,11 @@ impl Mapper {
             last_seen: vec![f32::NAN; n],
             rise_ref: vec![f32::NAN; n],
             rise_n: vec![0; n],
+            rise_until: vec![f32::NAN; n],
+            now: f64::NAN,
+            rise_updated: f64::NAN,
+            nadir: [f64::NAN; 2],
+            excluded: Vec::new(),
             ground: vec![f32::NAN; n],
             semantic: vec![semantic::UNEXPLORED; n],
             cost: vec![cost::UNKNOWN; n],
@@ -334,6 +372,11 @@ impl Mapper {
         }
         self.dirty = rect;
         self.frames += 1;
+        if !(self.now >= stamp) {
+            self.now = stamp;
+            self.nadir = [origin[0], origin[1]];
+            self.excluded = exclude.to_vec();
+        }
         stats.ms = t0.elapsed().as_secs_f64() * 1e3;
         Ok(stats)
     }
@@ -443,30 +486,56 @@ impl Mapper {
                 n as f32 / ((2 * r + 1) * (2 * r + 1)) as f32
             }
         });
-        // the ground (and the rise rule's reference heights) first: the rise rule reads the
-        // neighbours' too
+        // the ground first: the rise rule reads the neighbours' heights above it
         for iy in fine.y0..fine.y1 {
             for ix in fine.x0..fine.x1 {
                 let k = iy * fw + ix;
                 let (x, y) = self.grid.center(ix, iy);
                 self.ground[k] = self.ground_at(x, y).map(|v| v as f32).unwrap_or(f32::NAN);
-                let (Some(sup), Some(h)) = (support.as_ref(), self.height_above_ground(k)) else { continue };
-                // the reference: the mean of the first RISE_SAMPLES heights once the ground
-                // under the cell is fitted on a well-filled window (at the edge of what has
-                // been seen the fit is extrapolated), then following slowly while not rising
-                if sup(ix / fpc, iy / fpc) < RISE_SUPPORT {
-                    continue;
-                }
-                let h = h as f32;
-                let n = self.rise_n[k];
-                if n < RISE_SAMPLES {
-                    let r0 = if n == 0 { 0.0 } else { self.rise_ref[k] };
-                    self.rise_ref[k] = (r0 * n as f32 + h) / (n as f32 + 1.0);
-                    self.rise_n[k] = n + 1;
-                } else if h - self.rise_ref[k] < 0.5 * by {
-                    self.rise_ref[k] += RISE_FOLLOW * (h - self.rise_ref[k]);
+            }
+        }
+        if let Some(sup) = support.as_ref() {
+            let now = self.now;
+            let (range, nadir, excluded) = (c.cost.rise_range_m, self.nadir, std::mem::take(&mut self.excluded));
+            let watched = |g: &GridSpec, ix: usize, iy: usize| {
+                let (x, y) = g.center(ix, iy);
+                (range <= 0.0 || (x - nadir[0]).hypot(y - nadir[1]) <= range)
+                    && !excluded.iter().any(|&(ex, ey, r)| (x - ex).hypot(y - ey) < r + RISE_UGV_MARGIN_M)
+            };
+            // risen cells (against the references as they were), held lethal for rise_hold_s
+            for iy in fine.y0..fine.y1 {
+                for ix in fine.x0..fine.x1 {
+                    let k = iy * fw + ix;
+                    if now.is_finite() && watched(&self.grid, ix, iy) && self.rising(k, by as f64) {
+                        self.rise_until[k] = (now + c.cost.rise_hold_s) as f32;
+                    }
                 }
             }
+            // then the references: the mean of the first RISE_SAMPLES heights once the ground
+            // under the cell is fitted on a well-filled window (at the edge of what has been
+            // seen the fit is extrapolated), then following with rise_follow_s
+            let dt = if self.rise_updated.is_finite() && now.is_finite() { (now - self.rise_updated).clamp(0.0, 10.0) } else { 0.0 };
+            let follow = if c.cost.rise_follow_s > 0.0 { 1.0 - (-dt / c.cost.rise_follow_s).exp() } else { 1.0 } as f32;
+            self.rise_updated = now;
+            for iy in fine.y0..fine.y1 {
+                for ix in fine.x0..fine.x1 {
+                    let k = iy * fw + ix;
+                    let Some(h) = self.height_above_ground(k) else { continue };
+                    if sup(ix / fpc, iy / fpc) < RISE_SUPPORT || !watched(&self.grid, ix, iy) {
+                        continue;
+                    }
+                    let h = h as f32;
+                    let n = self.rise_n[k];
+                    if n < RISE_SAMPLES {
+                        let r0 = if n == 0 { 0.0 } else { self.rise_ref[k] };
+                        self.rise_ref[k] = (r0 * n as f32 + h) / (n as f32 + 1.0);
+                        self.rise_n[k] = n + 1;
+                    } else {
+                        self.rise_ref[k] += follow * (h - self.rise_ref[k]);
+                    }
+                }
+            }
+            self.excluded = excluded;
         }
         for oy in 0..oh {
             for ox in 0..ow {
@@ -529,7 +598,7 @@ impl Mapper {
         };
         let cc = &c.cost;
         let floor = if road { cc.road } else { cc.off_road } as f64;
-        if cc.rise_lethal_m > 0.0 && self.rising(k, cc.rise_lethal_m) {
+        if cc.rise_lethal_m > 0.0 && self.rise_until[k] as f64 > self.now {
             return (if s == semantic::OBSTACLE { s } else { semantic::DRIFT }, cost::LETHAL);
         }
         let b = if hag >= cc.lethal_height_m {
@@ -801,14 +870,89 @@ mod tests {
     }
 
     #[test]
+    fn a_rise_is_lethal_for_a_while_and_only_under_the_camera() {
+        // snow rises by 0.3 m at two places, one 6 m from the point under the camera, one 14 m
+        // (beyond rise_range_m), and then stays: the near one is lethal by the rise at once,
+        // and free again (costly by its height) once the reference has followed it and the
+        // hold is over; the far one is never lethal
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let flat = synthetic_depth(&cam(), 25.0, None, &pose);
+        let near = synthetic_depth(&cam(), 25.0, Some((6.0, 0.0, 2.5, 0.3)), &pose);
+        let far = synthetic_depth(&cam(), 25.0, Some((0.0, 14.0, 2.5, 0.3)), &pose);
+        let mut risen = near.clone();
+        for (a, b) in risen.data.iter_mut().zip(&far.data) {
+            *a = a.min(*b);
+        }
+        let mut m = Mapper::new(small()).unwrap();
+        let (near_k, far_k) = (m.grid.index(6.0, 0.0).unwrap(), m.grid.index(0.0, 14.0).unwrap());
+        let mut t = 0.0;
+        let mut run = |m: &mut Mapper, d: &DepthImage, secs: f64| {
+            let (mut near_lethal, mut far_lethal) = (Vec::new(), false);
+            let end = t + secs;
+            while t < end - 1e-9 {
+                m.integrate(d, None, &cam(), &pose, t, &[]).unwrap();
+                t += 0.2;
+                if (t * 5.0).round() as i64 % 2 == 0 {
+                    m.update_products();
+                    near_lethal.push(m.cost[near_k] == cost::LETHAL);
+                    far_lethal |= m.cost[far_k] == cost::LETHAL;
+                }
+            }
+            (near_lethal, far_lethal)
+        };
+        let (before, _) = run(&mut m, &flat, 4.0);
+        assert!(before.iter().all(|&l| !l), "flat: nothing lethal");
+        let (after, far_lethal) = run(&mut m, &risen, 20.0);
+        assert!(after[..3].iter().any(|&l| l), "the near rise is lethal within 1.2 s: {after:?}");
+        assert!(!far_lethal, "the rise 14 m from under the camera is not judged");
+        let freed = after.iter().rposition(|&l| l).unwrap() + 1;
+        assert!(freed < after.len() - 5, "the near cell is freed again: {after:?}");
+        let hold = (m.cfg.cost.rise_hold_s / 0.4) as usize;
+        assert!(freed > hold, "...but not before the hold is over: {after:?}");
+        let c = m.cost[near_k];
+        assert!(c > 40 && c < cost::INSCRIBED, "then 0.3 m of snow is costly by its height: {c}");
+    }
+
+    #[test]
+    fn the_rise_rule_does_not_judge_the_cells_round_the_tracked_ugv() {
+        // the UGV comes into view 3 m from under the camera; the disc kept out of the returns
+        // (its track, 1.6 m) misses the edge of its body (here a 0.3 m high disc of 2.2 m): the
+        // ring it leaves has risen 0.3 m, below the lethal height, and is not a drift forming
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let flat = synthetic_depth(&cam(), 25.0, None, &pose);
+        let body = synthetic_depth(&cam(), 25.0, Some((3.0, 0.0, 2.2, 0.3)), &pose);
+        let mut m = Mapper::new(small()).unwrap();
+        let disc = [(3.0, 0.0, 1.6)];
+        for i in 0..20 {
+            m.integrate(&flat, None, &cam(), &pose, i as f64 * 0.2, &disc).unwrap();
+            if i % 2 == 1 {
+                m.update_products();
+            }
+        }
+        let mut lethal = 0;
+        for i in 20..40 {
+            m.integrate(&body, None, &cam(), &pose, i as f64 * 0.2, &disc).unwrap();
+            if i % 2 == 1 {
+                m.update_products();
+                lethal = lethal.max(m.cost.iter().filter(|&&c| c == cost::LETHAL).count());
+            }
+        }
+        let k = m.grid.index(3.0 - 1.9, 0.0).unwrap();
+        assert!(m.height_above_ground(k).unwrap() > 0.2, "the ring is mapped, risen: {:?}", m.height_above_ground(k));
+        assert_eq!(lethal, 0, "no cell round the UGV is lethal");
+    }
+
+    #[test]
     fn the_rise_rule_leaves_noisy_flat_ground_alone() {
         // 60 frames of flat ground, each with its own error as a pose error gives (an offset and a
         // tilt, 5 cm each at the image's edges) and 2 cm per pixel, the grids updated every other
-        // one: no cell may rise 0.2 m (the offset and the tilt move the cells and the fitted
-        // ground together; the rest is averaged in the cell and its reference)
+        // one: no cell may rise by the default rule's 0.15 m (the offset and the tilt move the
+        // cells and the fitted ground together; the rest is averaged in the cell and its
+        // reference)
         let pose = nadir_camera(0.0, 0.0, 25.0);
         let flat = synthetic_depth(&cam(), 25.0, None, &pose);
-        let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: 0.2, ..Default::default() }, ..small() }).unwrap();
+        let mut m = Mapper::new(small()).unwrap();
+        assert_eq!(m.cfg.cost.rise_lethal_m, 0.15);
         let mut seed = 12345u64;
         let mut noise = || {
             // a sum of four uniforms, scaled to about 5 cm standard deviation
