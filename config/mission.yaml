@@ -11,7 +11,8 @@
 #   behaviour.track_timeout_s      /ugv/odometry older than this: the track is lost
 #   behaviour.goal_retry_s         the goal is re-sent this often until the planner answers
 #   behaviour.goal_tolerance_m, goal_settle_s  done when the tracked UGV has been this close to
-#                                  the goal for this long (s), tracked all along
+#                                  the goal for this long (s), tracked all along...
+#   behaviour.goal_still_m         ...moving less than this (m) meanwhile (not driving through)
 #   goal_from_topic                take the goal from /mission/goal (sim_node publishes the
 #                                  scenario's; an operator may too) and wait for it; false: behaviour.goal
 #   odom_frame, rate_hz            frame of everything; behaviour steps per second
@@ -32,6 +33,7 @@ behaviour:
   goal_retry_s: 5.0
   goal_tolerance_m: 1.0
   goal_settle_s: 2.0
+  goal_still_m: 0.5
 goal_from_topic: true
 odom_frame: odom
 rate_hz: 5.0

@@ -40,6 +40,10 @@ pub struct BehaviourConfig {
     /// track, is not the UGV there: it once ended a mission with the UGV 3.5 m away).
     pub goal_tolerance_m: f64,
     pub goal_settle_s: f64,
+    /// ...and moved less than this (m) over that time: standing there, not driving through
+    /// (mission seed 13, thirteenth session: the UGV drove through the goal at 1 m/s on its
+    /// path's last manoeuvre, 2 s within 1 m of it, and the mission ended with it 2.5 m away).
+    pub goal_still_m: f64,
 }
 
 impl Default for BehaviourConfig {
@@ -56,6 +60,7 @@ impl Default for BehaviourConfig {
             goal_retry_s: 5.0,
             goal_tolerance_m: 1.0,
             goal_settle_s: 2.0,
+            goal_still_m: 0.5,
         }
     }
 }
@@ -108,7 +113,8 @@ pub struct Behaviour {
     /// Fraction of the goal's surroundings mapped (from the semantic grid).
     pub goal_seen: f64,
     /// Since when every tracked pose of the UGV has been within the goal tolerance.
-    at_goal_since: Option<f64>,
+    /// Since when, and from where, the tracked UGV has been at the goal, standing.
+    at_goal_since: Option<(f64, [f64; 2])>,
 }
 
 impl Behaviour {
@@ -125,7 +131,10 @@ impl Behaviour {
     pub fn on_ugv(&mut self, pose: [f64; 3], t: f64) {
         self.ugv = Some((pose, t));
         if (pose[0] - self.cfg.goal[0]).hypot(pose[1] - self.cfg.goal[1]) < self.cfg.goal_tolerance_m {
-            self.at_goal_since.get_or_insert(t);
+            let moved = self.at_goal_since.is_some_and(|(_, p)| (pose[0] - p[0]).hypot(pose[1] - p[1]) >= self.cfg.goal_still_m);
+            if moved || self.at_goal_since.is_none() {
+                self.at_goal_since = Some((t, [pose[0], pose[1]]));
+            }
         } else {
             self.at_goal_since = None;
         }
@@ -203,7 +212,7 @@ impl Behaviour {
             Phase::Escort => {
                 if !self.tracked(t) {
                     self.at_goal_since = None;
-                } else if self.at_goal_since.is_some_and(|s| t - s >= self.cfg.goal_settle_s) {
+                } else if self.at_goal_since.is_some_and(|(s, _)| t - s >= self.cfg.goal_settle_s) {
                     self.enter(Phase::Done, t, &mut a);
                 }
             }
@@ -312,6 +321,20 @@ mod tests {
         assert_eq!(b.step(93.5).entered, None, "1.5 s since it came back");
         b.on_ugv([49.6, 0.2, 0.0], 94.0);
         assert_eq!(b.step(94.0).entered, Some(Phase::Done));
+        // driving through the goal is not being there: 2 s within 1 m of it, moving on
+        let mut c = Behaviour::new(cfg());
+        c.phase = Phase::Escort;
+        c.on_uav([50.0, 0.0, 25.0]);
+        for i in 0..=20 {
+            let t = 100.0 + 0.1 * i as f64;
+            c.on_ugv([49.0 + 0.1 * i as f64, 0.0, 0.0], t);
+            assert_eq!(c.phase, Phase::Escort);
+            assert_ne!(c.step(t).entered, Some(Phase::Done), "driving through at 1 m/s, at {t} s");
+        }
+        // and standing there after is
+        c.on_ugv([50.9, 0.0, 0.0], 102.1);
+        c.on_ugv([50.9, 0.1, 0.0], 104.2);
+        assert_eq!(c.step(104.2).entered, Some(Phase::Done));
         assert_eq!(b.step(95.0).setpoint, Some([50.0, 0.0, 25.0, 0.0]));
     }
 

@@ -129,6 +129,8 @@ pub struct Track {
 
 /// The motion of the last 2 s is judged in two halves of this length (s).
 const MOTION_HALF_S: f64 = 1.0;
+/// Within this (rad) of square to the line of motion a heading is put on the way the UGV moves.
+const MOTION_ACROSS: f64 = 0.35;
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
@@ -318,11 +320,17 @@ impl Track {
     }
 
     /// A heading more than `motion_gate` off the line of motion of a UGV clearly moving at twice
-    /// `motion_speed` is put back on it (the candidate nearest the heading).
+    /// `motion_speed` is put back on it: the candidate nearest the heading, but the way it moves
+    /// (forward) where the heading is within MOTION_ACROSS of square to the line, which does not
+    /// say which is nearer (mission seed 5, thirteenth session: a heading 76 deg off a line of
+    /// motion that the track's error had turned by 60 deg went to the candidate behind, and
+    /// stayed round for 146 s).
     fn keep_to_motion(&mut self) {
         if let (Some(line), Some((yaw, _))) = (self.moving(2.0 * self.cfg.motion_speed), self.yaw) {
-            if off_line(yaw, line) > self.cfg.motion_gate {
-                self.yaw = Some((nearest_way(line, yaw), 0.0));
+            let off = off_line(yaw, line);
+            if off > self.cfg.motion_gate {
+                let way = if off > PI / 2.0 - MOTION_ACROSS { line } else { nearest_way(line, yaw) };
+                self.yaw = Some((way, 0.0));
                 self.yaw_p = Matrix2::new(self.cfg.motion_gate.powi(2) / 4.0, 0.0, 0.0, 0.25);
                 self.last_yaw_fix = self.t;
             }
@@ -639,6 +647,25 @@ mod tests {
         // without the motion check the same axes take it off and it stays off
         let (worst_off, _) = run(TrackConfig { motion_speed: 0.0, ..Default::default() });
         assert!(worst_off > 1.0, "the case is one the check is needed for: {worst_off} rad");
+    }
+
+    #[test]
+    fn a_heading_square_to_the_motion_is_put_on_the_way_the_ugv_drives() {
+        // mission seed 5 (thirteenth session): driving at 0.5-0.9 m/s, the heading 76 deg off a
+        // line of motion (the track's error had turned it), nearer its back end than its front
+        let heading: f64 = 1.6;
+        let dir = Vector2::new(heading.cos(), heading.sin());
+        for off in [1.75, -1.75] {
+            let mut tr = Track::new(TrackConfig::default());
+            let end = drive(&mut tr, 0.0, 4.0, Vector2::zeros(), 0.8, heading, false);
+            tr.yaw = Some((wrap_angle(heading + off), 0.0));
+            for i in 1..=10 {
+                let t = 4.0 + 0.1 * i as f64;
+                tr.fix(t, end + dir * 0.8 * (t - 4.0), None, 0.15);
+            }
+            let yaw = tr.state_at(5.0).unwrap().yaw.unwrap();
+            assert!(wrap_angle(yaw - heading).abs() < 0.3, "put on the way it drives, not behind ({off} rad off): {yaw}");
+        }
     }
 
     #[test]
