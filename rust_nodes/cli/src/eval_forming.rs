@@ -107,16 +107,17 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                     .filter(|&k| m.cost[k] == cost::LETHAL)
                     .filter(|&k| {
                         let (x, y) = m.grid.center_of(k);
-                        // shallow there and within 1 m round (the mapped flank of a drift is
-                        // the blur of its cells, not a false alarm)
-                        let shallow = (0..9).all(|i| {
-                            let a = i as f64 * std::f64::consts::FRAC_PI_4;
-                            let r = if i == 8 { 0.0 } else { 1.0 };
-                            sim.world.drift_depth(x + r * a.cos(), y + r * a.sin()) < 0.1
-                        });
-                        // (the UGV standing at its start is no false alarm either)
-                        let ugv = (x - sim.ugv.state.x).hypot(y - sim.ugv.state.y) < 2.0;
-                        sim.world.contains(x, y) && sim.world.is_road(x, y) && shallow && !ugv
+                        // a road cell, not the UGV standing at its start, and shallow there and
+                        // within 1 m round (the mapped flank of a drift is the blur of its
+                        // cells, not a false alarm)
+                        sim.world.contains(x, y)
+                            && sim.world.is_road(x, y)
+                            && (x - sim.ugv.state.x).hypot(y - sim.ugv.state.y) >= 2.0
+                            && (0..9).all(|i| {
+                                let a = i as f64 * std::f64::consts::FRAC_PI_4;
+                                let r = if i == 8 { 0.0 } else { 1.0 };
+                                sim.world.drift_depth(x + r * a.cos(), y + r * a.sin()) < 0.1
+                            })
                     })
                     .collect();
                 false_max = false_max.max(now_false.len());

@@ -45,9 +45,9 @@ fn num(r: &Value, k: &str) -> f64 {
 fn a_short_mission_runs_end_to_end_on_the_road() {
     let cfg = root().join("config/sim_short_mission.yaml");
     let (r, out) = mission("short", &["--arg", &format!("sim_config:={}", cfg.display())]);
-    // Reaching the goal is reported, not asserted: 16 of 20 seeded worlds succeed on this
-    // course in one batch (docs/mission.md, twelfth session; the UGV gets stuck in the drift
-    // forming in front of it, or no path survives the map's updates), and a run at real time on
+    // Reaching the goal is reported, not asserted: 17 of 20 seeded worlds succeeded on this
+    // course (docs/mission.md, thirteenth session; the UGV gets stuck in a drift forming a few
+    // metres in front of it, or its tracked heading turns round), and a run at real time on
     // 2 cores is not repeatable to the message, so success varies between runs of one seed. What is asserted holds in every
     // measured run: the phases, the UGV driving, the estimators' bounds, the link's saving.
     eprintln!("success {}, final distance {} m, cross-track {} / {} m ({})", r["success"], r["final_distance_m"], r["cross_track_rms_m"], r["cross_track_max_m"], out.display());

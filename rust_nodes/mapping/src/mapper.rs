@@ -496,17 +496,17 @@ impl Mapper {
         }
         if let Some(sup) = support.as_ref() {
             let now = self.now;
-            let (range, nadir, excluded) = (c.cost.rise_range_m, self.nadir, std::mem::take(&mut self.excluded));
+            let (range, nadir, excluded) = (c.cost.rise_range_m, self.nadir, self.excluded.clone());
             let watched = |g: &GridSpec, ix: usize, iy: usize| {
                 let (x, y) = g.center(ix, iy);
                 (range <= 0.0 || (x - nadir[0]).hypot(y - nadir[1]) <= range)
                     && !excluded.iter().any(|&(ex, ey, r)| (x - ex).hypot(y - ey) < r + RISE_UGV_MARGIN_M)
             };
             // risen cells (against the references as they were), held lethal for rise_hold_s
-            for iy in fine.y0..fine.y1 {
+            for iy in (fine.y0..fine.y1).filter(|_| now.is_finite()) {
                 for ix in fine.x0..fine.x1 {
                     let k = iy * fw + ix;
-                    if now.is_finite() && watched(&self.grid, ix, iy) && self.rising(k, by as f64) {
+                    if watched(&self.grid, ix, iy) && self.rising(k, by as f64) {
                         self.rise_until[k] = (now + c.cost.rise_hold_s) as f32;
                     }
                 }
@@ -535,7 +535,6 @@ impl Mapper {
                     }
                 }
             }
-            self.excluded = excluded;
         }
         for oy in 0..oh {
             for ox in 0..ow {

@@ -112,8 +112,8 @@ pub struct Behaviour {
     goal_sent: Option<f64>,
     /// Fraction of the goal's surroundings mapped (from the semantic grid).
     pub goal_seen: f64,
-    /// Since when every tracked pose of the UGV has been within the goal tolerance.
-    /// Since when, and from where, the tracked UGV has been at the goal, standing.
+    /// Since when, and from where, every tracked pose of the UGV has been within the goal
+    /// tolerance and within goal_still_m of that first one.
     at_goal_since: Option<(f64, [f64; 2])>,
 }
 
@@ -131,8 +131,8 @@ impl Behaviour {
     pub fn on_ugv(&mut self, pose: [f64; 3], t: f64) {
         self.ugv = Some((pose, t));
         if (pose[0] - self.cfg.goal[0]).hypot(pose[1] - self.cfg.goal[1]) < self.cfg.goal_tolerance_m {
-            let moved = self.at_goal_since.is_some_and(|(_, p)| (pose[0] - p[0]).hypot(pose[1] - p[1]) >= self.cfg.goal_still_m);
-            if moved || self.at_goal_since.is_none() {
+            let still = self.at_goal_since.is_some_and(|(_, p)| (pose[0] - p[0]).hypot(pose[1] - p[1]) < self.cfg.goal_still_m);
+            if !still {
                 self.at_goal_since = Some((t, [pose[0], pose[1]]));
             }
         } else {
