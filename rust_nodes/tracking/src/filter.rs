@@ -131,6 +131,9 @@ pub struct Track {
 const MOTION_HALF_S: f64 = 1.0;
 /// Within this (rad) of square to the line of motion a heading is put on the way the UGV moves.
 const MOTION_ACROSS: f64 = 0.35;
+/// A standing UGV's held heading is left for axes beyond reach only after this many times
+/// `flip_after` of them in a row agree (`Track::fuse_yaw`).
+const STANDING_ESCAPE: u32 = 4;
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
@@ -353,7 +356,10 @@ impl Track {
                 // turning radius (seeds 6, 7 and 15 of the twelfth session: an axis 70-80 deg
                 // off, fused through the grown gate at 0.2-0.7 m/s, turned the heading round)
                 // (unless `flip_after` such axes in a row agree with each other: the heading is the
-                // one that is wrong, as when it spun on a standing UGV)
+                // one that is wrong, as when it spun on a standing UGV; STANDING_ESCAPE times as
+                // many where the UGV is not clearly moving, which cannot have turned at all:
+                // mission seed 5, thirteenth session, five axes 88 deg off, the detector's usual
+                // error, turned a standing UGV's right heading by 90 deg in 0.2 s)
                 if self.yaw_held() && self.cfg.turning_radius_m > 0.0 {
                     let reach = self.travelled / self.cfg.turning_radius_m + self.cfg.yaw_gate * (self.fused_var + rv).sqrt();
                     if innov.abs() > reach {
@@ -362,7 +368,9 @@ impl Track {
                             _ => 1,
                         };
                         self.beyond_reach = Some((axis, n));
-                        if n < self.cfg.flip_after.max(1) {
+                        let standing = self.moving(self.cfg.flip_speed).is_none();
+                        let needed = self.cfg.flip_after.max(1) * if standing { STANDING_ESCAPE } else { 1 };
+                        if n < needed {
                             return;
                         }
                     }
@@ -754,6 +762,29 @@ mod tests {
         // without the turning radius (no bound on the rate, no reach) the same axes turn it round
         let ungated = run(TrackConfig { turning_radius_m: 0.0, ..Default::default() });
         assert!(ungated > 1.0, "the case is one the gate is needed for: {ungated} rad");
+    }
+
+    #[test]
+    fn a_standing_ugvs_heading_is_not_turned_by_a_second_of_axes_square_to_it() {
+        // mission seed 5 (thirteenth session): the UGV drove at 0.4 m/s and stopped, its heading
+        // held (no axis fused) for 1.8 s, then five axes 88 deg off in a row went through the
+        // "beyond reach" escape and turned the heading 90 deg in 0.2 s; the UGV had not moved
+        let heading: f64 = 2.35;
+        let mut tr = Track::new(TrackConfig::default());
+        let p = drive(&mut tr, 0.0, 4.0, Vector2::zeros(), 0.4, heading, true);
+        let mut worst = 0.0f64;
+        for i in 0..40 {
+            let t = 4.0 + 0.2 * i as f64;
+            let axis = match i {
+                0..=8 => None,
+                9..=18 => Some(heading - 1.53),
+                _ => Some(heading),
+            };
+            let n = Vector2::new(((i * 37) % 11) as f64 / 11.0 - 0.5, ((i * 53) % 13) as f64 / 13.0 - 0.5) * 0.1;
+            tr.fix(t, p + n, axis, 0.15);
+            worst = worst.max(wrap_angle(tr.state_at(t).unwrap().yaw.unwrap() - heading).abs());
+        }
+        assert!(worst < 0.2, "two seconds of axes 88 deg off turned the standing UGV's heading by {worst} rad");
     }
 
     #[test]
