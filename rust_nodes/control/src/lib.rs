@@ -26,6 +26,15 @@ pub struct PursuitConfig {
     pub approach_distance: f64,
     pub min_approach_speed: f64,
     pub goal_tolerance: f64,
+    /// With this > 0 (m/s^2) the speed within approach_distance of the piece's end is instead
+    /// what braking at this rate to the end allows, sqrt(2 approach_decel distance): the
+    /// linear law's speed falls with the distance, so the UGV's distance decays exponentially
+    /// (1.33 s time constant at 1.5 m/s over 2 m) and it crept the last decimetres at
+    /// min_approach_speed: from 1.44 m/s to the stop pose of a re-plan's braking prefix 1.7 m
+    /// ahead took it 2.6 s (mission seed 9, fourteenth session, with a drift forming round it;
+    /// braking at 0.8 m/s^2 takes 1.8 s). The planner's stop pose assumes its
+    /// replan_brake_mps2 (0.8). 0: the linear law.
+    pub approach_decel: f64,
     /// A cusp is reached within cusp_tolerance (m), or once it is behind (m): tighter than the
     /// goal's, since a piece left short is a heading error the next one starts with (0.3 m
     /// short of the cusp on a 3 m arc is 0.1 rad, and a three-point turn has two cusps).
@@ -68,6 +77,7 @@ impl Default for PursuitConfig {
             approach_distance: 2.0,
             min_approach_speed: 0.15,
             goal_tolerance: 0.3,
+            approach_decel: 0.8,
             cusp_tolerance: 0.1,
             turning_radius: 1.96,
             curvature_feedforward: 1.0,
@@ -285,7 +295,11 @@ impl Pursuit {
             }
         }
         if to_end < c.approach_distance {
-            v *= to_end / c.approach_distance;
+            if c.approach_decel > 0.0 {
+                v = v.min((2.0 * c.approach_decel * to_end).sqrt());
+            } else {
+                v *= to_end / c.approach_distance;
+            }
         }
         v = v.max(c.min_approach_speed).min(c.max_speed);
         let signed_v = if forward { v } else { -v };
@@ -606,6 +620,32 @@ mod tests {
     }
 
     #[test]
+    fn the_ugv_brakes_to_a_cusp_not_creeps() {
+        // forward 6 m along x to a cusp, then back: from 1.5 m/s at 2 m before the cusp the
+        // UGV (1 m/s^2) is at the cusp in about the time braking at approach_decel takes
+        // (2 m at 0.8 m/s^2 from 1.5 m/s: 1.9 s), not the linear law's exponential creep
+        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        let time_to_cusp = |cfg: PursuitConfig| {
+            let mut p = Pursuit::new(cfg);
+            p.set_path(&path);
+            let (mut x, mut v, dt) = (4.0, 1.5, 0.05);
+            let mut t = 0.0;
+            while p.piece().0 == 0 && t < 20.0 {
+                let c = p.command([x, 0.0, 0.0], v, Some(1.0));
+                v += (c.linear - v).clamp(-dt, dt);
+                x += v * dt;
+                t += dt;
+            }
+            (t, x - 6.0)
+        };
+        let (t, over) = time_to_cusp(PursuitConfig::default());
+        assert!(t < 2.6 && over.abs() < 0.2, "braked to the cusp in {t:.2} s, {over:.2} m past it");
+        let (t_lin, _) = time_to_cusp(PursuitConfig { approach_decel: 0.0, ..Default::default() });
+        assert!(t_lin > t + 1.0, "the linear law: {t_lin:.2} s, braking: {t:.2} s");
+    }
+
+    #[test]
     fn reverses_at_a_cusp() {
         // forward 6 m along x, then back 4 m (a cusp), heading unchanged
         let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
@@ -656,8 +696,9 @@ mod tests {
         for k in 0..path.len() - 3 {
             p.command(path[k], 1.0, None);
         }
+        // 0.5 m before the goal: what braking at approach_decel allows (0.89 m/s)
         let near_goal = p.command(path[path.len() - 3], 1.0, None).linear;
-        assert!(near_goal < 0.5, "{near_goal}");
+        assert!(near_goal < 0.95, "{near_goal}");
     }
 
     #[test]
