@@ -23,6 +23,7 @@
 #   planner.replan_brake_mps2, replan_latency_s  a re-plan while moving starts where the UGV can
 #                              stop on its path (braking at this after the latency); 0: from its pose
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
+#   planner.at_goal_m            the tracked UGV this close to the goal: nothing re-plans (0: off)
 #   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
 #                              horizon (m) ahead risen this much since planning: re-plan (0: off)
 #   planner.cusp_reconnect_rad, cusp_reconnect_m   a cusp reached with the heading (rad) or place (m)
@@ -56,6 +57,7 @@ planner:
   replan_brake_mps2: 0.8
   replan_latency_s: 0.3
   offpath_replan_m: 2.0
+  at_goal_m: 0.3
   rising_replan_cost: 25
   rising_horizon_m: 20.0
   cusp_reconnect_rad: 0.05

@@ -5,7 +5,7 @@
 #   pursuit.regulated_min_radius   tighter path ahead: speed scaled by radius / this
 #   pursuit.cost_slowdown_from     costlier cell under the UGV: speed down to 50 % at lethal
 #   pursuit.approach_distance, min_approach_speed, goal_tolerance   slow-down to the goal and cusps
-#   pursuit.approach_decel         within approach_distance: the speed braking at this (m/s^2) allows,
+#   pursuit.approach_decel         > 0: within approach_distance the speed braking at this (m/s^2) allows,
 #                                  sqrt(2 a d) (0: the speed scaled by d / approach_distance)
 #   pursuit.cusp_tolerance         a cusp is reached this close (m), or once passed
 #   pursuit.turning_radius         the vehicle's own minimum (curvature command clamp)
@@ -29,7 +29,7 @@ pursuit:
   approach_distance: 2.0
   min_approach_speed: 0.15
   goal_tolerance: 0.3
-  approach_decel: 0.8
+  approach_decel: 0.0
   cusp_tolerance: 0.1
   turning_radius: 1.96
   curvature_feedforward: 1.0

@@ -33,7 +33,9 @@ pub struct PursuitConfig {
     /// min_approach_speed: from 1.44 m/s to the stop pose of a re-plan's braking prefix 1.7 m
     /// ahead took it 2.6 s (mission seed 9, fourteenth session, with a drift forming round it;
     /// braking at 0.8 m/s^2 takes 1.8 s). The planner's stop pose assumes its
-    /// replan_brake_mps2 (0.8). 0: the linear law.
+    /// replan_brake_mps2 (0.8). 0 (the default): the linear law. Not on by default: the twenty
+    /// worlds at 0.8 were 16 of 20 against 18 of 20 with the linear law, and the drift it was
+    /// meant for trapped the UGV either way (docs/mission.md, fourteenth session).
     pub approach_decel: f64,
     /// A cusp is reached within cusp_tolerance (m), or once it is behind (m): tighter than the
     /// goal's, since a piece left short is a heading error the next one starts with (0.3 m
@@ -77,7 +79,7 @@ impl Default for PursuitConfig {
             approach_distance: 2.0,
             min_approach_speed: 0.15,
             goal_tolerance: 0.3,
-            approach_decel: 0.8,
+            approach_decel: 0.0,
             cusp_tolerance: 0.1,
             turning_radius: 1.96,
             curvature_feedforward: 1.0,
@@ -639,9 +641,9 @@ mod tests {
             }
             (t, x - 6.0)
         };
-        let (t, over) = time_to_cusp(PursuitConfig::default());
+        let (t, over) = time_to_cusp(PursuitConfig { approach_decel: 0.8, ..Default::default() });
         assert!(t < 2.6 && over.abs() < 0.2, "braked to the cusp in {t:.2} s, {over:.2} m past it");
-        let (t_lin, _) = time_to_cusp(PursuitConfig { approach_decel: 0.0, ..Default::default() });
+        let (t_lin, _) = time_to_cusp(PursuitConfig::default());
         assert!(t_lin > t + 1.0, "the linear law: {t_lin:.2} s, braking: {t:.2} s");
     }
 
@@ -696,9 +698,8 @@ mod tests {
         for k in 0..path.len() - 3 {
             p.command(path[k], 1.0, None);
         }
-        // 0.5 m before the goal: what braking at approach_decel allows (0.89 m/s)
         let near_goal = p.command(path[path.len() - 3], 1.0, None).linear;
-        assert!(near_goal < 0.95, "{near_goal}");
+        assert!(near_goal < 0.5, "{near_goal}");
     }
 
     #[test]

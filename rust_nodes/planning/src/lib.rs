@@ -77,6 +77,11 @@ pub struct PlannerConfig {
     /// path no longer tells where it is going: it was driven off it, or the path changed under
     /// it). 0: off.
     pub offpath_replan_m: f64,
+    /// The tracked UGV within this (m) of the goal: neither a map change, nor its place off the
+    /// path, nor a retry re-plans (the path has been driven; pure pursuit's goal_tolerance).
+    /// Re-costed there, a goal 0.17 m away got a 7.9 m manoeuvre, and the UGV drove off it as
+    /// the mission declared it done (mission seed 6, fourteenth session). 0: off.
+    pub at_goal_m: f64,
     /// Re-costing: a map change that raises the cost under the path, within rising_horizon_m
     /// ahead of the UGV, by rising_replan_cost or more since the path was planned (snow
     /// building up on it, not yet blocking it) re-plans at once, so a drift forming ahead is
@@ -126,6 +131,7 @@ impl Default for PlannerConfig {
             replan_brake_mps2: 0.8,
             replan_latency_s: 0.3,
             offpath_replan_m: 2.0,
+            at_goal_m: 0.3,
             rising_replan_cost: 25,
             rising_horizon_m: 20.0,
             cusp_reconnect_rad: 0.05,
@@ -732,8 +738,14 @@ impl Planner {
     /// how far off it was.
     pub fn replan_if_off_path(&mut self, map: &Costmap) -> Option<(f64, PlanOutcome)> {
         let m = self.cfg.offpath_replan_m;
-        let d = self.off_path().filter(|&d| m > 0.0 && d > m)?;
+        let d = self.off_path().filter(|&d| m > 0.0 && d > m && !self.at_goal())?;
         Some((d, self.replan(map, self.ugv, Trigger::OffPath)))
+    }
+
+    /// The tracked UGV is within `at_goal_m` of the goal.
+    pub fn at_goal(&self) -> bool {
+        let m = self.cfg.at_goal_m;
+        m > 0.0 && self.tracked && self.goal.is_some_and(|g| (g[0] - self.ugv[0]).hypot(g[1] - self.ugv[1]) <= m)
     }
 
     /// With a goal and no path (the last plan or re-plan failed; or only the clear part of a
@@ -747,7 +759,7 @@ impl Planner {
         let t = self.retry_time_s();
         // the sampling box grows with the retries that found nothing
         let margin = self.cfg.sample_margin_m * 2f64.powi(self.failed_retries.min(8) as i32);
-        let out = self.needs_path().then(|| self.replan_in(map, from, trigger, t, margin))?;
+        let out = (self.needs_path() && !self.at_goal()).then(|| self.replan_in(map, from, trigger, t, margin))?;
         if !matches!(&out.result, Ok(r) if r.exact) {
             self.failed_retries += 1;
         }
@@ -773,7 +785,7 @@ impl Planner {
     /// rest of the path, check the path and re-plan at once from `from` when it is blocked.
     /// None: nothing to do.
     pub fn on_map_change(&mut self, map: &Costmap, changed: &[u32], from: Pose2) -> Option<PlanOutcome> {
-        if self.goal.is_none() || self.path.is_empty() {
+        if self.goal.is_none() || self.path.is_empty() || self.at_goal() {
             return None;
         }
         let m = self.cfg.recheck_margin_m;
@@ -1219,6 +1231,41 @@ mod planner_tests {
         let (_, plain) = tests::road_map();
         assert!(q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact);
         assert!(q.on_map_change(&map, &ch, start).is_none());
+    }
+
+    #[test]
+    fn at_the_goal_nothing_re_plans() {
+        // mission seed 6 (fourteenth session): snow rose round the goal as the UGV stood 0.17 m
+        // from it; the re-costing re-planned a 7.9 m manoeuvre and the UGV drove off the goal
+        let _serial = tests::one_planner_at_a_time();
+        let (g, mut d) = tests::road_map();
+        let (start, goal) = tests::road_ends();
+        let run = |cfg: PlannerConfig, d: &mut Vec<i8>| {
+            let mut p = Planner::new(cfg);
+            assert!(p.set_goal(&Costmap { grid: g, data: d }, start, goal).result.unwrap().exact);
+            let end = p.path.len() - 1;
+            let at = [goal[0] - 0.17 * goal[2].cos(), goal[1] - 0.17 * goal[2].sin(), goal[2]];
+            p.track(at);
+            p.progress = end;
+            // the cells round the goal rise (passable, 1 -> 80)
+            let mut changed = Vec::new();
+            for k in 0..g.len() {
+                let (x, y) = g.center_of(k);
+                if (x - goal[0]).hypot(y - goal[1]) < 1.5 && d[k] < 80 {
+                    d[k] = 80;
+                    changed.push(k as u32);
+                }
+            }
+            let out = p.on_map_change(&Costmap { grid: g, data: d }, &changed, at).map(|o| o.trigger);
+            let retry = { p.path.clear(); p.retry(&Costmap { grid: g, data: d }, at).is_some() };
+            (out, retry)
+        };
+        let cfg = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() };
+        let mut d0 = d.clone();
+        assert_eq!(run(cfg.clone(), &mut d0), (None, false), "0.17 m from the goal: no re-plan, no retry");
+        let off = run(PlannerConfig { at_goal_m: 0.0, ..cfg }, &mut d);
+        assert_eq!(off.0, Some(Trigger::Rising), "the case is one the rule is needed for");
+        assert!(off.1, "and without it a retry plans");
     }
 
     #[test]
