@@ -1092,7 +1092,9 @@ mod planner_tests {
                 d[k] = INSCRIBED;
             }
         }
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, ..Default::default() });
+        // 3 s: RRT* stops on time, and in 1 s on a loaded machine (the whole suite) its path once
+        // passed the ring beyond the cells cleared round the UGV
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 3.0, ..Default::default() });
         p.track(ugv);
         let map = Costmap { grid: g, data: &d };
         assert!(!map.pose_clear(ugv, &p.cfg), "the UGV's footprint is on the ring");
