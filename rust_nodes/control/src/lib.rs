@@ -460,6 +460,13 @@ mod tests {
         (s, (sum2 / n).sqrt(), worst, false)
     }
 
+    /// Forward 6 m along x, a cusp, back 4 m along the same line (heading unchanged).
+    fn cusp_path() -> Vec<Pose2> {
+        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        path
+    }
+
     fn arc_path() -> Vec<Pose2> {
         // straight 10 m, then a 8 m radius left turn of 90 degrees, then straight 10 m
         let mut v = Vec::new();
@@ -600,8 +607,7 @@ mod tests {
     fn a_cusp_is_driven_to_closer_than_the_goal() {
         // forward 6 m along x, a cusp, back 4 m: the pursuit turns to the reverse piece only
         // within cusp_tolerance of the cusp (or past it), not within the goal's 0.3 m
-        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
-        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        let path = cusp_path();
         let cfg = PursuitConfig::default();
         assert!(cfg.cusp_tolerance < cfg.goal_tolerance);
         let mut p = Pursuit::new(cfg.clone());
@@ -626,8 +632,7 @@ mod tests {
         // forward 6 m along x to a cusp, then back: from 1.5 m/s at 2 m before the cusp the
         // UGV (1 m/s^2) is at the cusp in about the time braking at approach_decel takes
         // (2 m at 0.8 m/s^2 from 1.5 m/s: 1.9 s), not the linear law's exponential creep
-        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
-        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        let path = cusp_path();
         let time_to_cusp = |cfg: PursuitConfig| {
             let mut p = Pursuit::new(cfg);
             p.set_path(&path);
@@ -650,8 +655,7 @@ mod tests {
     #[test]
     fn reverses_at_a_cusp() {
         // forward 6 m along x, then back 4 m (a cusp), heading unchanged
-        let mut path: Vec<Pose2> = (0..=24).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
-        path.extend((1..=16).map(|i| [6.0 - i as f64 * 0.25, 0.0, 0.0]));
+        let path = cusp_path();
         assert_eq!(split_at_cusps(&path).len(), 2);
         let mut p = Pursuit::new(PursuitConfig::default());
         p.set_path(&path);
