@@ -925,6 +925,21 @@ impl Planner {
 #[cfg(test)]
 mod planner_tests {
     use super::*;
+
+    /// Track the UGV along `path` from the planner's progress to pose `to`, one pose at a time,
+    /// with the speed's sign that of the way it drives there, so that the progress goes on past
+    /// a cusp as it does in the node (a short RRT* on a loaded machine may leave one in a path
+    /// on the open road). The planner's speed is as before afterwards.
+    fn drive_to(p: &mut Planner, path: &[Pose2], to: usize) {
+        let v = p.speed;
+        for k in p.progress..=to {
+            if k + 1 < path.len() {
+                p.speed = if drives_forward(&path[k], &path[k + 1]) { 1.0 } else { -1.0 };
+            }
+            p.track(path[k]);
+        }
+        p.speed = v;
+    }
     #[test]
     fn progress_waits_at_a_cusp() {
         let _serial = tests::one_planner_at_a_time();
@@ -1025,9 +1040,7 @@ mod planner_tests {
         let mut p = Planner::new(cfg.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
-        for k in (0..old.len() / 4).step_by(10) {
-            p.track(old[k]);
-        }
+        drive_to(&mut p, &old, old.len() / 4);
         let at = p.progress;
         // snow across the whole map at x = 40: no way to the goal at all
         let open = d.clone();
@@ -1055,9 +1068,7 @@ mod planner_tests {
         // the UGV drove on to 5 m before the block, and snow falls 1.75 m ahead of it: nothing
         // worth keeping (under 1 m), the path is dropped and the UGV stops
         let near = (at..old.len()).find(|&i| path_length(&old[at..=i]) >= to_block - 5.0).unwrap();
-        for k in (at..=near).step_by(10).chain([near]) {
-            p.track(old[k]);
-        }
+        drive_to(&mut p, &old, near);
         assert_eq!(p.progress, near);
         let more = lethal_disc(&g, &mut d, old[near + 7], 0.3);
         let map = Costmap { grid: g, data: &d };
@@ -1137,9 +1148,7 @@ mod planner_tests {
         let mut p = Planner::new(quick.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
-        for k in (0..old.len() / 3).step_by(10) {
-            p.track(old[k]);
-        }
+        drive_to(&mut p, &old, old.len() / 3);
         let at = p.progress;
         assert!(at > 0);
         let changed = lethal_disc(&g, &mut d, old[old.len() * 2 / 3], 1.5);
@@ -1157,10 +1166,8 @@ mod planner_tests {
             let mut q = Planner::new(quick.clone());
             let clear: Vec<i8> = d.iter().map(|&c| if c == LETHAL { 1 } else { c }).collect();
             q.set_goal(&Costmap { grid: g, data: &clear }, start, goal);
-            for k in (0..q.path.len() / 3).step_by(10) {
-                let pose = q.path[k];
-                q.track(pose);
-            }
+            let path = q.path.clone();
+            drive_to(&mut q, &path, path.len() / 3);
             let from = q.path[q.progress];
             let second = q.path[q.progress + 1];
             q.speed = v;
