@@ -120,8 +120,12 @@ pub struct Track {
     last_yaw_fix: f64,
     /// The filtered position after each accepted fix over the last `2 * MOTION_HALF_S` s.
     recent: std::collections::VecDeque<(f64, Vector2<f64>)>,
-    /// The track's path length (m) since a yaw was last fused, and the yaw variance then.
+    /// How far (m) the track has gone from where a yaw was last fused (the farthest filtered
+    /// position from there, not the path length: the path of a standing UGV's scattered fixes
+    /// grew by 0.2-0.4 m a fix and opened the reach to any axis within two seconds), that
+    /// place, and the yaw variance then.
     travelled: f64,
+    fused_at: Vector2<f64>,
     fused_var: f64,
     /// The last axis that gate turned away, and how many in a row agreed with it.
     beyond_reach: Option<(f64, u32)>,
@@ -137,7 +141,7 @@ const STANDING_ESCAPE: u32 = 4;
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default(), travelled: 0.0, fused_var: 0.0, beyond_reach: None }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default(), travelled: 0.0, fused_at: Vector2::zeros(), fused_var: 0.0, beyond_reach: None }
     }
 
     pub fn is_active(&self) -> bool {
@@ -229,6 +233,7 @@ impl Track {
             self.recent.clear();
             self.recent.push_back((t, pos));
             self.travelled = 0.0;
+            self.fused_at = pos;
             // the front cue starts a heading only where none is kept: a UGV standing in snow
             // at a drift's edge showed a steadily wrong cue, and a restart on it turned the
             // heading round for good (it stood; only cues backed by motion turn it back)
@@ -258,9 +263,7 @@ impl Track {
         self.last_fix = t;
         self.lost_at = Some((Vector2::new(self.x[0], self.x[1]), t));
         self.lost_yaw = self.yaw.map(|y| y.0);
-        if let Some(&(_, last)) = self.recent.back() {
-            self.travelled += (Vector2::new(self.x[0], self.x[1]) - last).norm();
-        }
+        self.travelled = self.travelled.max((Vector2::new(self.x[0], self.x[1]) - self.fused_at).norm());
         self.recent.push_back((t, Vector2::new(self.x[0], self.x[1])));
         while self.recent.front().is_some_and(|(ti, _)| t - ti > 2.0 * MOTION_HALF_S) {
             self.recent.pop_front();
@@ -292,6 +295,7 @@ impl Track {
         }
         if self.last_yaw_fix == self.t {
             self.travelled = 0.0;
+            self.fused_at = Vector2::new(self.x[0], self.x[1]);
             self.fused_var = self.yaw_p[(0, 0)];
         }
         FixOutcome::Accepted
@@ -788,6 +792,36 @@ mod tests {
     }
 
     #[test]
+    fn a_new_track_on_a_standing_ugv_with_scattered_fixes_is_not_turned_by_axes_off_it() {
+        // the pattern of mission seed 19 (fourteenth session; its cause not pinned): 1.3 s after
+        // the track started on the standing UGV, its filtered positions wandering 0.75 m in
+        // 0.6 s, the heading turned 83 deg in 0.2 s, and the next right axes took it on round.
+        // The path length of scattered positions opens the "beyond reach" gate (0.2-0.4 m a fix
+        // over the turning radius); with it this test's heading went 70 deg off, then round
+        let heading: f64 = 1.9;
+        let p = Vector2::new(3.0, 4.0);
+        for (off, scatter) in [(1.22, 0.5), (1.05, 0.35), (1.4, 0.35)] {
+            let mut tr = Track::new(TrackConfig::default());
+            let mut worst = 0.0f64;
+            for i in 0..40 {
+                let t = 0.2 * i as f64;
+                let n = Vector2::new(((i * 37) % 11) as f64 / 11.0 - 0.5, ((i * 53) % 13) as f64 / 13.0 - 0.5) * 2.0 * scatter;
+                // the front cue starts it; three right axes, three frames without one, eight
+                // axes `off`, then right ones again
+                let axis = match i {
+                    0..=2 => Some(heading),
+                    3..=5 => None,
+                    6..=13 => Some(heading + off),
+                    _ => Some(heading),
+                };
+                tr.fix_full(t, p + n, axis, if i == 0 { Some(heading) } else { None }, 0.15);
+                worst = worst.max(wrap_angle(tr.state_at(t).unwrap().yaw.unwrap() - heading).abs());
+            }
+            assert!(worst < 0.2, "axes {off} rad off, fixes scattered by {scatter} m: the standing UGV's heading turned by {worst} rad");
+        }
+    }
+
+    #[test]
     fn a_heading_turned_round_comes_back_when_a_slowly_driving_ugv_shows_its_front() {
         // after seed 2's flip the UGV drove on at 0.3-0.5 m/s (the controller slows for the
         // heading it believes is turned round) with the cue against the heading throughout
@@ -820,3 +854,4 @@ mod tests {
         assert_eq!(s.yaw_rate, 0.0);
     }
 }
+
