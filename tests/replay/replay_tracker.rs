@@ -3,7 +3,7 @@
 //! fixture bag (UGV on the road, UAV above it, RGB-D 320x240 at 2 Hz, IMU, GPS) played with
 //! --clock; /ugv/odometry recorded and checked against the bag's ground truth
 //! (/sim/ugv/odometry, read by this test only). Bad input must not stop the node.
-use snow_msgs::msg::{nav_msgs::Odometry, sensor_msgs::Image, std_msgs::Bool};
+use snow_msgs::msg::{nav_msgs::Odometry, sensor_msgs::Image, snow_nav_msgs::UgvFix, std_msgs::Bool};
 use snow_nav_tests::{fixture, read_topic, Ros, BAD_IMAGE_ENCODING};
 use std::time::Duration;
 
@@ -32,7 +32,7 @@ fn track_bag_through_tracker_node() {
     let _ekf = ros.launch("ekf", "snow_nav", "ekf.launch", &[]).unwrap();
     let node = ros.launch("tracker", "snow_nav", "tracker.launch", &[]).unwrap();
     let out = ros.dir.join("out.bag");
-    ros.record(&out, &["/ugv/odometry", "/ugv/tracking", "/ugv/tracker/debug"]).unwrap();
+    ros.record(&out, &["/ugv/odometry", "/ugv/tracking", "/ugv/tracker/debug", "/ugv/tracker/fix"]).unwrap();
     ros.wait_for("/uav/camera/depth/image_raw", false, Some("/tracker"), Duration::from_secs(60)).unwrap();
     ros.wait_for("/ugv/odometry", true, None, Duration::from_secs(30)).unwrap();
     std::thread::sleep(Duration::from_secs(2));
@@ -65,6 +65,15 @@ fn track_bag_through_tracker_node() {
     let debug: Vec<(u64, Image)> = read_topic(&out, "/ugv/tracker/debug").unwrap();
     assert!(tracking.iter().any(|(_, b)| b.data), "never reported tracking");
     assert!(!debug.is_empty() && debug[0].1.width == 320, "no debug image");
+    // what the filter was fed, a message per frame with the UGV in view, stamped as the frame
+    // (what `snow_nav eval heading --replay` runs the filter on again)
+    let fixes: Vec<(u64, UgvFix)> = read_topic(&out, "/ugv/tracker/fix").unwrap();
+    assert!(fixes.len() + 1 >= frames.len(), "{} fix messages for {} frames", fixes.len(), frames.len());
+    assert_eq!(fixes[0].1.outcome, "started");
+    for (_, f) in &fixes {
+        assert!(f.header.frame_id == "odom" && frames.iter().any(|(_, i)| i.header.stamp == f.header.stamp), "{f:?}");
+        assert!(["started", "accepted"].contains(&f.outcome.as_str()) && f.position_sigma > 0.0 && f.score >= 0.25, "{f:?}");
+    }
     // the odometry at each camera frame's stamp (published right after the frame)
     let mut checked = 0;
     let (mut worst_p, mut worst_y) = (0.0f64, 0.0f64);

@@ -2,13 +2,18 @@
 //! over time: /ugv/odometry (tracker_node) against /sim/ugv/odometry (the simulator's, for
 //! evaluation only), by header stamp. Prints one line per --step seconds and the spans where the
 //! tracked heading was turned round (more than 90 deg off), the failure that four of the
-//! twelfth session's five failed short-course missions ended in.
+//! twelfth session's five failed short-course missions ended in. With --replay it also runs the
+//! track's filter again on the measurements tracker_node fed it (/ugv/tracker/fix), with the
+//! config given (a changed filter tried on a recorded failure), and scores that heading too.
 use anyhow::{Context, Result};
 use serde_json::{json, Value};
 use snow_common::frames::wrap_angle;
 use snow_msgs::bag::read_messages;
 use snow_msgs::grid::yaw_of;
 use snow_msgs::msg::nav_msgs::Odometry;
+use snow_msgs::msg::snow_nav_msgs::UgvFix;
+use snow_track::filter::{Track, TrackConfig};
+use nalgebra::Vector2;
 use crate::mission::nearest;
 use std::path::Path;
 
@@ -19,6 +24,9 @@ pub struct HeadingOpts<'a> {
     pub to: f64,
     /// One printed line per this many seconds (0: none).
     pub step: f64,
+    /// Also run the track's filter again, with this config, on the measurements tracker_node
+    /// fed it (/ugv/tracker/fix), and score its heading the same way ("replay" in the answer).
+    pub replay: Option<TrackConfig>,
 }
 
 /// (stamp s, [x, y, yaw, speed m/s]) of an odometry message with a valid orientation.
@@ -31,27 +39,70 @@ fn sample(od: &Odometry) -> Option<Sample> {
 }
 
 pub fn run(o: &HeadingOpts) -> Result<Value> {
-    let msgs = read_messages(o.bag, Some(&["/ugv/odometry", "/sim/ugv/odometry"]))?;
-    let (mut tracked, mut truth) = (Vec::new(), Vec::new());
+    let msgs = read_messages(o.bag, Some(&["/ugv/odometry", "/sim/ugv/odometry", "/ugv/tracker/fix"]))?;
+    let (mut tracked, mut truth, mut fixes) = (Vec::new(), Vec::new(), Vec::new());
     for m in &msgs {
+        if m.topic == "/ugv/tracker/fix" {
+            fixes.push(m.decode::<UgvFix>()?);
+            continue;
+        }
         let od: Odometry = m.decode()?;
         if let Some(s) = sample(&od) {
             if m.topic == "/ugv/odometry" { tracked.push(s) } else { truth.push(s) }
         }
     }
     anyhow::ensure!(!truth.is_empty(), "the bag has no /sim/ugv/odometry (record_sim records it)");
+    truth.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut r = score(tracked, &truth, o, "tracked")?;
+    if let Some(cfg) = o.replay {
+        anyhow::ensure!(!fixes.is_empty(), "the bag has no /ugv/tracker/fix to replay (recorded since the fifteenth session)");
+        let (replayed, outcomes) = replay(&fixes, cfg);
+        let mut rr = score(replayed, &truth, o, "replayed")?;
+        rr["fixes"] = json!(fixes.len());
+        rr["outcomes"] = json!(outcomes);
+        r["replay"] = rr;
+    }
+    Ok(r)
+}
+
+/// The track's filter run again on the recorded measurements, in stamp order (a stamp before
+/// the last starts a new track, as tracker_node does when time jumps back): the state after each
+/// measurement that has a heading, and how many measurements had each answer.
+fn replay(fixes: &[UgvFix], cfg: TrackConfig) -> (Vec<Sample>, std::collections::BTreeMap<&'static str, usize>) {
+    let mut track = Track::new(cfg);
+    let (mut out, mut outcomes, mut last) = (Vec::new(), std::collections::BTreeMap::new(), f64::NEG_INFINITY);
+    for f in fixes {
+        let t = f.header.stamp.seconds();
+        if t < last {
+            track = Track::new(cfg);
+        }
+        last = t;
+        let axis = f.has_axis.then_some(f.axis);
+        let front = f.has_front.then_some(f.front);
+        let o = track.fix_full(t, Vector2::new(f.position.x, f.position.y), axis, front, f.position_sigma);
+        *outcomes.entry(o.name()).or_insert(0) += 1;
+        if let Some(s) = track.state_at(t) {
+            if let Some(yaw) = s.yaw {
+                out.push((t, [s.position.x, s.position.y, yaw, s.velocity.norm()]));
+            }
+        }
+    }
+    (out, outcomes)
+}
+
+/// `tracked`'s heading against the truth's nearest (within 11 ms, as the mission report takes
+/// it), between `o.from` and `o.to`: RMS, max and the spans turned round; a line per `o.step`.
+fn score(mut tracked: Vec<Sample>, truth: &[Sample], o: &HeadingOpts, label: &str) -> Result<Value> {
     tracked.retain(|s| s.0 >= o.from && s.0 <= o.to);
     tracked.sort_by(|a, b| a.0.total_cmp(&b.0));
-    truth.sort_by(|a, b| a.0.total_cmp(&b.0));
-    tracked.first().context("no /ugv/odometry in that time")?;
-    // the truth within 11 ms, as the mission report takes it
-    tracked.retain(|s| nearest(&truth, s.0, 0.011).is_some());
-    tracked.first().context("no /sim/ugv/odometry within 11 ms of a tracked pose")?;
+    tracked.first().with_context(|| format!("no {label} pose in that time"))?;
+    tracked.retain(|s| nearest(truth, s.0, 0.011).is_some());
+    tracked.first().with_context(|| format!("no /sim/ugv/odometry within 11 ms of a {label} pose"))?;
     let (mut sq, mut worst, mut round_s) = (0.0, 0.0f64, 0.0);
     let mut spans: Vec<[f64; 2]> = Vec::new();
     let mut next_print = o.from.max(tracked[0].0);
     for (k, &(t, s)) in tracked.iter().enumerate() {
-        let g = nearest(&truth, t, 0.011).expect("kept above");
+        let g = nearest(truth, t, 0.011).expect("kept above");
         let e = wrap_angle(s[2] - g[2]).to_degrees();
         sq += e * e;
         worst = worst.max(e.abs());
@@ -63,7 +114,7 @@ pub fn run(o: &HeadingOpts) -> Result<Value> {
             }
         }
         if o.step > 0.0 && t >= next_print {
-            println!("{:7.1} s  true ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   tracked ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   off {:7.1} deg", t, g[0], g[1], g[2].to_degrees(), g[3], s[0], s[1], s[2].to_degrees(), s[3], e);
+            println!("{:7.1} s  true ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   {label} ({:6.1}, {:6.1}) {:7.1} deg {:4.2} m/s   off {:7.1} deg", t, g[0], g[1], g[2].to_degrees(), g[3], s[0], s[1], s[2].to_degrees(), s[3], e);
             next_print += o.step;
         }
     }
@@ -105,7 +156,7 @@ mod tests {
             w.write("/ugv/odometry", ns + 1_000_000, &od(t, tracked)).unwrap();
         }
         w.finish().unwrap();
-        let r = run(&HeadingOpts { bag: &bag, from: 0.0, to: 100.0, step: 0.0 }).unwrap();
+        let r = run(&HeadingOpts { bag: &bag, from: 0.0, to: 100.0, step: 0.0, replay: None }).unwrap();
         assert_eq!(r["samples"].as_u64(), Some(70));
         assert!((r["heading_max_deg"].as_f64().unwrap() - 180.0).abs() < 0.01, "{r}");
         assert!((r["turned_round_s"].as_f64().unwrap() - 2.0).abs() < 0.15, "{r}");
@@ -113,9 +164,52 @@ mod tests {
         assert_eq!(spans.len(), 1, "{r}");
         assert!((spans[0][0].as_f64().unwrap() - 3.0).abs() < 0.05 && (spans[0][1].as_f64().unwrap() - 4.9).abs() < 0.05, "{r}");
         // only the part asked for
-        let late = run(&HeadingOpts { bag: &bag, from: 5.0, to: 100.0, step: 0.0 }).unwrap();
+        let late = run(&HeadingOpts { bag: &bag, from: 5.0, to: 100.0, step: 0.0, replay: None }).unwrap();
         assert!((late["heading_max_deg"].as_f64().unwrap() - 10.0).abs() < 0.01 && late["turned_round_s"].as_f64() == Some(0.0), "{late}");
-        assert!(run(&HeadingOpts { bag: &bag, from: 50.0, to: 100.0, step: 0.0 }).is_err(), "nothing tracked then");
+        assert!(run(&HeadingOpts { bag: &bag, from: 50.0, to: 100.0, step: 0.0, replay: None }).is_err(), "nothing tracked then");
+        assert!(run(&HeadingOpts { bag: &bag, from: 0.0, to: 100.0, step: 0.0, replay: Some(TrackConfig::default()) }).is_err(), "no fixes to replay");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    fn fix(t: f64, x: f64, y: f64, axis: f64) -> UgvFix {
+        let mut f = UgvFix::default();
+        f.header = Header { frame_id: "odom".into(), stamp: snow_msgs::Time::from_nanos((t * 1e9).round() as i64), ..Default::default() };
+        (f.position.x, f.position.y, f.position_sigma) = (x, y, 0.15);
+        (f.has_axis, f.axis, f.outcome) = (true, axis, "accepted".into());
+        f
+    }
+
+    #[test]
+    fn the_filter_is_run_again_on_the_recorded_fixes() {
+        let dir = std::env::temp_dir().join(format!("snow_nav_replay_{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let bag = dir.join("m.bag");
+        let mut w = BagWriter::create(&bag).unwrap();
+        // the UGV drives at 1 m/s along heading 1.0; its axis comes with the sign lost (every
+        // other one turned round); the recorded track was turned round throughout
+        let heading: f64 = 1.0;
+        for i in 0..80 {
+            let t = 0.2 * i as f64;
+            let ns = (t * 1e9) as u64;
+            let (x, y) = (heading.cos() * t, heading.sin() * t);
+            w.write("/sim/ugv/odometry", ns, &od(t, heading)).unwrap();
+            w.write("/ugv/odometry", ns + 1_000_000, &od(t, heading + std::f64::consts::PI)).unwrap();
+            let axis = if i % 2 == 1 { heading - std::f64::consts::PI } else { heading };
+            w.write("/ugv/tracker/fix", ns + 1_000_000, &fix(t, x, y, axis)).unwrap();
+        }
+        // a fix with no finite position: the filter refuses it, the replay goes on
+        let mut bad = fix(16.1, f64::NAN, 0.0, 0.0);
+        bad.has_axis = false;
+        w.write("/ugv/tracker/fix", 16_100_000_000, &bad).unwrap();
+        w.finish().unwrap();
+        let r = run(&HeadingOpts { bag: &bag, from: 0.0, to: 100.0, step: 0.0, replay: Some(TrackConfig::default()) }).unwrap();
+        assert!((r["heading_max_deg"].as_f64().unwrap() - 180.0).abs() < 0.01, "the recorded track: {r}");
+        let rr = &r["replay"];
+        assert_eq!(rr["fixes"].as_u64(), Some(81), "{r}");
+        assert_eq!((rr["outcomes"]["started"].as_u64(), rr["outcomes"]["rejected"].as_u64()), (Some(1), Some(1)), "{r}");
+        // the heading is resolved from the motion once the UGV has driven a little, and right
+        assert!(rr["samples"].as_u64().unwrap() > 60, "{r}");
+        assert!(rr["heading_max_deg"].as_f64().unwrap() < 5.0 && rr["turned_round_s"].as_f64() == Some(0.0), "{r}");
         let _ = std::fs::remove_dir_all(&dir);
     }
 }

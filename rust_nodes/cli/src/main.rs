@@ -449,6 +449,13 @@ enum EvalCmd {
         /// One line per this many seconds (0: the summary only).
         #[arg(long, default_value_t = 1.0)]
         step: f64,
+        /// Also run the track's filter again on the measurements tracker_node fed it
+        /// (/ugv/tracker/fix), with --tracker-config's `track` section (default: the built-in
+        /// defaults, those of config/tracker.yaml), and score that heading too.
+        #[arg(long)]
+        replay: bool,
+        #[arg(long)]
+        tracker_config: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -809,12 +816,22 @@ fn main() -> Result<()> {
                 println!("found a way {} of {} times in {} s (margin {} m); median length {} m, cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("cost_median"));
             }
         }
-        Cmd::Eval(EvalCmd::Heading { bag, from, to, step, json }) => {
-            let r = eval_heading::run(&eval_heading::HeadingOpts { bag: &bag, from, to, step: if json { 0.0 } else { step } })?;
+        Cmd::Eval(EvalCmd::Heading { bag, from, to, step, replay, tracker_config, json }) => {
+            anyhow::ensure!(replay || tracker_config.is_none(), "--tracker-config is for --replay");
+            let replay = match (replay, tracker_config) {
+                (false, _) => None,
+                (true, None) => Some(Default::default()),
+                (true, Some(p)) => Some(snow_common::config::load_yaml::<snow_track_node::TrackerParams>(&p)?.track),
+            };
+            let r = eval_heading::run(&eval_heading::HeadingOpts { bag: &bag, from, to, step: if json { 0.0 } else { step }, replay })?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
-                println!("tracked heading: {:.1} deg RMS, {:.1} max, turned round (> 90 deg off) for {:.1} s: {}", r["heading_rms_deg"].as_f64().unwrap_or(f64::NAN), r["heading_max_deg"].as_f64().unwrap_or(f64::NAN), r["turned_round_s"].as_f64().unwrap_or(0.0), r["turned_round_spans_s"]);
+                let line = |name: &str, r: &serde_json::Value| println!("{name} heading: {:.1} deg RMS, {:.1} max, turned round (> 90 deg off) for {:.1} s: {}", r["heading_rms_deg"].as_f64().unwrap_or(f64::NAN), r["heading_max_deg"].as_f64().unwrap_or(f64::NAN), r["turned_round_s"].as_f64().unwrap_or(0.0), r["turned_round_spans_s"]);
+                line("tracked", &r);
+                if r.get("replay").is_some() {
+                    line("replayed", &r["replay"]);
+                }
             }
         }
         Cmd::Eval(EvalCmd::Drive { seeds: s, max_time, resolution, local, pursuit_config, planner_config, trace, json }) => {

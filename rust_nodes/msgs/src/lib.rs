@@ -36,7 +36,8 @@ rosrust::rosmsg_include!(
     snow_nav_msgs / DriftArray,
     snow_nav_msgs / UgvStatus,
     snow_nav_msgs / MapUpdate,
-    snow_nav_msgs / LinkStats
+    snow_nav_msgs / LinkStats,
+    snow_nav_msgs / UgvFix
 );
 }
 

@@ -101,6 +101,19 @@ pub enum FixOutcome {
     Rejected(&'static str),
 }
 
+impl FixOutcome {
+    /// A word for logs and /ugv/tracker/fix: started, accepted, gated, too_far, rejected.
+    pub fn name(&self) -> &'static str {
+        match self {
+            FixOutcome::Started => "started",
+            FixOutcome::Accepted => "accepted",
+            FixOutcome::Gated(_) => "gated",
+            FixOutcome::TooFar(_) => "too_far",
+            FixOutcome::Rejected(_) => "rejected",
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Track {
     pub cfg: TrackConfig,

@@ -5,9 +5,10 @@
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use snow_common::{PinholeCamera, RgbImage};
 use snow_msgs::convert::{depth_from_msg, geom, rgb_from_msg, rgb_to_msg, ImageError};
-use snow_msgs::msg::geometry_msgs::{Pose, PoseWithCovariance, TransformStamped, Twist, TwistWithCovariance, Vector3 as V3};
+use snow_msgs::msg::geometry_msgs::{Point, Pose, PoseWithCovariance, TransformStamped, Twist, TwistWithCovariance, Vector3 as V3};
 use snow_msgs::msg::nav_msgs::Odometry;
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
+use snow_msgs::msg::snow_nav_msgs::UgvFix;
 use snow_msgs::msg::std_msgs::Header;
 use snow_msgs::sync::{Pairer, StampCheck, StampError, StampGuard};
 use snow_msgs::tf::{TfBuffer, TfError};
@@ -90,6 +91,8 @@ pub struct FrameResult {
     pub detection: Option<Detection>,
     pub observation: Option<Result<Observation, PoseError>>,
     pub fix: Option<FixOutcome>,
+    /// What the filter was fed (with `fix`): /ugv/tracker/fix.
+    pub fed: Option<Fed>,
     /// The track at the frame's stamp (None: no track, or lost).
     pub state: Option<TrackState>,
     pub rgb: RgbImage,
@@ -97,6 +100,18 @@ pub struct FrameResult {
     pub odom_from_optical: Isometry3<f64>,
     pub camera: PinholeCamera,
     pub ms: f64,
+}
+
+/// One measurement as the track's filter took it (`Track::fix_full`'s arguments), and the box's
+/// confidence.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fed {
+    pub t: f64,
+    pub position: Vector3<f64>,
+    pub position_sigma: f64,
+    pub axis: Option<f64>,
+    pub front: Option<f64>,
+    pub score: f64,
 }
 
 pub struct Tracker {
@@ -159,11 +174,13 @@ impl Tracker {
         let t = ns as f64 * 1e-9;
         let detection = best_detection(&dets);
         let observation = detection.map(|d| observe(&d, &depth, Some(&rgb), &cam, &odom_from_optical, &self.params.pose));
+        let mut fed = None;
         let fix = match &observation {
             Some(Ok(o)) => {
                 // a box cut by the image edge locates the vehicle less well
                 let sigma = self.params.track.position_sigma * if o.image.touches_edge { 3.0 } else { 1.0 };
                 let (yaw, full) = if o.image.touches_edge { (None, None) } else { (o.ground.yaw_mod_pi, o.ground.yaw) };
+                fed = Some(Fed { t, position: o.ground.position, position_sigma: sigma, axis: yaw, front: full, score: o.det.score as f64 });
                 let f = self.track.fix_full(t, o.ground.position.xy(), yaw, full, sigma);
                 if matches!(f, FixOutcome::Accepted | FixOutcome::Started) {
                     self.ground_z = o.ground.position.z;
@@ -173,7 +190,7 @@ impl Tracker {
             _ => None,
         };
         let state = self.track.state_at(t);
-        Ok(FrameResult { stamp_ns: ns, detection, observation, fix, state, rgb, odom_from_optical, camera: cam, ms: t0.elapsed().as_secs_f64() * 1e3 })
+        Ok(FrameResult { stamp_ns: ns, detection, observation, fix, fed, state, rgb, odom_from_optical, camera: cam, ms: t0.elapsed().as_secs_f64() * 1e3 })
     }
 
     /// The camera's pose in odom at a frame's stamp (its frame_id, or camera_info's when empty).
@@ -233,6 +250,25 @@ impl Tracker {
 
 /// The debug image: the detection box (green: tracked, yellow: heading not resolved yet, red:
 /// the box gave no pose) and the heading as a line from the box centre.
+/// /ugv/tracker/fix for a frame whose measurement went to the filter (None otherwise), in the
+/// odom frame, stamped as the frame. Non-finite angles (none reach the filter) go out as absent.
+pub fn fix_message(r: &FrameResult, stamp: rosrust::Time, odom_frame: &str) -> Option<UgvFix> {
+    let (fed, outcome) = (r.fed?, r.fix.as_ref()?);
+    let axis = fed.axis.filter(|a| a.is_finite());
+    let front = fed.front.filter(|a| a.is_finite());
+    Some(UgvFix {
+        header: Header { seq: 0, stamp, frame_id: odom_frame.into() },
+        position: Point { x: fed.position.x, y: fed.position.y, z: fed.position.z },
+        position_sigma: fed.position_sigma,
+        has_axis: axis.is_some(),
+        axis: axis.unwrap_or(0.0),
+        has_front: front.is_some(),
+        front: front.unwrap_or(0.0),
+        score: fed.score as f32,
+        outcome: outcome.name().into(),
+    })
+}
+
 pub fn debug_image(r: &FrameResult, header: Header) -> Image {
     let mut img = r.rgb.clone();
     let (w, h) = (img.width as i64, img.height as i64);
@@ -375,6 +411,28 @@ mod tests {
         assert!(matches!(t.process(&r0, &d0), Err(Drop::Tf(_))));
         with_camera_and_tf(&mut t);
         assert!(t.process(&r0, &d0).is_ok());
+    }
+
+    #[test]
+    fn what_the_filter_was_fed_goes_out_as_a_fix_message() {
+        let mut t = tracker();
+        with_camera_and_tf(&mut t);
+        // snow only: no box, nothing fed, no message
+        let (r, d) = frame(1_000_000_000, 32, 24);
+        let mut res = t.process(&r, &d).unwrap();
+        assert!(res.fed.is_none() && fix_message(&res, r.header.stamp, "odom").is_none());
+        // a fed measurement: its values and the filter's answer; a non-finite angle goes out
+        // as absent (the filter ignores it too)
+        res.fed = Some(Fed { t: 1.0, position: Vector3::new(3.0, -4.0, 0.5), position_sigma: 0.45, axis: Some(0.3), front: Some(f64::NAN), score: 0.8 });
+        res.fix = Some(FixOutcome::Gated(7.5));
+        let m = fix_message(&res, r.header.stamp, "odom").unwrap();
+        assert_eq!((m.header.frame_id.as_str(), m.header.stamp), ("odom", r.header.stamp));
+        assert_eq!((m.position.x, m.position.y, m.position.z, m.position_sigma), (3.0, -4.0, 0.5, 0.45));
+        assert_eq!((m.has_axis, m.axis, m.has_front, m.outcome.as_str()), (true, 0.3, false, "gated"));
+        assert!((m.score - 0.8).abs() < 1e-6);
+        res.fed = Some(Fed { axis: None, front: Some(-2.0), ..res.fed.unwrap() });
+        let m = fix_message(&res, r.header.stamp, "odom").unwrap();
+        assert_eq!((m.has_axis, m.has_front, m.front), (false, true, -2.0));
     }
 
     #[test]

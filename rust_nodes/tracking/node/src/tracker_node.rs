@@ -6,7 +6,10 @@
 //! and, predicted at ~frequency, while frames stop coming), the TF odom -> ugv/base_link,
 //! `/ugv/tracking`
 //! (std_msgs/Bool, latched: false when the track is lost, for the controller to stop the UGV)
-//! and, with ~debug_image, `/ugv/tracker/debug` (the box and heading over the camera image).
+//! `/ugv/tracker/fix` (snow_nav_msgs/UgvFix: each measurement the track's filter was fed and
+//! its answer, recorded so that the filter can be run again on a mission's bag: `snow_nav eval
+//! heading --replay`) and, with ~debug_image, `/ugv/tracker/debug` (the box and heading over the
+//! camera image).
 //! Only the newest frame pair is processed when detection is slower than the camera.
 //!
 //! Parameters: config/tracker.yaml (every field with its default).
@@ -14,11 +17,12 @@ use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
 use snow_common::latest::Latest;
 use snow_msgs::msg::nav_msgs::Odometry;
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
+use snow_msgs::msg::snow_nav_msgs::UgvFix;
 use snow_msgs::msg::std_msgs::Bool;
 use snow_msgs::msg::tf2_msgs::TFMessage;
 use snow_track::yolo::default_model;
 use snow_track::Detector;
-use snow_track_node::{debug_image, Drop, Tracker, TrackerParams};
+use snow_track_node::{debug_image, fix_message, Drop, Tracker, TrackerParams};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -83,6 +87,7 @@ fn main() {
     let tracker = Arc::new(Mutex::new(Tracker::new(det, p.clone())));
     let odom_pub = rosrust::publish::<Odometry>("/ugv/odometry", 10).unwrap();
     let tf_pub = rosrust::publish::<TFMessage>("/tf", 10).unwrap();
+    let fix_pub = rosrust::publish::<UgvFix>("/ugv/tracker/fix", 10).unwrap();
     let mut status_pub = rosrust::publish::<Bool>("/ugv/tracking", 1).unwrap();
     status_pub.set_latching(true);
     let debug_pub = if p.debug_image { Some(rosrust::publish::<Image>("/ugv/tracker/debug", 2).unwrap()) } else { None };
@@ -141,6 +146,9 @@ fn main() {
                         ms_sum += r.ms;
                         if matches!(r.fix, Some(snow_track::filter::FixOutcome::Accepted | snow_track::filter::FixOutcome::Started)) {
                             fixes += 1;
+                        }
+                        if let Some(m) = fix_message(&r, rgb.header.stamp, &tr.params.odom_frame) {
+                            let _ = fix_pub.send(m);
                         }
                         if let Some(s) = r.state {
                             let o = tr.odometry(&s, rgb.header.stamp);
