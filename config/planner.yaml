@@ -24,6 +24,8 @@
 #                              stop on its path (braking at this after the latency); 0: from its pose
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
 #   planner.at_goal_m            the tracked UGV this close to the goal: nothing re-plans (0: off)
+#   planner.retreat_within_m     a block (or rise) this close ahead of a re-plan's start, the way the
+#                              UGV goes: the new path may not begin that way (0: off)
 #   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
 #                              horizon (m) ahead risen this much since planning: re-plan (0: off)
 #   planner.cusp_reconnect_rad, cusp_reconnect_m   a cusp reached with the heading (rad) or place (m)
@@ -58,6 +60,7 @@ planner:
   replan_latency_s: 0.3
   offpath_replan_m: 2.0
   at_goal_m: 0.3
+  retreat_within_m: 4.0
   rising_replan_cost: 25
   rising_horizon_m: 20.0
   cusp_reconnect_rad: 0.05

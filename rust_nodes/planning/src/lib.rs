@@ -82,6 +82,15 @@ pub struct PlannerConfig {
     /// Re-costed there, a goal 0.17 m away got a 7.9 m manoeuvre, and the UGV drove off it as
     /// the mission declared it done (mission seed 6, fourteenth session). 0: off.
     pub at_goal_m: f64,
+    /// A block (or snow rising, the re-costing rule) on the path within this (m) ahead of where
+    /// the re-plan starts (the stop pose of a moving UGV, or its pose), the way it drives: the
+    /// new path may not begin that way. The cells ahead of the start, beyond its footprint and
+    /// within this + 2 m of it, are lethal for that plan (if it finds nothing, it is planned
+    /// as before). Such a block is a drift forming round the UGV's way; from a standing start
+    /// Reeds-Shepp turns began 0.9-2.2 m forward into it, and five such re-plans in 2 s crept
+    /// the UGV 0.2 m on into snow that rose to stuck depth (mission seed 9, fourteenth session;
+    /// 0.2 m further back the drift's full height was under it). 0: off.
+    pub retreat_within_m: f64,
     /// Re-costing: a map change that raises the cost under the path, within rising_horizon_m
     /// ahead of the UGV, by rising_replan_cost or more since the path was planned (snow
     /// building up on it, not yet blocking it) re-plans at once, so a drift forming ahead is
@@ -132,6 +141,7 @@ impl Default for PlannerConfig {
             replan_latency_s: 0.3,
             offpath_replan_m: 2.0,
             at_goal_m: 0.3,
+            retreat_within_m: 4.0,
             rising_replan_cost: 25,
             rising_horizon_m: 20.0,
             cusp_reconnect_rad: 0.05,
@@ -584,16 +594,26 @@ impl Planner {
         let goal = self.goal.expect("replan without a goal");
         // moving: from where the UGV can stop on the current path, that path kept up to there
         let lead = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.lead_in(from) } else { None };
+        // a block close ahead of the start, the way the UGV goes: not that way first
+        let start = lead.as_ref().map_or(from, |(_, s)| *s);
+        let closed = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.closed_ahead(map, start, trigger) } else { None };
+        let start_map = closed.as_ref().map(|d| Costmap { grid: map.grid, data: d });
+        let start_map = start_map.as_ref().unwrap_or(map);
         // and from its pose at the same time, on a second thread, for when no path starts there
         // (one after the other, such a re-plan took 330-385 ms, twice the planning time)
         let cfg = &self.cfg;
         let (mut result, from_pose) = match &lead {
             Some((_, start)) => std::thread::scope(|s| {
                 let h = s.spawn(|| plan_within(map, from, goal, t, margin, cfg));
-                let r = plan_within(map, *start, goal, t, margin, cfg);
+                let r = plan_within(start_map, *start, goal, t, margin, cfg);
                 (r, Some(h.join().expect("the planning thread panicked")))
             }),
-            None => (plan_within(map, from, goal, t, margin, cfg), None),
+            None => {
+                let r = plan_within(start_map, from, goal, t, margin, cfg);
+                // nothing with the way ahead closed: as before
+                let found = matches!(&r, Ok(p) if p.exact);
+                (if closed.is_some() && !found { plan_within(map, from, goal, t, margin, cfg) } else { r }, None)
+            }
         };
         let mut prefix: Vec<Pose2> = Vec::new();
         if let (Some((lead, stop)), Some(from_pose)) = (lead, from_pose) {
@@ -647,6 +667,46 @@ impl Planner {
             }
         }
         PlanOutcome { trigger, result }
+    }
+
+    /// The map for a re-plan from `start` with the way ahead closed (`retreat_within_m`): a copy
+    /// with the start's footprint cleared (as `plan_within` would) and the cells ahead of it,
+    /// beyond its footprint's front (or rear, backing up) circle and within retreat_within_m +
+    /// 2 m, lethal. None where the path's block (`Blocked`) or rise (`Rising`) is not within
+    /// retreat_within_m of the start, ahead of it the way the UGV goes.
+    fn closed_ahead(&self, map: &Costmap, start: Pose2, trigger: Trigger) -> Option<Vec<i8>> {
+        let c = &self.cfg;
+        if !(c.retreat_within_m > 0.0) || self.progress + 1 >= self.path.len() {
+            return None;
+        }
+        let at = if trigger == Trigger::Blocked { self.first_blocked_ahead(map) } else { self.rising_ahead(map) }?;
+        // the way it goes: its motion's, or standing, its path's where it is
+        let forward = if self.speed.abs() > 0.05 { self.speed > 0.0 } else { drives_forward(&self.path[self.progress], &self.path[self.progress + 1]) };
+        let way = if forward { 1.0 } else { -1.0 };
+        let (s, co) = start[2].sin_cos();
+        let along = |x: f64, y: f64| way * ((x - start[0]) * co + (y - start[1]) * s);
+        let b = self.path[at];
+        let d = (b[0] - start[0]).hypot(b[1] - start[1]);
+        if d > c.retreat_within_m || along(b[0], b[1]) <= 0.0 {
+            return None;
+        }
+        let g = map.grid;
+        let mut data = map.data.to_vec();
+        clear_footprint(&mut data, &g, start, &c.circles_x_m, c.max_cost);
+        let front = c.circles_x_m.iter().map(|&x| way * x).fold(0.0, f64::max) + g.resolution;
+        let r = c.retreat_within_m + 2.0;
+        let n = (r / g.resolution).ceil() as i64;
+        for iy in -n..=n {
+            for ix in -n..=n {
+                let (x, y) = (start[0] + ix as f64 * g.resolution, start[1] + iy as f64 * g.resolution);
+                if (x - start[0]).hypot(y - start[1]) <= r && along(x, y) > front {
+                    if let Some(k) = g.index(x, y) {
+                        data[k] = LETHAL;
+                    }
+                }
+            }
+        }
+        Some(data)
     }
 
     /// The path blocked and no new one found: keep it up to `blocked_keep_m` before its first
@@ -1137,6 +1197,68 @@ mod planner_tests {
             }
         }
         changed
+    }
+
+    #[test]
+    fn a_block_forming_close_ahead_is_backed_away_from_not_driven_at() {
+        // mission seed 9 (fourteenth session): a drift forming on the road 4 m ahead of the UGV
+        // at 1.4 m/s; the re-plans from its stop pose, and from its pose once it stood, began
+        // with Reeds-Shepp turns 0.9-2.2 m forward into it
+        let _serial = tests::one_planner_at_a_time();
+        let (g, d0) = tests::road_map();
+        let (start, goal) = tests::road_ends();
+        let quick = PlannerConfig { planning_time_s: 2.0, replanning_time_s: 2.0, ..Default::default() };
+        let mut p0 = Planner::new(quick.clone());
+        assert!(p0.set_goal(&Costmap { grid: g, data: &d0 }, start, goal).result.unwrap().exact);
+        let old = p0.path.clone();
+        // the UGV a third of the way, the drift (1 m round) 4.5 m further on along the path and
+        // 0.7 m to its left: room to pass it on the right
+        let at = old.len() / 3;
+        let ahead = (at..old.len()).find(|&i| path_length(&old[at..=i]) >= 4.5).unwrap();
+        let (s, c) = old[ahead][2].sin_cos();
+        let centre = [old[ahead][0] - s * 0.7, old[ahead][1] + c * 0.7, 0.0];
+        let mut d = d0.clone();
+        let changed = lethal_disc(&g, &mut d, centre, 1.0);
+        let map = Costmap { grid: g, data: &d };
+        // a planner on the old path with the UGV at `at`, moving at `speed`
+        let planner = |cfg: &PlannerConfig, speed: f64| {
+            let mut p = Planner::new(cfg.clone());
+            p.set_goal(&Costmap { grid: g, data: &d0 }, start, goal);
+            p.path = old.clone();
+            p.note_planned_cost(&Costmap { grid: g, data: &d0 });
+            drive_to(&mut p, &old, at);
+            p.speed = speed;
+            p
+        };
+        // the first move of the new path after the kept lead-in (if any), and the path
+        let first_move = |cfg: &PlannerConfig, speed: f64| {
+            let mut p = planner(cfg, speed);
+            let o = p.on_map_change(&map, &changed, old[at]).expect("blocked: re-plan");
+            assert!(o.result.unwrap().exact);
+            let kept = p.path.iter().zip(&old[at..]).take_while(|(a, b)| a == b).count();
+            let k = kept.saturating_sub(1);
+            (drives_forward(&p.path[k], &p.path[k + 1]), p.path.clone())
+        };
+        for speed in [1.4, 0.0] {
+            let (forward, path) = first_move(&quick, speed);
+            assert!(!forward, "at {speed} m/s: the new path drives on towards the block 4.5 m ahead: {:?}", &path[..6]);
+            // without the rule it passes it on the right
+            let (forward, path) = first_move(&PlannerConfig { retreat_within_m: 0.0, ..quick.clone() }, speed);
+            assert!(forward, "at {speed} m/s, retreat_within_m 0: {:?}", &path[..6]);
+        }
+        // the way ahead closed: beyond the front circle, not under the footprint, not behind
+        let p = planner(&quick, 0.0);
+        let closed = p.closed_ahead(&map, old[at], Trigger::Blocked).expect("2 m ahead: closed");
+        let m = Costmap { grid: g, data: &closed };
+        let (s, c) = old[at][2].sin_cos();
+        let at_along = |x: f64| m.at(old[at][0] + c * x, old[at][1] + s * x).unwrap();
+        assert_eq!((at_along(1.1), at_along(2.0)), (LETHAL, LETHAL));
+        assert!(m.pose_clear(old[at], &quick) && at_along(-1.1) < LETHAL && at_along(-3.0) < LETHAL);
+        // not where the block is farther than retreat_within_m, nor with it 0, nor for a UGV
+        // backing away from it
+        assert!(planner(&PlannerConfig { retreat_within_m: 1.5, ..quick.clone() }, 0.0).closed_ahead(&map, old[at], Trigger::Blocked).is_none());
+        assert!(planner(&PlannerConfig { retreat_within_m: 0.0, ..quick.clone() }, 0.0).closed_ahead(&map, old[at], Trigger::Blocked).is_none());
+        assert!(planner(&quick, -0.5).closed_ahead(&map, old[at], Trigger::Blocked).is_none());
     }
 
     #[test]
