@@ -23,7 +23,8 @@
 #   planner.replan_brake_mps2, replan_latency_s  a re-plan while moving starts where the UGV can
 #                              stop on its path (braking at this after the latency); 0: from its pose
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
-#   planner.at_goal_m            the tracked UGV this close to the goal: nothing re-plans (0: off)
+#   planner.at_goal_m            the tracked UGV this close to the goal: nothing re-plans (mission_node's
+#                              goal_tolerance_m; 0: off)
 #   planner.retreat_within_m     a block (or rise) this close ahead of a re-plan's start, the way the
 #                              UGV goes: the new path may not begin that way (0: off)
 #   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
@@ -59,7 +60,7 @@ planner:
   replan_brake_mps2: 0.8
   replan_latency_s: 0.3
   offpath_replan_m: 2.0
-  at_goal_m: 0.3
+  at_goal_m: 1.0
   retreat_within_m: 4.0
   rising_replan_cost: 25
   rising_horizon_m: 20.0

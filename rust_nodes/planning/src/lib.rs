@@ -78,9 +78,12 @@ pub struct PlannerConfig {
     /// it). 0: off.
     pub offpath_replan_m: f64,
     /// The tracked UGV within this (m) of the goal: neither a map change, nor its place off the
-    /// path, nor a retry re-plans (the path has been driven; pure pursuit's goal_tolerance).
-    /// Re-costed there, a goal 0.17 m away got a 7.9 m manoeuvre, and the UGV drove off it as
-    /// the mission declared it done (mission seed 6, fourteenth session). 0: off.
+    /// path, nor a retry re-plans (the rest of the path is driven as it is; mission_node's
+    /// goal_tolerance_m, within which the mission is done once the UGV stands). Re-costed there,
+    /// a goal 0.17 m away got a 7.9 m manoeuvre, and the UGV drove off it as the mission
+    /// declared it done (mission seed 6, fourteenth session, with 0.3 m, pure pursuit's
+    /// goal_tolerance, here then); a UGV backing up to its goal 0.8 m away got a 6.1 m one, and
+    /// drove 2.7 m off it as the mission ended (seed 7, fifteenth session). 0: off.
     pub at_goal_m: f64,
     /// A block (or snow rising, the re-costing rule) on the path within this (m) ahead of where
     /// the re-plan starts (the stop pose of a moving UGV, or its pose), the way it drives: the
@@ -140,7 +143,7 @@ impl Default for PlannerConfig {
             replan_brake_mps2: 0.8,
             replan_latency_s: 0.3,
             offpath_replan_m: 2.0,
-            at_goal_m: 0.3,
+            at_goal_m: 1.0,
             retreat_within_m: 4.0,
             rising_replan_cost: 25,
             rising_horizon_m: 20.0,
@@ -1371,11 +1374,11 @@ mod planner_tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
-        let run = |cfg: PlannerConfig, d: &mut Vec<i8>| {
+        let run = |cfg: PlannerConfig, d: &mut Vec<i8>, off: f64| {
             let mut p = Planner::new(cfg);
             assert!(p.set_goal(&Costmap { grid: g, data: d }, start, goal).result.unwrap().exact);
             let end = p.path.len() - 1;
-            let at = [goal[0] - 0.17 * goal[2].cos(), goal[1] - 0.17 * goal[2].sin(), goal[2]];
+            let at = [goal[0] - off * goal[2].cos(), goal[1] - off * goal[2].sin(), goal[2]];
             p.track(at);
             p.progress = end;
             // the cells round the goal rise (passable, 1 -> 80)
@@ -1392,9 +1395,11 @@ mod planner_tests {
             (out, retry)
         };
         let cfg = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() };
-        let mut d0 = d.clone();
-        assert_eq!(run(cfg.clone(), &mut d0), (None, false), "0.17 m from the goal: no re-plan, no retry");
-        let off = run(PlannerConfig { at_goal_m: 0.0, ..cfg }, &mut d);
+        for off in [0.17, 0.8] {
+            let mut d0 = d.clone();
+            assert_eq!(run(cfg.clone(), &mut d0, off), (None, false), "{off} m from the goal: no re-plan, no retry");
+        }
+        let off = run(PlannerConfig { at_goal_m: 0.0, ..cfg }, &mut d, 0.17);
         assert_eq!(off.0, Some(Trigger::Rising), "the case is one the rule is needed for");
         assert!(off.1, "and without it a retry plans");
     }
