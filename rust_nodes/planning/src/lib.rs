@@ -260,25 +260,24 @@ pub const START_CLEARANCE_M: f64 = 0.6;
 
 pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_m: &[f64], max_cost: i8) -> bool {
     let r = START_CLEARANCE_M + grid.resolution;
-    let n = (r / grid.resolution).ceil() as i64;
     let mut changed = false;
     for (cx, cy) in footprint_centres(pose, circles_x_m) {
-        for iy in -n..=n {
-            for ix in -n..=n {
-                let (x, y) = (cx + ix as f64 * grid.resolution, cy + iy as f64 * grid.resolution);
-                if (x - cx).hypot(y - cy) <= r {
-                    if let Some(k) = grid.index(x, y) {
-                        // lethal, inscribed, or unknown (the mapper leaves out the tracked UGV)
-                        if data[k] >= max_cost || data[k] < 0 {
-                            data[k] = max_cost - 1;
-                            changed = true;
-                        }
-                    }
-                }
+        for (k, _, _) in disc_cells(grid, cx, cy, r) {
+            // lethal, inscribed, or unknown (the mapper leaves out the tracked UGV)
+            if data[k] >= max_cost || data[k] < 0 {
+                data[k] = max_cost - 1;
+                changed = true;
             }
         }
     }
     changed
+}
+
+/// The cells (index, and the point at the grid's step from the centre that falls in it) within
+/// `r` (m) of (cx, cy), stepping from the centre at the grid's resolution.
+fn disc_cells(grid: &GridSpec, cx: f64, cy: f64, r: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
+    let n = (r / grid.resolution).ceil() as i64;
+    (-n..=n).flat_map(move |iy| (-n..=n).map(move |ix| (cx + ix as f64 * grid.resolution, cy + iy as f64 * grid.resolution))).filter(move |&(x, y)| (x - cx).hypot(y - cy) <= r).filter_map(move |(x, y)| grid.index(x, y).map(|k| (k, x, y)))
 }
 
 /// Plan on a costmap with the config's planner (the start's footprint cleared first).
@@ -697,16 +696,9 @@ impl Planner {
         let mut data = map.data.to_vec();
         clear_footprint(&mut data, &g, start, &c.circles_x_m, c.max_cost);
         let front = c.circles_x_m.iter().map(|&x| way * x).fold(0.0, f64::max) + g.resolution;
-        let r = c.retreat_within_m + 2.0;
-        let n = (r / g.resolution).ceil() as i64;
-        for iy in -n..=n {
-            for ix in -n..=n {
-                let (x, y) = (start[0] + ix as f64 * g.resolution, start[1] + iy as f64 * g.resolution);
-                if (x - start[0]).hypot(y - start[1]) <= r && along(x, y) > front {
-                    if let Some(k) = g.index(x, y) {
-                        data[k] = LETHAL;
-                    }
-                }
+        for (k, x, y) in disc_cells(&g, start[0], start[1], c.retreat_within_m + 2.0) {
+            if along(x, y) > front {
+                data[k] = LETHAL;
             }
         }
         Some(data)
