@@ -206,6 +206,57 @@ class CostmapObjective : public ob::StateCostIntegralObjective {
   const ob::ReedsSheppStateSpace* rs_;
 };
 
+// Motions checked along the Reeds-Shepp curve at the states the path's poses will be: a motion of
+// length d is checked at k * sub evenly spaced states, k = ceil(d / step) the poses it gives the
+// path (every `step`), sub of them per pose spacing so that checks are half a cell apart or
+// closer. (j sub) / (k sub) is j / k exactly in floating point, so each pose of the path is a
+// state checked here. OMPL's ReedsSheppMotionValidator checked every half cell, the path's poses
+// lay between those checks, and now and then a circle's centre of one was on a lethal cell's
+// corner: a path blocked by the planner's own rule as it came out.
+class StepMotionValidator : public ob::MotionValidator {
+ public:
+  StepMotionValidator(ob::SpaceInformation* si, double step, int sub)
+      : ob::MotionValidator(si), rs_(si->getStateSpace()->as<ob::ReedsSheppStateSpace>()), step_(step), sub_(sub) {}
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    return check(s1, s2, nullptr);
+  }
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+    return check(s1, s2, &last_valid);
+  }
+
+ private:
+  bool check(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>* last_valid) const {
+    int k = std::max(1, (int)std::ceil(rs_->distance(s1, s2) / step_));
+    int n = k * sub_;
+    ob::ReedsSheppStateSpace::ReedsSheppPath path;
+    bool first = true;
+    ob::State* c = si_->allocState();
+    bool ok = true;
+    int j = 1;
+    for (; j < n; ++j) {
+      rs_->interpolate(s1, s2, (double)j / n, first, path, c);
+      if (!si_->isValid(c)) {
+        ok = false;
+        break;
+      }
+    }
+    if (ok && !si_->isValid(s2)) ok = false;
+    if (!ok && last_valid) {
+      if (last_valid->first) rs_->interpolate(s1, s2, (double)(j - 1) / n, first, path, last_valid->first);
+      last_valid->second = (double)(j - 1) / n;
+    }
+    si_->freeState(c);
+    if (ok)
+      ++valid_;
+    else
+      ++invalid_;
+    return ok;
+  }
+  const ob::ReedsSheppStateSpace* rs_;
+  double step_;
+  int sub_;
+};
+
 // Plan from start to goal (x, y, yaw) on the costmap; `out` receives up to cap poses
 // (x, y, yaw) every `step` metres along the solution (Reeds-Shepp interpolation). Returns the
 // number of poses (0: no exact solution). stats: [solve ms, path length m, path cost, exact (1/0),
@@ -245,10 +296,9 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
     const auto* se = s->as<ob::SE2StateSpace::StateType>();
     return si->satisfiesBounds(s) && m.valid(se->getX(), se->getY(), se->getYaw());
   });
-  // check motions every half cell
+  // motions checked at the path's poses and between them, half a cell apart or closer
   si->setStateValidityCheckingResolution(0.5 * res / space->getMaximumExtent());
-  // motions checked along the Reeds-Shepp curve computed once (OMPL's validator for this space)
-  si->setMotionValidator(std::make_shared<ob::ReedsSheppMotionValidator>(si.get()));
+  si->setMotionValidator(std::make_shared<StepMotionValidator>(si.get(), step, std::max(1, (int)std::ceil(step / (0.5 * res)))));
   ob::ScopedState<ob::SE2StateSpace> s0(space), s1(space);
   s0->setXY(start[0], start[1]);
   s0->setYaw(start[2]);
@@ -275,9 +325,20 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
       // cost-aware shortcuts only (SimpleSetup's simplifySolution also removes vertices by
       // validity alone, which cuts across costly off-road)
       og::PathSimplifier ps(si, ss.getProblemDefinition()->getGoal(), obj);
+      // a shortcut joins two states on the path, mid-motion ones too, with a checked motion;
+      // the rest of a motion cut there is not checked again, and its poses (every `step` from
+      // the new state) are not the states checked before: the whole path is checked again after
+      // each round of shortcuts, and one that does not pass is undone
+      auto motions_valid = [&si](const og::PathGeometric& q) {
+        for (size_t i = 0; i + 1 < q.getStateCount(); ++i)
+          if (!si->checkMotion(q.getState(i), q.getState(i + 1))) return false;
+        return true;
+      };
       auto ts = std::chrono::steady_clock::now();
       while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
+        og::PathGeometric before(p);
         if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
+        if (!motions_valid(p)) p = before;
       }
     }
     len = p.length();

@@ -437,6 +437,49 @@ pub(crate) mod tests {
         assert!(on_road > 0.9, "only {:.0} % of the path on the road", on_road * 100.0);
     }
 
+    /// The path's poses are the poses OMPL checked: none of them is blocked by the planner's own
+    /// rule (`first_blocked`), also where short plans hug a lethal disc with no inflation round
+    /// it (OMPL checked motions every half cell, the path's poses lay every `step_m` between
+    /// those checks, and one in some dozens of such paths had a circle's centre on the corner
+    /// of a lethal cell: a re-plan's new path was blocked at once in CI).
+    #[test]
+    fn every_pose_of_a_plan_is_clear_by_the_planners_rule() {
+        let _serial = tests::one_planner_at_a_time();
+        let (g, mut d) = road_map();
+        let on_road = |x: f64| {
+            let w = std::f64::consts::PI * 2.0 / 60.0;
+            [x, 20.0 + 8.0 * (x * w).sin(), (8.0 * w * (x * w).cos()).atan()]
+        };
+        // a lethal disc in the middle of the road at x = 20 and at x = 38, 0.9 m of road each side
+        for x in [20.0, 38.0] {
+            let c = on_road(x);
+            for k in 0..g.len() {
+                let (px, py) = g.center_of(k);
+                if (px - c[0]).hypot(py - c[1]) < 1.6 {
+                    d[k] = LETHAL;
+                }
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        let cfg = PlannerConfig::default();
+        let mut planned = 0;
+        for i in 0..120 {
+            let x = if i % 2 == 0 { 20.0 } else { 38.0 };
+            let (start, goal) = (on_road(x - 6.0), on_road(x + 6.0));
+            let r = plan(&map, start, goal, 0.03 + 0.01 * (i % 5) as f64, &cfg).unwrap();
+            if !r.exact {
+                continue;
+            }
+            planned += 1;
+            if let Some(k) = first_blocked(&r.poses, 0, &map, &cfg) {
+                let bad: Vec<_> = footprint_centres(r.poses[k], &cfg.circles_x_m).filter(|&(x, y)| !map.at(x, y).is_some_and(|v| cell_clear(v, &cfg))).collect();
+                panic!("plan {i}: pose {k} of {} {:?} blocked at {bad:?}", r.poses.len(), r.poses[k]);
+            }
+        }
+        assert!(planned >= 100, "only {planned} of 120 short plans found a path");
+    }
+
+
     #[test]
     fn a_drift_on_the_path_forces_a_path_around_it() {
         let _serial = tests::one_planner_at_a_time();
