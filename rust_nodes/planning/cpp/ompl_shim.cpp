@@ -215,8 +215,8 @@ class CostmapObjective : public ob::StateCostIntegralObjective {
 // corner: a path blocked by the planner's own rule as it came out.
 class StepMotionValidator : public ob::MotionValidator {
  public:
-  StepMotionValidator(ob::SpaceInformation* si, double step, int sub)
-      : ob::MotionValidator(si), rs_(si->getStateSpace()->as<ob::ReedsSheppStateSpace>()), step_(step), sub_(sub) {}
+  StepMotionValidator(ob::SpaceInformation* si, double radius, double step, int sub)
+      : ob::MotionValidator(si), rs_(si->getStateSpace()->as<ob::ReedsSheppStateSpace>()), radius_(radius), step_(step), sub_(sub) {}
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
     return check(s1, s2, nullptr);
   }
@@ -226,24 +226,44 @@ class StepMotionValidator : public ob::MotionValidator {
 
  private:
   bool check(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>* last_valid) const {
-    int k = std::max(1, (int)std::ceil(rs_->distance(s1, s2) / step_));
+    // the curve solved once: its length as the space's distance (rho * length) gives the
+    // path's pose count exactly
+    ob::ReedsSheppStateSpace::ReedsSheppPath path = rs_->reedsShepp(s1, s2);
+    int k = std::max(1, (int)std::ceil(radius_ * path.length() / step_));
     int n = k * sub_;
-    ob::ReedsSheppStateSpace::ReedsSheppPath path;
-    bool first = true;
+    bool first = false;
     ob::State* c = si_->allocState();
     bool ok = true;
-    int j = 1;
-    for (; j < n; ++j) {
-      rs_->interpolate(s1, s2, (double)j / n, first, path, c);
-      if (!si_->isValid(c)) {
-        ok = false;
-        break;
+    if (!last_valid) {
+      // the end, the middle, then the quarters, ... (as OMPL's validators: a blocked motion is
+      // found in a few checks)
+      ok = si_->isValid(s2);
+      int stride = 1;
+      while (stride * 2 < n) stride *= 2;
+      for (; ok && stride >= 1; stride /= 2) {
+        for (int i = stride; i < n; i += 2 * stride) {
+          rs_->interpolate(s1, s2, (double)i / n, first, path, c);
+          if (!si_->isValid(c)) {
+            ok = false;
+            break;
+          }
+        }
       }
-    }
-    if (ok && !si_->isValid(s2)) ok = false;
-    if (!ok && last_valid) {
-      if (last_valid->first) rs_->interpolate(s1, s2, (double)(j - 1) / n, first, path, last_valid->first);
-      last_valid->second = (double)(j - 1) / n;
+    } else {
+      // in order from s1: the last valid state before the first that is not
+      int bad = n;
+      for (int i = 1; i < n; ++i) {
+        rs_->interpolate(s1, s2, (double)i / n, first, path, c);
+        if (!si_->isValid(c)) {
+          bad = i;
+          break;
+        }
+      }
+      ok = bad == n && si_->isValid(s2);
+      if (!ok) {
+        if (last_valid->first) rs_->interpolate(s1, s2, (double)(bad - 1) / n, first, path, last_valid->first);
+        last_valid->second = (double)(bad - 1) / n;
+      }
     }
     si_->freeState(c);
     if (ok)
@@ -253,7 +273,7 @@ class StepMotionValidator : public ob::MotionValidator {
     return ok;
   }
   const ob::ReedsSheppStateSpace* rs_;
-  double step_;
+  double radius_, step_;
   int sub_;
 };
 
@@ -298,7 +318,7 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
   });
   // motions checked at the path's poses and between them, half a cell apart or closer
   si->setStateValidityCheckingResolution(0.5 * res / space->getMaximumExtent());
-  si->setMotionValidator(std::make_shared<StepMotionValidator>(si.get(), step, std::max(1, (int)std::ceil(step / (0.5 * res)))));
+  si->setMotionValidator(std::make_shared<StepMotionValidator>(si.get(), radius, step, std::max(1, (int)std::ceil(step / (0.5 * res)))));
   ob::ScopedState<ob::SE2StateSpace> s0(space), s1(space);
   s0->setXY(start[0], start[1]);
   s0->setYaw(start[2]);

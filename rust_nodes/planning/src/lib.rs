@@ -442,7 +442,7 @@ pub(crate) mod tests {
         let end = r.poses.last().unwrap();
         assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) < 0.3);
         let on_road = r.poses.iter().filter(|p| map.at(p[0], p[1]) == Some(1)).count() as f64 / r.poses.len() as f64;
-        eprintln!("path {:.1} m, {} poses, {:.0} % on the road, {:.0} ms", r.length_m, r.poses.len(), on_road * 100.0, r.solve_ms);
+        eprintln!("path {:.1} m, {} poses, {:.0} % on the road, {:.0} ms, {} validity checks", r.length_m, r.poses.len(), on_road * 100.0, r.solve_ms, r.validity_checks);
         assert!(on_road > 0.9, "only {:.0} % of the path on the road", on_road * 100.0);
     }
 
