@@ -18,7 +18,7 @@ fn mission(name: &str, extra: &[&str]) -> (Value, PathBuf) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let out = std::env::temp_dir().join(format!("snow_nav_test_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut args: Vec<String> = ["mission", "--seed", "3", "--duration", "240", "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
+    let mut args: Vec<String> = ["mission", "--seed", "3", "--duration", "250", "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
     args.push("--out".into());
     args.push(out.display().to_string());
     args.extend(extra.iter().map(|s| s.to_string()));
@@ -45,12 +45,18 @@ fn num(r: &Value, k: &str) -> f64 {
 fn a_short_mission_runs_end_to_end_on_the_road() {
     let cfg = root().join("config/sim_short_mission.yaml");
     let (r, out) = mission("short", &["--arg", &format!("sim_config:={}", cfg.display())]);
-    // Reaching the goal is reported, not asserted: 17 of 20 seeded worlds succeeded on this
-    // course (docs/mission.md, thirteenth session; the UGV gets stuck in a drift forming a few
-    // metres in front of it, or its tracked heading turns round), and a run at real time on
-    // 2 cores is not repeatable to the message, so success varies between runs of one seed. What is asserted holds in every
-    // measured run: the phases, the UGV driving, the estimators' bounds, the link's saving.
+    // Success (at the goal within 1 m, no collision, not stuck) is asserted: seed 3 reached the
+    // goal in each of its 7 batch runs since 46dd1f2 (46dd1f2, b0a8e69, 4937506, 14c5f80,
+    // 3b517a1, 10a7238 twice; docs/runs/), on 2 cores at real time as CI runs it, with
+    // --duration 250 as here. A run is not repeatable to the message, so this is a measured
+    // rate, not a certainty: a failure here is a run to look at (the report's path is printed),
+    // not noise to re-run.
     eprintln!("success {}, final distance {} m, cross-track {} / {} m ({})", r["success"], r["final_distance_m"], r["cross_track_rms_m"], r["cross_track_max_m"], out.display());
+    assert_eq!(r["success"], true, "the UGV did not reach the goal: final distance {} m, stuck {}, collided {} ({})", r["final_distance_m"], r["stuck_at_end"], r["collided"], out.display());
+    // on the road: seed 3's batch runs 0.51 m RMS / 1.61 m max at most, 0.25 / 2.12 m in the
+    // run that checked this test (the 36 runs at 10a7238: 0.69 / 2.69 at most)
+    assert!(num(&r, "cross_track_rms_m") < 0.8, "cross-track RMS {}", r["cross_track_rms_m"]);
+    assert!(num(&r, "cross_track_max_m") < 3.5, "cross-track max {}", r["cross_track_max_m"]);
     let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
     assert_eq!(phases[..3], ["explore", "return", "escort"], "the UAV explored, came back and escorted");
     assert!(num(&r, "path_length_m") > 5.0, "the UGV drove off towards the goal");
@@ -79,8 +85,8 @@ fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     if let Some(v) = r["speed_while_untracked_max"].as_f64() {
         assert!(v < 0.15, "the UGV stopped while it was not tracked: {v} m/s");
     }
-    // and the mission went on after the faults (reaching the goal is reported, not asserted:
-    // see the first test)
+    // and the mission went on after the faults (reaching the goal after them is reported, not
+    // asserted: those runs are not measured in batches)
     eprintln!("success {}, final distance {} m ({})", r["success"], r["final_distance_m"], out.display());
     assert!(num(&r, "path_length_m") > 5.0, "the UGV drove");
     assert_eq!(r["collided"], false);
