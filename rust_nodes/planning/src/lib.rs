@@ -422,6 +422,19 @@ pub(crate) mod tests {
         (g, d)
     }
 
+    /// Cells within `r` of `at` made lethal; their indices.
+    pub(crate) fn lethal_disc(g: &GridSpec, d: &mut [i8], at: Pose2, r: f64) -> Vec<u32> {
+        let mut changed = Vec::new();
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            if (x - at[0]).hypot(y - at[1]) < r {
+                d[k] = LETHAL;
+                changed.push(k as u32);
+            }
+        }
+        changed
+    }
+
     /// Start and goal on `road_map`'s road, near its two ends, heading along it.
     pub fn road_ends() -> (Pose2, Pose2) {
         let on_road = |x: f64| [x, 20.0 + 8.0 * (x / 60.0 * 6.283).sin(), 0.9];
@@ -485,13 +498,7 @@ pub(crate) mod tests {
         };
         // a lethal disc in the middle of the road at x = 20 and at x = 38, 0.9 m of road each side
         for x in [20.0, 38.0] {
-            let c = on_road(x);
-            for k in 0..g.len() {
-                let (px, py) = g.center_of(k);
-                if (px - c[0]).hypot(py - c[1]) < 1.6 {
-                    d[k] = LETHAL;
-                }
-            }
+            lethal_disc(&g, &mut d, on_road(x), 1.6);
         }
         let map = Costmap { grid: g, data: &d };
         let cfg = PlannerConfig::default();
@@ -1118,7 +1125,7 @@ mod planner_tests {
         p.track(mid);
         assert!(p.progress > 0);
         // a drift onto the path ahead: re-planned from the UGV's pose, around it
-        let changed = lethal_disc(&g, &mut d, p.path[p.path.len() * 2 / 3], 1.5);
+        let changed = tests::lethal_disc(&g, &mut d, p.path[p.path.len() * 2 / 3], 1.5);
         let map = Costmap { grid: g, data: &d };
         let o = p.on_map_change(&map, &changed, mid).expect("the path is blocked: re-plan");
         assert_eq!(o.trigger, Trigger::Blocked);
@@ -1203,7 +1210,7 @@ mod planner_tests {
         let near = (at..old.len()).find(|&i| path_length(&old[at..=i]) >= to_block - 5.0).unwrap();
         drive_to(&mut p, &old, near);
         assert_eq!(p.progress, near);
-        let more = lethal_disc(&g, &mut d, old[near + 7], 0.3);
+        let more = tests::lethal_disc(&g, &mut d, old[near + 7], 0.3);
         let map = Costmap { grid: g, data: &d };
         p.on_map_change(&map, &more, old[near]).expect("blocked again");
         assert!(p.path.is_empty() && !p.partial && p.needs_path());
@@ -1253,24 +1260,13 @@ mod planner_tests {
         assert_eq!(p.replans, 0);
         // snow on the path beyond the UGV's footprint still blocks it
         let mid = p.path[p.path.len() / 2];
-        let changed = lethal_disc(&g, &mut d, mid, 1.0);
+        let changed = tests::lethal_disc(&g, &mut d, mid, 1.0);
         let map = Costmap { grid: g, data: &d };
         assert!(p.first_blocked_ahead(&map).is_some());
         assert_eq!(p.on_map_change(&map, &changed, ugv).map(|o| o.trigger), Some(Trigger::Blocked));
     }
 
     /// A lethal disc (a drift) of radius r round `at`: the cells changed.
-    fn lethal_disc(g: &GridSpec, d: &mut [i8], at: Pose2, r: f64) -> Vec<u32> {
-        let mut changed = Vec::new();
-        for k in 0..g.len() {
-            let (x, y) = g.center_of(k);
-            if (x - at[0]).hypot(y - at[1]) < r {
-                d[k] = LETHAL;
-                changed.push(k as u32);
-            }
-        }
-        changed
-    }
 
     #[test]
     fn a_block_forming_close_ahead_is_backed_away_from_not_driven_at() {
@@ -1291,7 +1287,7 @@ mod planner_tests {
         let (s, c) = old[ahead][2].sin_cos();
         let centre = [old[ahead][0] - s * 0.7, old[ahead][1] + c * 0.7, 0.0];
         let mut d = d0.clone();
-        let changed = lethal_disc(&g, &mut d, centre, 1.0);
+        let changed = tests::lethal_disc(&g, &mut d, centre, 1.0);
         let map = Costmap { grid: g, data: &d };
         // a planner on the old path with the UGV at `at`, moving at `speed`
         let planner = |cfg: &PlannerConfig, speed: f64| {
@@ -1346,7 +1342,7 @@ mod planner_tests {
         drive_to(&mut p, &old, old.len() / 3);
         let at = p.progress;
         assert!(at > 0);
-        let changed = lethal_disc(&g, &mut d, old[old.len() * 2 / 3], 1.5);
+        let changed = tests::lethal_disc(&g, &mut d, old[old.len() * 2 / 3], 1.5);
         let map = Costmap { grid: g, data: &d };
         p.speed = 1.5;
         let o = p.on_map_change(&map, &changed, old[at]).expect("blocked: re-plan");
