@@ -10,7 +10,7 @@ use snow_msgs::grid::{yaw_of, GridMirror};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
-use snow_plan::{plan, Costmap, PlannerConfig, Pose2};
+use snow_plan::{cusps, plan, reverse_length, Costmap, PlannerConfig, Pose2};
 use std::path::Path;
 
 pub struct PlanAtOpts<'a> {
@@ -56,11 +56,11 @@ pub fn run(o: &PlanAtOpts) -> Result<Value> {
     for i in 0..o.tries {
         let r = plan(&costmap, from, goal, o.time_s, &o.cfg);
         let v = match r {
-            Ok(r) if r.exact => json!({"found": true, "length_m": r.length_m, "cost": r.cost, "solve_ms": r.solve_ms}),
+            Ok(r) if r.exact => json!({"found": true, "length_m": r.length_m, "reverse_m": reverse_length(&r.poses), "cusps": cusps(&r.poses).len(), "cost": r.cost, "solve_ms": r.solve_ms}),
             Ok(r) => json!({"found": false, "solve_ms": r.solve_ms}),
             Err(e) => json!({"found": false, "error": e}),
         };
-        eprintln!("[plan-at] {}/{}: {}", i + 1, o.tries, if v["found"] == true { format!("{:.1} m, cost {:.1}", v["length_m"].as_f64().unwrap_or(0.0), v["cost"].as_f64().unwrap_or(0.0)) } else { "no way".into() });
+        eprintln!("[plan-at] {}/{}: {}", i + 1, o.tries, if v["found"] == true { format!("{:.1} m ({:.1} m backing up, {} cusps), cost {:.1}", v["length_m"].as_f64().unwrap_or(0.0), v["reverse_m"].as_f64().unwrap_or(0.0), v["cusps"], v["cost"].as_f64().unwrap_or(0.0)) } else { "no way".into() });
         runs.push(v);
     }
     let found: Vec<&Value> = runs.iter().filter(|r| r["found"] == true).collect();
@@ -72,7 +72,7 @@ pub fn run(o: &PlanAtOpts) -> Result<Value> {
     Ok(json!({
         "bag": o.bag.display().to_string(), "at_s": o.at, "from": from, "goal": goal,
         "time_s": o.time_s, "sample_margin_m": o.cfg.sample_margin_m, "tries": o.tries,
-        "found": found.len(), "length_m_median": median("length_m"), "cost_median": median("cost"),
+        "found": found.len(), "length_m_median": median("length_m"), "reverse_m_median": median("reverse_m"), "cost_median": median("cost"),
         "runs": runs,
     }))
 }

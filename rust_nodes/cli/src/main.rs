@@ -813,7 +813,7 @@ fn main() -> Result<()> {
                 println!("{}", serde_json::to_string_pretty(&r)?);
             } else {
                 let f = |k: &str| r[k].as_f64().map_or("-".into(), |v| format!("{v:.1}"));
-                println!("found a way {} of {} times in {} s (margin {} m); median length {} m, cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("cost_median"));
+                println!("found a way {} of {} times in {} s (margin {} m); median length {} m ({} m backing up), cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("reverse_m_median"), f("cost_median"));
             }
         }
         Cmd::Eval(EvalCmd::Heading { bag, from, to, step, replay, tracker_config, json }) => {

@@ -15,7 +15,9 @@
 #include <ompl/util/RandomNumbers.h>
 
 #include <chrono>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -277,6 +279,96 @@ class StepMotionValidator : public ob::MotionValidator {
   int sub_;
 };
 
+// The gear (+1 forwards, -1 backwards, 0 none) of a Reeds-Shepp curve's first or last piece.
+static int rs_gear(const ob::ReedsSheppStateSpace::ReedsSheppPath& path, bool last) {
+  for (int j = 0; j < 5; ++j) {
+    int i = last ? 4 - j : j;
+    if (std::fabs(path.length_[i]) > 1e-9) return path.length_[i] > 0 ? 1 : -1;
+  }
+  return 0;
+}
+
+// Which way each state of a path faces. RRT* samples headings at random, so on a long way it may
+// string together states that face back along it: the UGV turns round and backs up for tens of
+// metres (the reversing cost puts up with what the samples allow). Shortcuts keep each state's
+// heading. Here each state but the start and the goal may be turned round (yaw + pi: the
+// footprint's circles lie along the body, so a curve between two turned states is the same
+// curve driven in the other gear); the choice of the least cost over the whole path (the
+// objective's motion costs, and cusp_penalty for each change of gear at a state, which the
+// motions' costs leave out) is exact by dynamic programming along the path, every new motion
+// checked. Returns whether any state was turned round.
+static bool orient_states(og::PathGeometric& p, const ob::SpaceInformationPtr& si, const ob::OptimizationObjective& obj,
+                          const ob::ReedsSheppStateSpace* rs, double cusp_penalty) {
+  const size_t n = p.getStateCount();
+  if (n < 3) return false;
+  // the states both ways round
+  std::vector<std::array<ob::State*, 2>> st(n);
+  for (size_t i = 0; i < n; ++i) {
+    st[i][0] = p.getState(i);
+    st[i][1] = si->cloneState(p.getState(i));
+    auto* se = st[i][1]->as<ob::SE2StateSpace::StateType>();
+    se->setYaw(se->getYaw() + M_PI);
+    rs->enforceBounds(st[i][1]);
+  }
+  const double inf = std::numeric_limits<double>::infinity();
+  // best[i][f][g]: least cost to state i turned (f) arriving in gear g (0 backwards, 1 forwards,
+  // 2 none yet); from[i][f][g]: the (f, g) at i - 1 it came from
+  std::vector<std::array<std::array<double, 3>, 2>> best(n);
+  std::vector<std::array<std::array<int, 3>, 2>> from(n);
+  for (auto& b : best)
+    for (auto& r : b) r.fill(inf);
+  best[0][0][2] = 0;
+  for (size_t i = 0; i + 1 < n; ++i) {
+    for (int fb = 0; fb < 2; ++fb) {
+      if (fb == 1 && i + 1 == n - 1) continue;  // the goal as it is
+      for (int fa = 0; fa < 2; ++fa) {
+        bool reached = false;
+        for (int g = 0; g < 3; ++g) reached |= best[i][fa][g] < inf;
+        if (!reached) continue;
+        const ob::State* a = st[i][fa];
+        const ob::State* b = st[i + 1][fb];
+        // the path's own motions passed already
+        if (!(fa == 0 && fb == 0) && !si->checkMotion(a, b)) continue;
+        ob::ReedsSheppStateSpace::ReedsSheppPath curve = rs->reedsShepp(a, b);
+        int g0 = rs_gear(curve, false), g1 = rs_gear(curve, true);
+        double c = obj.motionCost(a, b).value();
+        for (int g = 0; g < 3; ++g) {
+          if (!(best[i][fa][g] < inf)) continue;
+          int gi = g0 == 0 ? -1 : (g0 > 0 ? 1 : 0);
+          double cusp = (g < 2 && gi >= 0 && gi != g) ? cusp_penalty : 0.0;
+          int ng = g1 == 0 ? g : (g1 > 0 ? 1 : 0);
+          double v = best[i][fa][g] + c + cusp;
+          if (v < best[i + 1][fb][ng]) {
+            best[i + 1][fb][ng] = v;
+            from[i + 1][fb][ng] = fa * 3 + g;
+          }
+        }
+      }
+    }
+  }
+  int g = 0;
+  for (int k = 1; k < 3; ++k)
+    if (best[n - 1][0][k] < best[n - 1][0][g]) g = k;
+  bool turned = false;
+  if (best[n - 1][0][g] < inf) {
+    std::vector<int> flip(n, 0);
+    int f = 0;
+    for (size_t i = n - 1; i > 0; --i) {
+      flip[i] = f;
+      int prev = from[i][f][g];
+      f = prev / 3;
+      g = prev % 3;
+    }
+    for (size_t i = 1; i + 1 < n; ++i)
+      if (flip[i]) {
+        si->copyState(p.getState(i), st[i][1]);
+        turned = true;
+      }
+  }
+  for (auto& s : st) si->freeState(s[1]);
+  return turned;
+}
+
 // Plan from start to goal (x, y, yaw) on the costmap; `out` receives up to cap poses
 // (x, y, yaw) every `step` metres along the solution (Reeds-Shepp interpolation). Returns the
 // number of poses (0: no exact solution). stats: [solve ms, path length m, path cost, exact (1/0),
@@ -354,12 +446,17 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
           if (!si->checkMotion(q.getState(i), q.getState(i + 1))) return false;
         return true;
       };
-      auto ts = std::chrono::steady_clock::now();
-      while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
-        og::PathGeometric before(p);
-        if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
-        if (!motions_valid(p)) p = before;
-      }
+      auto shortcuts = [&] {
+        auto ts = std::chrono::steady_clock::now();
+        while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
+          og::PathGeometric before(p);
+          if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
+          if (!motions_valid(p)) p = before;
+        }
+      };
+      shortcuts();
+      // states turned to face the way the path goes open new shortcuts
+      if (orient_states(p, si, *obj, space.get(), cusp_penalty)) shortcuts();
     }
     len = p.length();
     cost = p.cost(obj).value();

@@ -223,6 +223,11 @@ pub fn path_length(path: &[Pose2]) -> f64 {
     path.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
 }
 
+/// Length of a polyline of poses driven backing up (m).
+pub fn reverse_length(path: &[Pose2]) -> f64 {
+    path.windows(2).filter(|w| !drives_forward(&w[0], &w[1])).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).fold(0.0, |a, b| a + b)
+}
+
 /// Largest curvature along a dense path (|d yaw| / ds between consecutive poses, 1/m); cusps
 /// (reversals, ds ~ 0 with no turn) do not count.
 pub fn max_curvature(path: &[Pose2]) -> f64 {
@@ -521,6 +526,37 @@ pub(crate) mod tests {
         assert!(planned >= 40, "only {planned} of 120 short plans found a path");
     }
 
+
+    /// A long way is driven forwards. RRT* samples headings at random, and on 150 m of road in
+    /// a short time it strung together states facing back along the road: a path that turned
+    /// round at the start and backed up for 90 m (the full course's first plan, seed 1).
+    /// Each state of a path is now faced the way that costs least (`orient_states` in the shim).
+    #[test]
+    fn a_long_road_is_driven_forwards_not_backing_up() {
+        let _serial = tests::one_planner_at_a_time();
+        // 160 x 30 m at 0.1 m (as the mapper's): a gently curving road (cost 1, 5 m wide) through powder (40)
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.1, width: 1600, height: 300 };
+        let yc = |x: f64| 15.0 + 6.0 * (x / 160.0 * std::f64::consts::PI * 2.0).sin();
+        let d: Vec<i8> = (0..g.len()).map(|k| { let (x, y) = g.center_of(k); if (y - yc(x)).abs() < 2.5 { 1 } else { 40 } }).collect();
+        let map = Costmap { grid: g, data: &d };
+        let cfg = PlannerConfig::default();
+        let along = |x: f64| [x, yc(x), (yc(x + 0.01) - yc(x)).atan2(0.01)];
+        let (mut total, mut back, mut found) = (0.0, 0.0, 0);
+        for _ in 0..10 {
+            let r = plan(&map, along(4.0), along(156.0), 0.5, &cfg).unwrap();
+            if !r.exact {
+                continue;
+            }
+            found += 1;
+            total += path_length(&r.poses);
+            back += reverse_length(&r.poses);
+            assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none());
+        }
+        // (without the change: 47 m of 1231 m in 8 plans, 199 m of 3077 m in 24)
+        eprintln!("{found} of 10 plans: {total:.1} m, {back:.1} m of it backing up");
+        assert!(found >= 4, "only {found} of 10 plans of the long road found a way in 0.5 s");
+        assert!(back < 0.01 * total, "{back:.1} m of {total:.1} m backing up");
+    }
 
     #[test]
     fn a_drift_on_the_path_forces_a_path_around_it() {
