@@ -66,6 +66,10 @@ enum Cmd {
         m: MissionArgs,
         #[arg(long, default_value = "out/batch")]
         out: PathBuf,
+        /// Keep the bag of a successful run too when its tracked UGV heading was off by more
+        /// than this (deg, at its worst): to look into with `snow_nav eval heading`.
+        #[arg(long)]
+        keep_bag_heading_over: Option<f64>,
         #[arg(long)]
         json: bool,
     },
@@ -925,9 +929,9 @@ fn main() -> Result<()> {
                 eprintln!("[mission] {}: report in {}/report.md", if r["success"].as_bool() == Some(true) { "success" } else { "FAILED" }, out.display());
             }
         }
-        Cmd::Batch { seeds: s, m, out, json } => {
+        Cmd::Batch { seeds: s, m, out, keep_bag_heading_over, json } => {
             let seeds = seeds(&s)?;
-            let r = mission::batch(&seeds, &m.opts(0, &out, json, true)?, json)?;
+            let r = mission::batch(&seeds, &m.opts(0, &out, json, true)?, keep_bag_heading_over, json)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {

@@ -742,8 +742,15 @@ fn plots(msgs: &[BagMessage], r: &Value, truth: &[(f64, [f64; 3])], plans: &[&(f
     Ok(())
 }
 
-/// Many missions: one report each under out/seed_N, and the aggregate.
-pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
+/// Whether a batch keeps a run's bag: a failed run's always, a successful run's when its tracked
+/// heading was off by more than `heading_over_deg` at its worst.
+fn keeps_bag(r: &Value, heading_over_deg: Option<f64>) -> bool {
+    r["success"].as_bool() != Some(true) || heading_over_deg.is_some_and(|d| r["track_yaw_max_deg"].as_f64().is_some_and(|m| m > d))
+}
+
+/// Many missions: one report each under out/seed_N, and the aggregate. A successful run's bag
+/// is deleted unless its tracked heading was off by more than `keep_heading_over_deg` at worst.
+pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f64>, quiet: bool) -> Result<Value> {
     let mut runs = Vec::new();
     for (i, &s) in seeds.iter().enumerate() {
         // base.keep_bag: the bags of failed runs are kept to look into (a run's reasons are in
@@ -756,7 +763,7 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
             Ok(r) => r,
             Err(e) => json!({"seed": s, "success": false, "error": format!("{e:#}")}),
         };
-        if r["success"].as_bool() == Some(true) {
+        if !keeps_bag(&r, keep_heading_over_deg) {
             if let Some(b) = r["bag"].as_str() {
                 let _ = std::fs::remove_file(b);
                 r["bag"] = Value::Null;
@@ -827,6 +834,16 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, quiet: bool) -> Result<Value> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_batch_keeps_failed_runs_bags_and_those_whose_heading_turned() {
+        let run = |ok: bool, yaw: f64| serde_json::json!({"success": ok, "track_yaw_max_deg": yaw});
+        assert!(super::keeps_bag(&run(false, 5.0), None));
+        assert!(!super::keeps_bag(&run(true, 179.0), None), "no threshold: successful runs' bags go");
+        assert!(super::keeps_bag(&run(true, 179.0), Some(90.0)));
+        assert!(!super::keeps_bag(&run(true, 40.0), Some(90.0)));
+        assert!(!super::keeps_bag(&serde_json::json!({"success": true}), Some(90.0)), "no heading measured");
+    }
+
     #[test]
     fn roslaunch_errors_lose_their_colours() {
         assert_eq!(super::strip_ansi("\u{1b}[31mRLException: [mission.launch] is neither a launch file\u{1b}[0m"), "RLException: [mission.launch] is neither a launch file");
