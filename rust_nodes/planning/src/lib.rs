@@ -1422,7 +1422,7 @@ mod planner_tests {
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
         let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() });
-        assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
+        assert!((0..3).any(|_| p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
         let old = p.path.clone();
         // raise the cells round a path pose `ahead_m` along it to `cost` (not lethal)
         let raise = |d: &mut Vec<i8>, ahead_m: f64, cost: i8| -> Vec<u32> {
@@ -1465,7 +1465,9 @@ mod planner_tests {
         // off: no re-plan
         let mut q = Planner::new(PlannerConfig { planning_time_s: 1.0, rising_replan_cost: 0, ..Default::default() });
         let (_, plain) = tests::road_map();
-        assert!(q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact);
+        // (a 1 s plan of this road finds no way now and then on a loaded machine: a fresh-clone
+        // suite failed so once, at ea353bc; what is tested here is the re-costing off: three tries)
+        assert!((0..3).any(|_| q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
         assert!(q.on_map_change(&map, &ch, start).is_none());
     }
 
