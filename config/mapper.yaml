@@ -40,7 +40,8 @@
 #   odom_frame, use_mask (false: depth alone), update_rate_hz (grids and /map/updates),
 #   full_grid_period_s (whole grids re-published), cloud_period_s (/map/octomap_cloud when
 #   subscribed; 0 never), ugv_exclusion_radius_m / ugv_track_timeout_s (returns near the tracked
-#   UGV are left out), sync_slop_s (depth-mask pairing), save_path (.bt on shutdown; "" never),
+#   UGV are left out), ugv_forget_on_track (when the track (re)starts, the raised cells of that
+#   disc are forgotten: likely the UGV's body, mapped untracked), sync_slop_s (depth-mask pairing), save_path (.bt on shutdown; "" never),
 #   explore_rate_hz (explorer's goal rate)
 mapper:
   resolution: 0.25
@@ -104,6 +105,7 @@ node:
   cloud_period_s: 10.0
   ugv_exclusion_radius_m: 1.6
   ugv_track_timeout_s: 1.0
+  ugv_forget_on_track: true
   sync_slop_s: 0.005
   save_path: ''
   explore_rate_hz: 1.0

@@ -37,6 +37,10 @@ pub struct NodeSettings {
     pub ugv_exclusion_radius_m: f64,
     /// Tracks older than this are not used for the exclusion (s).
     pub ugv_track_timeout_s: f64,
+    /// When the exclusion (re)starts (the first track, or a track again after none for
+    /// `ugv_track_timeout_s`), forget the raised cells in its disc (`Mapper::forget_raised`):
+    /// what was mapped there untracked is likely the UGV's own body.
+    pub ugv_forget_on_track: bool,
     /// Depth and mask are paired by stamp within this (s).
     pub sync_slop_s: f64,
     /// The OctoMap is written here (.bt) on shutdown ("" = never).
@@ -55,6 +59,7 @@ impl Default for NodeSettings {
             cloud_period_s: 10.0,
             ugv_exclusion_radius_m: 1.6,
             ugv_track_timeout_s: 1.0,
+            ugv_forget_on_track: true,
             sync_slop_s: 0.005,
             save_path: String::new(),
             explore_rate_hz: 1.0,

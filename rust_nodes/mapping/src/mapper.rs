@@ -381,6 +381,60 @@ impl Mapper {
         Ok(stats)
     }
 
+    /// Forget the raised cells within `r` of (x, y): those observed (`min_hits`) more than the
+    /// cost's `raise_start_m` above the ground model, or above unknown ground, go back to never
+    /// seen (elevation, hits, road evidence and the rise rule's state), and the grids are
+    /// recomputed there by the next `update_products`. For a track of the UGV that (re)starts:
+    /// what was mapped round it while it was not tracked (before its first track, while the
+    /// track was lost or stale) is likely its own body, and inside the exclusion disc it would
+    /// never be seen again (short course seed 11 at ea353bc: a lethal ring, the UGV never left).
+    /// Flat ground stays known. Returns how many cells were forgotten.
+    pub fn forget_raised(&mut self, x: f64, y: f64, r: f64) -> usize {
+        if !(r > 0.0) || !x.is_finite() || !y.is_finite() {
+            return 0;
+        }
+        let g = self.grid;
+        let above = self.cfg.cost.raise_start_m;
+        let n = (r / g.resolution).ceil() as i64 + 1;
+        let Some((cx, cy)) = g.cell(x, y) else { return 0 };
+        let mut rect = self.dirty;
+        let mut forgotten = 0;
+        for iy in (cy as i64 - n).max(0)..=(cy as i64 + n).min(g.height as i64 - 1) {
+            for ix in (cx as i64 - n).max(0)..=(cx as i64 + n).min(g.width as i64 - 1) {
+                let (ix, iy) = (ix as usize, iy as usize);
+                let (px, py) = g.center(ix, iy);
+                if (px - x).hypot(py - y) > r {
+                    continue;
+                }
+                let k = iy * g.width + ix;
+                if self.hits[k] < self.cfg.min_hits || self.elevation[k].is_nan() {
+                    continue;
+                }
+                let raised = match self.height_above_ground(k) {
+                    Some(h) => h > above,
+                    None => true,
+                };
+                if !raised {
+                    continue;
+                }
+                self.elevation[k] = f32::NAN;
+                self.hits[k] = 0;
+                self.road_log_odds[k] = 0.0;
+                self.last_seen[k] = f32::NAN;
+                self.rise_ref[k] = f32::NAN;
+                self.rise_n[k] = 0;
+                self.rise_until[k] = f32::NAN;
+                forgotten += 1;
+                rect = Some(match rect {
+                    None => Rect { x0: ix, y0: iy, x1: ix + 1, y1: iy + 1 },
+                    Some(q) => Rect { x0: q.x0.min(ix), y0: q.y0.min(iy), x1: q.x1.max(ix + 1), y1: q.y1.max(iy + 1) },
+                });
+            }
+        }
+        self.dirty = rect;
+        forgotten
+    }
+
     /// Bring the tree's inner nodes up to date (after lazy updates) and prune it: before writing
     /// the .bt or publishing the tree.
     pub fn finish_tree(&mut self) {
@@ -939,6 +993,40 @@ mod tests {
         let k = m.grid.index(3.0 - 1.9, 0.0).unwrap();
         assert!(m.height_above_ground(k).unwrap() > 0.2, "the ring is mapped, risen: {:?}", m.height_above_ground(k));
         assert_eq!(lethal, 0, "no cell round the UGV is lethal");
+    }
+
+    #[test]
+    fn forgetting_round_the_ugv_drops_its_raised_cells_and_keeps_flat_ground_and_what_is_beyond() {
+        // a 1 m high body of 0.8 m radius at (3, 0), mapped untracked, then forgotten within
+        // 1.6 m of where it stands: its cells go back to never seen (no lethal ring, no
+        // inflation from it), the flat ground round it within the disc stays known, and a second
+        // body 5 m further on, outside the disc, stays lethal
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let mut both = synthetic_depth(&cam(), 25.0, Some((3.0, 0.0, 0.8, 1.0)), &pose);
+        let other = synthetic_depth(&cam(), 25.0, Some((8.0, 0.0, 0.8, 1.0)), &pose);
+        for (a, b) in both.data.iter_mut().zip(&other.data) {
+            *a = a.min(*b);
+        }
+        let mut m = Mapper::new(small()).unwrap();
+        for i in 0..6 {
+            m.integrate(&both, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
+        }
+        m.update_products();
+        let at = |m: &Mapper, x: f64, y: f64| m.cost[m.grid.index(x, y).unwrap()];
+        assert_eq!(at(&m, 3.0, 0.0), cost::LETHAL, "the body is mapped");
+        assert_eq!(at(&m, 3.0, 1.3), cost::INSCRIBED, "and inflated round it");
+        let lethal_near = |m: &Mapper| (0..m.grid.len()).filter(|&k| { let (x, y) = m.grid.center_of(k); (x - 3.0).hypot(y) < 2.4 && m.cost[k] >= cost::INSCRIBED }).count();
+        assert!(lethal_near(&m) > 50);
+        let n = m.forget_raised(3.0, 0.0, 1.6);
+        assert!(n >= 20 && n <= 45, "the body's cells (0.8 m radius at 0.25 m: ~32): {n}");
+        m.update_products();
+        assert_eq!(at(&m, 3.0, 0.0), cost::UNKNOWN, "under the UGV: not seen");
+        assert_eq!(lethal_near(&m), 0, "no ring round it");
+        let k = m.grid.index(3.0, 1.4).unwrap();
+        assert!(m.hits[k] >= m.cfg.min_hits && m.cost[k] >= 0 && m.cost[k] < cost::INSCRIBED, "flat ground in the disc stays known: {}", m.cost[k]);
+        assert_eq!(at(&m, 8.0, 0.0), cost::LETHAL, "beyond the disc nothing is forgotten");
+        assert_eq!(m.forget_raised(3.0, 0.0, 1.6), 0, "nothing raised is left to forget");
+        assert_eq!(m.forget_raised(f64::NAN, 0.0, 1.6), 0);
     }
 
     #[test]

@@ -50,6 +50,10 @@ pub struct MapperNode {
     stamps: StampGuard,
     /// Last UGV track: (x, y, stamp ns).
     ugv: Option<(f64, f64, u64)>,
+    /// The last frame integrated had the UGV's disc left out.
+    excluding: bool,
+    /// Cells forgotten round the UGV when its track (re)started (`ugv_forget_on_track`), in all.
+    pub forgotten: usize,
     /// Stamp of the newest frame in the map.
     pub last_stamp: rosrust::Time,
 }
@@ -66,6 +70,8 @@ impl MapperNode {
             cam: None,
             stamps: StampGuard::default(),
             ugv: None,
+            excluding: false,
+            forgotten: 0,
             last_stamp: rosrust::Time::default(),
         })
     }
@@ -118,7 +124,14 @@ impl MapperNode {
             Some((x, y, t)) if n.ugv_exclusion_radius_m > 0.0 && (ns as f64 - t as f64).abs() * 1e-9 <= n.ugv_track_timeout_s => vec![(x, y, n.ugv_exclusion_radius_m)],
             _ => vec![],
         };
+        if n.ugv_forget_on_track && !self.excluding {
+            // the track (re)starts: what was mapped round it meanwhile is likely its body
+            for &(x, y, r) in &exclude {
+                self.forgotten += self.mapper.forget_raised(x, y, r);
+            }
+        }
         let st = self.mapper.integrate(&depth, mask.as_ref(), &cam, &pose, ns as f64 * 1e-9, &exclude).map_err(Drop::Frame)?;
+        self.excluding = !exclude.is_empty();
         self.stamps.accept(ns);
         self.last_stamp = depth_msg.header.stamp;
         Ok(st)
@@ -326,6 +339,62 @@ mod tests {
         let k = n.mapper.grid.index(2.0, 2.0).unwrap();
         assert_eq!(n.mapper.semantic[k], semantic::UNEXPLORED, "no returns kept under the UGV");
         assert_ne!(n.mapper.cost[k], 100);
+    }
+
+    #[test]
+    fn the_ugvs_body_mapped_while_untracked_is_forgotten_when_its_track_starts_and_restarts() {
+        // short course seed 11 at ea353bc: the body mapped while the track was lost became a
+        // lethal ring that the exclusion disc then kept from ever being seen again
+        let run = |forget: bool| {
+            let mut c = cfg();
+            c.node.ugv_forget_on_track = forget;
+            let mut n = MapperNode::new(c).unwrap();
+            let cam = PinholeCamera::from_hfov(320, 240, 70.0);
+            n.on_camera_info(&camera_info(&cam, hdr(0, frames::UAV_CAMERA_OPTICAL))).unwrap();
+            let pose = nadir_camera(0.0, 0.0, 25.0);
+            n.tf.add(&transform_msg("odom", frames::UAV_CAMERA_OPTICAL, 0, &pose), true).unwrap();
+            let d = synthetic_depth(&cam, 25.0, Some((2.0, 2.0, 0.8, 1.0)), &pose);
+            let k = n.mapper.grid.index(2.0, 2.0).unwrap();
+            let mut frame = |n: &mut MapperNode, s: f64| {
+                n.process(&depth_to_msg(&d, hdr((s * 1e9) as u64, frames::UAV_CAMERA_OPTICAL)), None).unwrap();
+                n.update();
+            };
+            let track = |n: &mut MapperNode, s: f64| {
+                let mut o = Odometry::default();
+                o.header = hdr((s * 1e9) as u64, "odom");
+                o.pose.pose.position.x = 2.0;
+                o.pose.pose.position.y = 2.0;
+                n.on_ugv(&o).unwrap();
+            };
+            // before the first track: mapped
+            for i in 1..5 {
+                frame(&mut n, i as f64 * 0.2);
+            }
+            assert_eq!(n.mapper.cost[k], 100, "untracked, the body is mapped");
+            // the track starts
+            let mut out = vec![];
+            for i in 5..10 {
+                track(&mut n, i as f64 * 0.2);
+                frame(&mut n, i as f64 * 0.2);
+            }
+            out.push(n.mapper.cost[k]);
+            // lost for 3 s (the UAV still sees it), then back
+            for i in 10..25 {
+                frame(&mut n, i as f64 * 0.2);
+            }
+            assert_eq!(n.mapper.cost[k], 100, "lost, it is mapped again");
+            for i in 25..30 {
+                track(&mut n, i as f64 * 0.2);
+                frame(&mut n, i as f64 * 0.2);
+            }
+            out.push(n.mapper.cost[k]);
+            (out, n.forgotten)
+        };
+        let (cost, forgotten) = run(true);
+        assert_eq!(cost, vec![-1, -1], "forgotten when the track starts and when it is back");
+        assert!(forgotten >= 40, "{forgotten}");
+        let (cost, forgotten) = run(false);
+        assert_eq!((cost, forgotten), (vec![100, 100], 0), "without: the body stays in the map");
     }
 }
 

@@ -121,8 +121,12 @@ fn main() {
                 std::thread::sleep(Duration::from_millis(10));
                 n = node.lock().unwrap();
             }
+            let forgotten = n.forgotten;
             match n.process(&depth, mask.as_ref()) {
                 Ok(st) => {
+                    if n.forgotten > forgotten {
+                        ros_info!("mapper: the UGV's track (re)started: {} raised cells round it forgotten (likely its body, mapped untracked)", n.forgotten - forgotten);
+                    }
                     frames += 1;
                     since_prune += 1;
                     ms_sum += st.ms;
