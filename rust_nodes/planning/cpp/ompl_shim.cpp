@@ -446,8 +446,10 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
           if (!si->checkMotion(q.getState(i), q.getState(i + 1))) return false;
         return true;
       };
+      // both rounds of shortcuts share simplify_time (a second round of its own, after
+      // orient_states, took up to that much more of a re-plan's latency budget)
+      const auto ts = std::chrono::steady_clock::now();
       auto shortcuts = [&] {
-        auto ts = std::chrono::steady_clock::now();
         while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
           og::PathGeometric before(p);
           if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
