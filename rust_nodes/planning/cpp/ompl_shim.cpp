@@ -449,11 +449,21 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
       // both rounds of shortcuts share simplify_time (a second round of its own, after
       // orient_states, took up to that much more of a re-plan's latency budget)
       const auto ts = std::chrono::steady_clock::now();
+      // a round that takes less than 1 % off the path's cost is the last (a path whose states
+      // were turned gave small gains round after round, to the end of the time)
       auto shortcuts = [&] {
+        double c0 = p.cost(obj).value();
         while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
           og::PathGeometric before(p);
           if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
-          if (!motions_valid(p)) p = before;
+          if (!motions_valid(p)) {
+            p = before;
+            continue;
+          }
+          double c1 = p.cost(obj).value();
+          bool small = c0 - c1 < 0.01 * c0;
+          c0 = c1;
+          if (small) break;
         }
       };
       shortcuts();
