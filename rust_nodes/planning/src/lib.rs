@@ -1398,6 +1398,11 @@ mod planner_tests {
             let from = q.path[q.progress];
             let second = q.path[q.progress + 1];
             q.speed = v;
+            // the block on this plan's own path (RRT*'s path may pass the first one's block by:
+            // the fresh-clone suite at 694086f failed so)
+            let mut dq = clear.clone();
+            let changed = tests::lethal_disc(&g, &mut dq, path[path.len() * 2 / 3], 1.5);
+            let map = Costmap { grid: g, data: &dq };
             let o = q.on_map_change(&map, &changed, from).expect("blocked: re-plan");
             assert!(o.result.unwrap().exact);
             assert!(q.path[0] == from && q.path[1] != second, "v {v}: kept the old path");
