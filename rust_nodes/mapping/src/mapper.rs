@@ -210,6 +210,16 @@ struct Rect {
     y1: usize,
 }
 
+impl Rect {
+    /// The least rectangle holding `r` (if any) and cell (ix, iy).
+    fn cover(r: Option<Rect>, ix: usize, iy: usize) -> Rect {
+        match r {
+            None => Rect { x0: ix, y0: iy, x1: ix + 1, y1: iy + 1 },
+            Some(q) => Rect { x0: q.x0.min(ix), y0: q.y0.min(iy), x1: q.x1.max(ix + 1), y1: q.y1.max(iy + 1) },
+        }
+    }
+}
+
 pub struct Mapper {
     pub cfg: MapperConfig,
     pub tree: OcTree,
@@ -364,11 +374,7 @@ impl Mapper {
                 *r = (*r + if road { lo } else { -lm }).clamp(-clamp, clamp);
             }
             self.last_seen[i] = stamp as f32;
-            let (ix, iy) = (i % self.grid.width, i / self.grid.width);
-            rect = Some(match rect {
-                None => Rect { x0: ix, y0: iy, x1: ix + 1, y1: iy + 1 },
-                Some(r) => Rect { x0: r.x0.min(ix), y0: r.y0.min(iy), x1: r.x1.max(ix + 1), y1: r.y1.max(iy + 1) },
-            });
+            rect = Some(Rect::cover(rect, i % self.grid.width, i / self.grid.width));
         }
         self.dirty = rect;
         self.frames += 1;
@@ -410,11 +416,8 @@ impl Mapper {
                 if self.hits[k] < self.cfg.min_hits || self.elevation[k].is_nan() {
                     continue;
                 }
-                let raised = match self.height_above_ground(k) {
-                    Some(h) => h > above,
-                    None => true,
-                };
-                if !raised {
+                // above the ground model, or over ground not known
+                if !self.height_above_ground(k).is_none_or(|h| h > above) {
                     continue;
                 }
                 self.elevation[k] = f32::NAN;
@@ -425,10 +428,7 @@ impl Mapper {
                 self.rise_n[k] = 0;
                 self.rise_until[k] = f32::NAN;
                 forgotten += 1;
-                rect = Some(match rect {
-                    None => Rect { x0: ix, y0: iy, x1: ix + 1, y1: iy + 1 },
-                    Some(q) => Rect { x0: q.x0.min(ix), y0: q.y0.min(iy), x1: q.x1.max(ix + 1), y1: q.y1.max(iy + 1) },
-                });
+                rect = Some(Rect::cover(rect, ix, iy));
             }
         }
         self.dirty = rect;

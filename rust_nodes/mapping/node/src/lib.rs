@@ -355,7 +355,7 @@ mod tests {
             n.tf.add(&transform_msg("odom", frames::UAV_CAMERA_OPTICAL, 0, &pose), true).unwrap();
             let d = synthetic_depth(&cam, 25.0, Some((2.0, 2.0, 0.8, 1.0)), &pose);
             let k = n.mapper.grid.index(2.0, 2.0).unwrap();
-            let mut frame = |n: &mut MapperNode, s: f64| {
+            let frame = |n: &mut MapperNode, s: f64| {
                 n.process(&depth_to_msg(&d, hdr((s * 1e9) as u64, frames::UAV_CAMERA_OPTICAL)), None).unwrap();
                 n.update();
             };
