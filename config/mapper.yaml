@@ -24,7 +24,10 @@
 #                        over the ground (and half its neighbours by half that) is lethal at once, for
 #                        rise_hold_s (a drift forming; 0: off); the reference follows the height with
 #                        rise_follow_s; only cells within rise_range_m of the point under the camera
-#                        are watched (see CostConfig::rise_lethal_m);
+#                        are watched (see CostConfig::rise_lethal_m); round risen cells (where
+#                        rise_zone_cells of them lie within 1 m) the rise_zone_m about them is
+#                        lethal too while they are held (the drift to come; not within 1.6 m of the
+#                        tracked UGV; 0: off; see CostConfig::rise_zone_m);
 #                        costmap_2d inflation (inscribed radius 99, then
 #                        98 exp(-cost_scaling_factor (d - inscribed)) out to inflation_radius_m)
 # explore (explorer_node; explore_lite's scheme):
@@ -80,6 +83,8 @@ mapper:
     rise_follow_s: 4.0
     rise_hold_s: 2.0
     rise_range_m: 10.0
+    rise_zone_m: 2.0
+    rise_zone_cells: 6
     inscribed_radius_m: 0.8
     inflation_radius_m: 1.8
     cost_scaling_factor: 3.0

@@ -65,6 +65,9 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         // what a rule that marks too much costs the planner
         let mut false_cells = std::collections::HashSet::new();
         let mut false_max = 0usize;
+        // ...and of those, the cells beyond the forming drift's ellipse, where no snow of it ever
+        // comes (a rise zone round its crest, mapper cost.rise_zone_m, covers its edge early)
+        let mut false_off = std::collections::HashSet::new();
         // the road cells under the drift when fully formed, deeper than lethal then
         let lethal_h = opt.mapper.cost.lethal_height_m;
         let cells: Vec<usize> = (0..m.grid.len())
@@ -121,6 +124,10 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                     })
                     .collect();
                 false_max = false_max.max(now_false.len());
+                false_off.extend(now_false.iter().copied().filter(|&k| {
+                    let (x, y) = m.grid.center_of(k);
+                    d.shape(x, y) <= 0.0
+                }));
                 false_cells.extend(now_false);
                 if t < d.start_time {
                     continue;
@@ -182,6 +189,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
             "delay_median_s": median(&mut dm), "delay_p90_s": p90(&mut dm), "height_lag_median_m": median(&mut lm),
             "formed_lag_median_m": median(&mut el),
             "false_lethal_road_cells": false_cells.len(), "false_lethal_road_max": false_max,
+            "false_lethal_off_drift_cells": false_off.len(),
         }));
         all_end.extend(&end_lags);
         pb.inc(1);
@@ -191,7 +199,8 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
     let cells: u64 = runs.iter().map(|r| r["road_cells"].as_u64().unwrap_or(0)).sum();
     Ok(json!({
         "n_runs": runs.len(), "ahead_m": opt.ahead_m, "escort_speed": opt.escort_speed,
-        "false_lethal_road_cells": runs.iter().map(|r| r["false_lethal_road_cells"].as_u64().unwrap_or(0)).sum::<u64>(), "mask": opt.mask, "camera_pose": if opt.ekf { "ekf" } else { "truth" },
+        "false_lethal_road_cells": runs.iter().map(|r| r["false_lethal_road_cells"].as_u64().unwrap_or(0)).sum::<u64>(),
+        "false_lethal_off_drift_cells": runs.iter().map(|r| r["false_lethal_off_drift_cells"].as_u64().unwrap_or(0)).sum::<u64>(), "mask": opt.mask, "camera_pose": if opt.ekf { "ekf" } else { "truth" },
         "map_rate_hz": opt.map_rate_hz, "update_rate_hz": opt.update_rate_hz, "lethal_height_m": opt.mapper.cost.lethal_height_m,
         "first_delay_median_s": median(&mut all_first.clone()),
         "warning_median_s": median(&mut all_warn.clone()), "warning_min_s": all_warn.iter().cloned().fold(f64::NAN, f64::min), "first_delay_max_s": all_first.iter().cloned().fold(f64::NAN, f64::max),

@@ -792,7 +792,7 @@ fn main() -> Result<()> {
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
-                println!("drifts forming on the road, {} runs (mask {}, camera pose {}, {} frames/s, {} updates/s, UAV {} m before the drift when it forms, flying at {} m/s); {} road cells lethal under shallow snow in all", r["n_runs"], mask, camera_pose, map_rate, update_rate, ahead, escort_speed, r["false_lethal_road_cells"]);
+                println!("drifts forming on the road, {} runs (mask {}, camera pose {}, {} frames/s, {} updates/s, UAV {} m before the drift when it forms, flying at {} m/s); {} road cells lethal under shallow snow in all ({} of them beyond the drift's ellipse)", r["n_runs"], mask, camera_pose, map_rate, update_rate, ahead, escort_speed, r["false_lethal_road_cells"], r["false_lethal_off_drift_cells"]);
                 for run in r["runs"].as_array().unwrap() {
                     println!("  seed {:>4}: costmap lethal {:.2} s before the snow can trap the UGV; first lethal cell {:.2} s after the truth, cells {:.2} s median / {:.2} s p90 late, height lag {:.2} m, {} of {} cells never lethal, {} road cells lethal under shallow snow",
                         run["seed"], run["warning_s"].as_f64().unwrap_or(f64::NAN), run["first_delay_s"].as_f64().unwrap_or(f64::NAN), run["delay_median_s"].as_f64().unwrap_or(f64::NAN), run["delay_p90_s"].as_f64().unwrap_or(f64::NAN),

@@ -89,6 +89,16 @@ pub struct CostConfig {
     /// camera). Escorting, the UAV holds over the path a few metres ahead of the UGV, where a
     /// drift forming in its way is. 0: the whole view.
     pub rise_range_m: f64,
+    /// A drift forming is lethal this far (m) round the cells that rose (while they are held),
+    /// where at least `rise_zone_cells` of them lie within 1 m of each other: the rule sees the
+    /// crest first, and the crest is not what traps the UGV. In the short mission (seed 12 at
+    /// 16a0c51) the path planned on the first risen cells (10, at the centre) passed 1.6-2.5 m
+    /// from the centre of a drift whose snow was to stand 0.5 m deep out to 2-4 m from it; the
+    /// UGV was trapped 1.5 m from it. The zone stops `RISE_ZONE_UGV_M` short of the tracked
+    /// UGV, so that it is never boxed in by it (the planner finds no way out of a lethal
+    /// disc), and it leaves the semantic grid as it is. 0: off.
+    pub rise_zone_m: f64,
+    pub rise_zone_cells: u32,
     /// UGV footprint: the inscribed radius (cells closer than it to a lethal one cost 99, a
     /// collision for the planner's footprint circles: the simulated UGV collides within 0.8 m
     /// of its centre) and the reach of the inflation.
@@ -109,6 +119,8 @@ impl Default for CostConfig {
             rise_follow_s: 4.0,
             rise_hold_s: 2.0,
             rise_range_m: 10.0,
+            rise_zone_m: 2.0,
+            rise_zone_cells: 6,
             inscribed_radius_m: 0.8,
             inflation_radius_m: 1.8,
             cost_scaling_factor: 3.0,
@@ -201,6 +213,9 @@ const RISE_SUPPORT: f32 = 0.6;
 /// the short mission, before this, the cells round the UGV setting off turned lethal and
 /// blocked its path for 28 s).
 const RISE_UGV_MARGIN_M: f64 = 1.0;
+/// The rise zone (`CostConfig::rise_zone_m`) ends this far (m) from the tracked UGV's centre:
+/// its footprint circles (0.45 m from the centre) with the inscribed radius (0.8 m) clear.
+pub const RISE_ZONE_UGV_M: f64 = 1.6;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 struct Rect {
@@ -236,6 +251,8 @@ pub struct Mapper {
     pub rise_n: Vec<u8>,
     /// Until when (s) the rise rule holds the cell lethal (NaN: it never rose).
     pub rise_until: Vec<f32>,
+    /// Until when (s) the cell is in a rise zone (`CostConfig::rise_zone_m`; NaN: never).
+    pub zone_until: Vec<f32>,
     /// The latest frame's stamp (s), and the stamp at the last grid update (what the rise
     /// rule's reference follows over).
     pub now: f64,
@@ -277,6 +294,7 @@ impl Mapper {
             rise_ref: vec![f32::NAN; n],
             rise_n: vec![0; n],
             rise_until: vec![f32::NAN; n],
+            zone_until: vec![f32::NAN; n],
             now: f64::NAN,
             rise_updated: f64::NAN,
             nadir: [f64::NAN; 2],
@@ -427,6 +445,7 @@ impl Mapper {
                 self.rise_ref[k] = f32::NAN;
                 self.rise_n[k] = 0;
                 self.rise_until[k] = f32::NAN;
+                self.zone_until[k] = f32::NAN;
                 forgotten += 1;
                 rect = Some(Rect::cover(rect, ix, iy));
             }
@@ -565,6 +584,9 @@ impl Mapper {
                     }
                 }
             }
+            if c.cost.rise_zone_m > 0.0 && now.is_finite() {
+                self.mark_rise_zone(fine, outer);
+            }
             // then the references: the mean of the first RISE_SAMPLES heights once the ground
             // under the cell is fitted on a well-filled window (at the edge of what has been
             // seen the fit is extrapolated), then following with rise_follow_s
@@ -654,6 +676,9 @@ impl Mapper {
         if cc.rise_lethal_m > 0.0 && self.rise_until[k] as f64 > self.now {
             return (if s == semantic::OBSTACLE { s } else { semantic::DRIFT }, cost::LETHAL);
         }
+        if cc.rise_lethal_m > 0.0 && cc.rise_zone_m > 0.0 && self.zone_until[k] as f64 > self.now {
+            return (s, cost::LETHAL);
+        }
         let b = if hag >= cc.lethal_height_m {
             cost::LETHAL
         } else if hag > cc.raise_start_m {
@@ -663,6 +688,59 @@ impl Mapper {
             floor as i8
         };
         (s, b)
+    }
+
+    /// The rise zone (`CostConfig::rise_zone_m`): round each cell of `fine` held risen with at
+    /// least `rise_zone_cells` such cells within 1 m, the cells of `outer` within rise_zone_m
+    /// (and RISE_ZONE_UGV_M short of the tracked UGV) are in the zone as long as it is held.
+    fn mark_rise_zone(&mut self, fine: Rect, outer: Rect) {
+        let c = &self.cfg.cost;
+        let (now, res, w) = (self.now, self.cfg.grid_resolution, self.grid.width);
+        let held = |k: usize| self.rise_until[k] as f64 > now;
+        let near = (1.0 / res).round() as i64;
+        let reach = (c.rise_zone_m / res).ceil() as i64;
+        let mut seeds = Vec::new();
+        for iy in fine.y0..fine.y1 {
+            for ix in fine.x0..fine.x1 {
+                let k = iy * w + ix;
+                if !held(k) {
+                    continue;
+                }
+                // snow that was flat rising on the road, not the edge of an obstacle or of snow
+                // beside the road (a tree's edge cells, or a drift's flank first seen from
+                // elsewhere, change height as the camera moves: off the road such clusters came
+                // and went in a third of the grid updates before any drift formed, `snow_nav eval
+                // forming`, and their zones lay across the road)
+                if !(self.rise_ref[k] < c.raise_start_m as f32) || !(self.road_log_odds[k] > 0.0) {
+                    continue;
+                }
+                let (mut n, mut obstacle) = (0u32, false);
+                for yy in (iy as i64 - near).max(0)..=(iy as i64 + near).min(self.grid.height as i64 - 1) {
+                    for xx in (ix as i64 - near).max(0)..=(ix as i64 + near).min(w as i64 - 1) {
+                        let j = yy as usize * w + xx as usize;
+                        n += held(j) as u32;
+                        obstacle |= self.semantic[j] == semantic::OBSTACLE;
+                    }
+                }
+                if n >= c.rise_zone_cells && !obstacle {
+                    seeds.push((ix, iy, self.rise_until[k]));
+                }
+            }
+        }
+        for (ix, iy, until) in seeds {
+            let (sx, sy) = self.grid.center(ix, iy);
+            // not within RISE_ZONE_UGV_M of the tracked UGV
+            let r = self.excluded.iter().fold(c.rise_zone_m, |r, &(ex, ey, _)| r.min((sx - ex).hypot(sy - ey) - RISE_ZONE_UGV_M));
+            for yy in (iy as i64 - reach).max(outer.y0 as i64)..=(iy as i64 + reach).min(outer.y1 as i64 - 1) {
+                for xx in (ix as i64 - reach).max(outer.x0 as i64)..=(ix as i64 + reach).min(outer.x1 as i64 - 1) {
+                    let (x, y) = self.grid.center(xx as usize, yy as usize);
+                    let k = yy as usize * w + xx as usize;
+                    if (x - sx).hypot(y - sy) <= r && !(self.zone_until[k] >= until) {
+                        self.zone_until[k] = until;
+                    }
+                }
+            }
+        }
     }
 
     /// The cell's height above the ground has risen by at least `by` over its reference, and
@@ -993,6 +1071,61 @@ mod tests {
         let k = m.grid.index(3.0 - 1.9, 0.0).unwrap();
         assert!(m.height_above_ground(k).unwrap() > 0.2, "the ring is mapped, risen: {:?}", m.height_above_ground(k));
         assert_eq!(lethal, 0, "no cell round the UGV is lethal");
+    }
+
+    #[test]
+    fn a_crest_rising_makes_the_snow_round_it_lethal_but_not_next_to_the_ugv() {
+        // a forming drift's crest (0.3 m high, 0.8 m round, at (5, 0): under the lethal height)
+        // rises where the road was flat: the rise rule marks the crest, the zone 2 m round it
+        // (the semantic grid as it was); with the UGV tracked 3.8 m from the crest's centre the
+        // zone stops 1.6 m short of it; with the zone off, too few risen cells for it, or off
+        // the road, only the crest is lethal
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let flat = synthetic_depth(&cam(), 25.0, None, &pose);
+        let crest = synthetic_depth(&cam(), 25.0, Some((5.0, 0.0, 0.8, 0.3)), &pose);
+        // all road (the zone grows round risen road cells only), or none
+        let mut road = MonoImage::new(320, 240);
+        road.data.iter_mut().for_each(|v| *v = 255);
+        let none = MonoImage::new(320, 240);
+        let run_on = |mask: &MonoImage, zone: f64, cells: u32, ugv: &[Exclusion]| {
+            let cost = CostConfig { rise_zone_m: zone, rise_zone_cells: cells, ..Default::default() };
+            let mut m = Mapper::new(MapperConfig { cost, ..small() }).unwrap();
+            for i in 0..30 {
+                m.integrate(if i < 20 { &flat } else { &crest }, Some(mask), &cam(), &pose, i as f64 * 0.2, if i < 20 { &[] } else { ugv }).unwrap();
+                if i % 2 == 1 {
+                    m.update_products();
+                }
+            }
+            m
+        };
+        let run = |zone: f64, cells: u32, ugv: &[Exclusion]| run_on(&road, zone, cells, ugv);
+        let at = |m: &Mapper, x: f64, y: f64| {
+            let k = m.grid.index(x, y).unwrap();
+            (m.semantic[k], m.cost[k])
+        };
+        let on = run(2.0, 6, &[]);
+        assert_eq!(at(&on, 5.0, 0.0).1, cost::LETHAL, "the crest has risen");
+        for (x, y) in [(7.4, 0.0), (5.0, 2.5), (5.0, -2.5), (3.3, 1.0)] {
+            let (s, c) = at(&on, x, y);
+            assert_eq!(c, cost::LETHAL, "({x}, {y}) is in the zone");
+            assert!(s != semantic::DRIFT && s != semantic::OBSTACLE, "({x}, {y}) keeps its class: {s}");
+        }
+        assert!(at(&on, 9.4, 0.0).1 < cost::INSCRIBED, "4.4 m from the crest's centre: {:?}", at(&on, 9.4, 0.0));
+        for (mask, zone, cells) in [(&road, 0.0, 6), (&road, 2.0, 10_000), (&none, 2.0, 6)] {
+            let off = run_on(mask, zone, cells, &[]);
+            let road = mask.data[0] > 0;
+            assert_eq!(at(&off, 5.0, 0.0).1, cost::LETHAL, "the crest (zone {zone} m, {cells} cells, road {road})");
+            assert!(at(&off, 7.4, 0.0).1 < cost::INSCRIBED, "no zone ({zone} m, {cells} cells, road {road}): {:?}", at(&off, 7.4, 0.0));
+        }
+        let ugv = [(5.0, -3.8, 1.6)];
+        let near = run(2.0, 6, &ugv);
+        assert_eq!(at(&near, 5.0, 2.5).1, cost::LETHAL, "the zone away from the UGV");
+        assert!(at(&near, 5.0, -2.5).1 < cost::LETHAL, "1.3 m from the UGV: not in the zone ({:?})", at(&near, 5.0, -2.5));
+        let lethal_by_ugv = (0..near.grid.len()).filter(|&k| {
+            let (x, y) = near.grid.center_of(k);
+            (x - 5.0).hypot(y + 3.8) < RISE_ZONE_UGV_M - 0.05 && near.cost[k] == cost::LETHAL
+        });
+        assert_eq!(lethal_by_ugv.count(), 0, "nothing lethal within 1.6 m of the UGV");
     }
 
     #[test]

@@ -58,6 +58,12 @@ pub struct ScenarioConfig {
     pub forming_drifts: u32,
     pub drift_window_s: (f64, f64),
     pub drift_growth_s: (f64, f64),
+    /// A forming drift starts when the UGV first comes within this distance (m) of its centre,
+    /// if that is before its drawn time in drift_window_s (0: at the drawn time only). With the
+    /// window put late, every drift then begins forming this far in front of the UGV, whenever
+    /// the mission brings it there: a stress test of the reaction to a drift forming ahead
+    /// (config/sim_forming_ahead.yaml) that a drawn time hits only now and then.
+    pub drift_trigger_ugv_m: f64,
     /// No tree or rock reaches within this of a drift on the road (its major radius + this, m):
     /// the way round it that the scenario keeps (0: none kept; a drift across the road between
     /// trees can then leave no way to the goal at all).
@@ -94,6 +100,7 @@ impl Default for ScenarioConfig {
             forming_drifts: 2,
             drift_window_s: (20.0, 90.0),
             drift_growth_s: (8.0, 20.0),
+            drift_trigger_ugv_m: 0.0,
             detour_clearance_m: 4.0,
             truth_rate_hz: 50.0,
             ugv_route: (0.15, 0.75),
@@ -278,6 +285,14 @@ impl Sim {
         self.steps += 1;
         let t = self.time();
         let stamp = t + self.cfg.time_offset_s;
+        if self.cfg.drift_trigger_ugv_m > 0.0 {
+            let (ux, uy, r) = (self.ugv.state.x, self.ugv.state.y, self.cfg.drift_trigger_ugv_m);
+            for d in self.world.drifts.iter_mut().filter(|d| !d.is_initial() && d.start_time > t) {
+                if (d.x - ux).hypot(d.y - uy) <= r {
+                    d.start_time = t;
+                }
+            }
+        }
         let forming_before = self.world.drifts.iter().any(|d| !d.is_initial() && d.height_at(t_prev) != d.height_at(t));
         self.world.set_time(t);
         if self.cfg.track_course {
@@ -386,5 +401,43 @@ mod tests {
             assert!(d.start_time >= 20.0 && d.start_time <= 90.0);
             assert!(d.full_height >= sim.cfg.ugv.stuck_depth, "deep enough to block the UGV");
         }
+    }
+
+    #[test]
+    fn a_drift_with_a_trigger_starts_forming_when_the_ugv_comes_within_its_distance() {
+        let mut cfg = ScenarioConfig::named("default").unwrap();
+        cfg.world.resolution = 0.2;
+        cfg.forming_drifts = 1;
+        cfg.drift_window_s = (500.0, 510.0);
+        cfg.drift_trigger_ugv_m = 6.0;
+        let mut sim = Sim::new(3, cfg).unwrap();
+        sim.set_render(false);
+        let id = sim.world.drifts.iter().position(|d| !d.is_initial()).unwrap();
+        let d = sim.world.drifts[id];
+        assert!(d.start_time >= 500.0);
+        let far = (d.x - sim.ugv.state.x).hypot(d.y - sim.ugv.state.y);
+        assert!(far > 15.0, "the drift is {far} m from the UGV's start");
+        // the UGV stands far from it: nothing forms
+        let depth0 = sim.world.drift_depth(d.x, d.y);
+        for _ in 0..200 {
+            sim.step();
+        }
+        assert!(sim.world.drifts[id].start_time >= 500.0);
+        assert_eq!(sim.world.drift_depth(d.x, d.y), depth0);
+        // put it 5.9 m short of the centre, then on the next step the drift starts forming
+        let (s, c) = d.yaw.sin_cos();
+        sim.ugv.state.x = d.x - 5.9 * s;
+        sim.ugv.state.y = d.y + 5.9 * c;
+        let t_in = sim.time();
+        sim.step();
+        let start = sim.world.drifts[id].start_time;
+        assert!((start - t_in).abs() <= 0.011, "started at {start}, the UGV came within 6 m at {t_in}");
+        let before = sim.world.drift_depth(d.x, d.y);
+        for _ in 0..300 {
+            sim.step();
+        }
+        let grown = sim.world.drift_depth(d.x, d.y) - before;
+        let want = d.full_height * 3.0 / d.growth_s;
+        assert!((grown - want.min(d.full_height)).abs() < 0.05, "grew {grown} m in 3 s, want {want}");
     }
 }
