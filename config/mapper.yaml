@@ -44,7 +44,9 @@
 #   full_grid_period_s (whole grids re-published), cloud_period_s (/map/octomap_cloud when
 #   subscribed; 0 never), ugv_exclusion_radius_m / ugv_track_timeout_s (returns near the tracked
 #   UGV are left out), ugv_forget_on_track (when the track (re)starts, the raised cells of that
-#   disc are forgotten: likely the UGV's body, mapped untracked), sync_slop_s (depth-mask pairing), save_path (.bt on shutdown; "" never),
+#   disc are forgotten: likely the UGV's body, mapped untracked), ugv_forget_body_m (while it is
+#   tracked, each frame forgets the raised cells within this of it, up to obstacle_height_m high:
+#   its body, mapped by a frame whose track was off; 0 off), sync_slop_s (depth-mask pairing), save_path (.bt on shutdown; "" never),
 #   explore_rate_hz (explorer's goal rate)
 mapper:
   resolution: 0.25
@@ -111,6 +113,7 @@ node:
   ugv_exclusion_radius_m: 1.6
   ugv_track_timeout_s: 1.0
   ugv_forget_on_track: true
+  ugv_forget_body_m: 1.3
   sync_slop_s: 0.005
   save_path: ''
   explore_rate_hz: 1.0

@@ -9,5 +9,5 @@ ugv_route: [0.40, 0.56]
 forming_drifts: 1
 drift_window_s: [400.0, 410.0]
 drift_growth_s: [5.0, 8.0]
-drift_trigger_ugv_m: 8.0
+drift_trigger_ugv_m: 6.0
 duration_s: 240.0

@@ -41,6 +41,14 @@ pub struct NodeSettings {
     /// `ugv_track_timeout_s`), forget the raised cells in its disc (`Mapper::forget_raised`):
     /// what was mapped there untracked is likely the UGV's own body.
     pub ugv_forget_on_track: bool,
+    /// While the UGV is tracked, every frame forgets the raised cells within this radius (m) of
+    /// it that stand at most `obstacle_height_m` above the ground (`Mapper::forget_raised_under`):
+    /// nothing but its body stands there (the simulated UGV collides within 0.8 m of its centre;
+    /// its body reaches 1.25 m along its axis). One frame whose track was 1.85 m off mapped the
+    /// body (short course seed 4 at 0206b04, on a detour through powder), and the exclusion disc
+    /// then kept those cells from ever being seen again: the UGV stood boxed in by them for
+    /// 190 s. Trees, taller, stay. 0: off.
+    pub ugv_forget_body_m: f64,
     /// Depth and mask are paired by stamp within this (s).
     pub sync_slop_s: f64,
     /// The OctoMap is written here (.bt) on shutdown ("" = never).
@@ -60,6 +68,7 @@ impl Default for NodeSettings {
             ugv_exclusion_radius_m: 1.6,
             ugv_track_timeout_s: 1.0,
             ugv_forget_on_track: true,
+            ugv_forget_body_m: 1.3,
             sync_slop_s: 0.005,
             save_path: String::new(),
             explore_rate_hz: 1.0,

@@ -414,11 +414,33 @@ impl Mapper {
     /// never be seen again (short course seed 11 at ea353bc: a lethal ring, the UGV never left).
     /// Flat ground stays known. Returns how many cells were forgotten.
     pub fn forget_raised(&mut self, x: f64, y: f64, r: f64) -> usize {
+        let above = self.cfg.cost.raise_start_m;
+        self.forget_where(x, y, r, |m, k| m.height_above_ground(k).is_none_or(|h| h > above))
+    }
+
+    /// As `forget_raised`, only the cells over known ground, at most `top_m` above it and with
+    /// no obstacle cell within two cells: the UGV's body (about 1 m), not a tree beside it (whose
+    /// edge cells are the mean of ground and crown).
+    pub fn forget_raised_under(&mut self, x: f64, y: f64, r: f64, top_m: f64) -> usize {
+        let above = self.cfg.cost.raise_start_m;
+        self.forget_where(x, y, r, |m, k| {
+            let (w, h) = (m.grid.width as i64, m.grid.height as i64);
+            let (cx, cy) = ((k % m.grid.width) as i64, (k / m.grid.width) as i64);
+            let near_obstacle = (-2..=2).any(|dy| (-2..=2).any(|dx| {
+                let (xx, yy) = (cx + dx, cy + dy);
+                xx >= 0 && yy >= 0 && xx < w && yy < h && m.semantic[(yy * w + xx) as usize] == semantic::OBSTACLE
+            }));
+            !near_obstacle && m.height_above_ground(k).is_some_and(|h| h > above && h <= top_m)
+        })
+    }
+
+    /// Forget the observed cells within `r` of (x, y) that `forget` says (given the map and the
+    /// cell's index).
+    fn forget_where(&mut self, x: f64, y: f64, r: f64, forget: impl Fn(&Mapper, usize) -> bool) -> usize {
         if !(r > 0.0) || !x.is_finite() || !y.is_finite() {
             return 0;
         }
         let g = self.grid;
-        let above = self.cfg.cost.raise_start_m;
         let n = (r / g.resolution).ceil() as i64 + 1;
         let Some((cx, cy)) = g.cell(x, y) else { return 0 };
         let mut rect = self.dirty;
@@ -434,8 +456,7 @@ impl Mapper {
                 if self.hits[k] < self.cfg.min_hits || self.elevation[k].is_nan() {
                     continue;
                 }
-                // above the ground model, or over ground not known
-                if !self.height_above_ground(k).is_none_or(|h| h > above) {
+                if !forget(self, k) {
                     continue;
                 }
                 self.elevation[k] = f32::NAN;
@@ -708,9 +729,9 @@ impl Mapper {
                 }
                 // snow that was flat rising on the road, not the edge of an obstacle or of snow
                 // beside the road (a tree's edge cells, or a drift's flank first seen from
-                // elsewhere, change height as the camera moves: off the road such clusters came
-                // and went in a third of the grid updates before any drift formed, `snow_nav eval
-                // forming`, and their zones lay across the road)
+                // elsewhere, change height as the camera moves: with such clusters
+                // seeding it, a zone lay on the road in 156 of the 346 grid updates before any
+                // drift formed, `snow_nav eval forming --escort-speed 1.2`, six worlds)
                 if !(self.rise_ref[k] < c.raise_start_m as f32) || !(self.road_log_odds[k] > 0.0) {
                     continue;
                 }
@@ -1160,6 +1181,34 @@ mod tests {
         assert_eq!(at(&m, 8.0, 0.0), cost::LETHAL, "beyond the disc nothing is forgotten");
         assert_eq!(m.forget_raised(3.0, 0.0, 1.6), 0, "nothing raised is left to forget");
         assert_eq!(m.forget_raised(f64::NAN, 0.0, 1.6), 0);
+    }
+
+    #[test]
+    fn forgetting_under_a_height_keeps_what_is_taller() {
+        // a 1 m body at (3, 0) and a 2.5 m tree at (-3, 0), both mapped: forgetting up to the
+        // obstacle height round each drops the body and keeps the tree, its edge (whose mapped
+        // heights are the mean of ground and crown) too
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let mut both = synthetic_depth(&cam(), 25.0, Some((3.0, 0.0, 0.8, 1.0)), &pose);
+        let tree = synthetic_depth(&cam(), 25.0, Some((-3.0, 0.0, 0.8, 2.5)), &pose);
+        for (a, b) in both.data.iter_mut().zip(&tree.data) {
+            *a = a.min(*b);
+        }
+        let mut m = Mapper::new(small()).unwrap();
+        for i in 0..6 {
+            m.integrate(&both, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
+        }
+        m.update_products();
+        let at = |m: &Mapper, x: f64, y: f64| m.cost[m.grid.index(x, y).unwrap()];
+        let top = m.cfg.obstacle_height_m;
+        assert_eq!((at(&m, 3.0, 0.0), at(&m, -3.0, 0.0)), (cost::LETHAL, cost::LETHAL));
+        assert!(m.forget_raised_under(3.0, 0.0, 1.3, top) >= 20);
+        assert_eq!(m.forget_raised_under(-3.0, 0.0, 1.3, top), 0, "the tree and its edge stay");
+        m.update_products();
+        assert_eq!(at(&m, 3.0, 0.0), cost::UNKNOWN);
+        assert_eq!(at(&m, -3.0, 0.0), cost::LETHAL);
+        let k = m.grid.index(3.0, 1.2).unwrap();
+        assert!(m.hits[k] >= m.cfg.min_hits && m.cost[k] < cost::INSCRIBED, "flat ground round the body stays known: {}", m.cost[k]);
     }
 
     #[test]

@@ -54,6 +54,8 @@ pub struct MapperNode {
     excluding: bool,
     /// Cells forgotten round the UGV when its track (re)started (`ugv_forget_on_track`), in all.
     pub forgotten: usize,
+    /// ...and the raised cells right round the tracked UGV (`ugv_forget_body_m`), in all.
+    pub forgotten_body: usize,
     /// Stamp of the newest frame in the map.
     pub last_stamp: rosrust::Time,
 }
@@ -72,6 +74,7 @@ impl MapperNode {
             ugv: None,
             excluding: false,
             forgotten: 0,
+            forgotten_body: 0,
             last_stamp: rosrust::Time::default(),
         })
     }
@@ -128,6 +131,14 @@ impl MapperNode {
             // the track (re)starts: what was mapped round it meanwhile is likely its body
             for &(x, y, r) in &exclude {
                 self.forgotten += self.mapper.forget_raised(x, y, r);
+            }
+        }
+        if n.ugv_forget_body_m > 0.0 {
+            // tracked: nothing but its body stands right round it (mapped by a frame whose
+            // track was off, the disc would keep it from being seen again)
+            let top = self.mapper.cfg.obstacle_height_m;
+            for &(x, y, _) in &exclude {
+                self.forgotten_body += self.mapper.forget_raised_under(x, y, n.ugv_forget_body_m, top);
             }
         }
         let st = self.mapper.integrate(&depth, mask.as_ref(), &cam, &pose, ns as f64 * 1e-9, &exclude).map_err(Drop::Frame)?;
@@ -348,6 +359,7 @@ mod tests {
         let run = |forget: bool| {
             let mut c = cfg();
             c.node.ugv_forget_on_track = forget;
+            c.node.ugv_forget_body_m = 0.0;
             let mut n = MapperNode::new(c).unwrap();
             let cam = PinholeCamera::from_hfov(320, 240, 70.0);
             n.on_camera_info(&camera_info(&cam, hdr(0, frames::UAV_CAMERA_OPTICAL))).unwrap();
@@ -395,6 +407,51 @@ mod tests {
         assert!(forgotten >= 40, "{forgotten}");
         let (cost, forgotten) = run(false);
         assert_eq!((cost, forgotten), (vec![100, 100], 0), "without: the body stays in the map");
+    }
+
+    #[test]
+    fn the_ugvs_body_mapped_by_a_frame_whose_track_was_off_is_forgotten() {
+        // short course seed 4 at 0206b04: the track 1.85 m off for one frame, the body mapped
+        // then, and the exclusion disc kept those cells from ever being seen again
+        let run = |body_m: f64| {
+            let mut c = cfg();
+            c.node.ugv_forget_body_m = body_m;
+            let mut n = MapperNode::new(c).unwrap();
+            let cam = PinholeCamera::from_hfov(320, 240, 70.0);
+            n.on_camera_info(&camera_info(&cam, hdr(0, frames::UAV_CAMERA_OPTICAL))).unwrap();
+            let pose = nadir_camera(0.0, 0.0, 25.0);
+            n.tf.add(&transform_msg("odom", frames::UAV_CAMERA_OPTICAL, 0, &pose), true).unwrap();
+            let flat = synthetic_depth(&cam, 25.0, None, &pose);
+            let body = synthetic_depth(&cam, 25.0, Some((2.0, 2.0, 0.8, 1.0)), &pose);
+            let k = n.mapper.grid.index(2.0, 2.0).unwrap();
+            let step = |n: &mut MapperNode, s: f64, at: (f64, f64), d: &DepthImage| {
+                let mut o = Odometry::default();
+                o.header = hdr((s * 1e9) as u64, "odom");
+                o.pose.pose.position.x = at.0;
+                o.pose.pose.position.y = at.1;
+                n.on_ugv(&o).unwrap();
+                n.process(&depth_to_msg(d, hdr((s * 1e9) as u64, frames::UAV_CAMERA_OPTICAL)), None).unwrap();
+                n.update();
+            };
+            // the ground seen before the UGV came, then the UGV there, tracked
+            for i in 1..5 {
+                step(&mut n, i as f64 * 0.2, (-20.0, -20.0), &flat);
+            }
+            // frames whose track was 1.85 m off: the body mapped
+            for i in 5..13 {
+                step(&mut n, i as f64 * 0.2, (2.0 + 1.85, 2.0), &body);
+            }
+            let mapped = n.mapper.cost[k];
+            for i in 13..17 {
+                step(&mut n, i as f64 * 0.2, (2.0, 2.0), &body);
+            }
+            (mapped, n.mapper.cost[k], n.forgotten_body)
+        };
+        let (mapped, after, forgotten) = run(1.3);
+        assert_eq!(mapped, 100, "the body is mapped while the track is off");
+        assert_eq!(after, -1, "forgotten once the track is on it again");
+        assert!(forgotten >= 20, "{forgotten}");
+        assert_eq!(run(0.0), (100, 100, 0), "without: the body stays in the map");
     }
 }
 

@@ -121,11 +121,14 @@ fn main() {
                 std::thread::sleep(Duration::from_millis(10));
                 n = node.lock().unwrap();
             }
-            let forgotten = n.forgotten;
+            let (forgotten, body) = (n.forgotten, n.forgotten_body);
             match n.process(&depth, mask.as_ref()) {
                 Ok(st) => {
                     if n.forgotten > forgotten {
                         ros_info!("mapper: the UGV's track (re)started: {} raised cells round it forgotten (likely its body, mapped untracked)", n.forgotten - forgotten);
+                    }
+                    if n.forgotten_body > body {
+                        ros_info!("mapper: {} raised cells right round the tracked UGV forgotten (its body, mapped by a frame whose track was off)", n.forgotten_body - body);
                     }
                     frames += 1;
                     since_prune += 1;
