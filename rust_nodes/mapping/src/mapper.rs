@@ -1149,23 +1149,30 @@ mod tests {
         assert_eq!(lethal_by_ugv.count(), 0, "nothing lethal within 1.6 m of the UGV");
     }
 
-    #[test]
-    fn forgetting_round_the_ugv_drops_its_raised_cells_and_keeps_flat_ground_and_what_is_beyond() {
-        // a 1 m high body of 0.8 m radius at (3, 0), mapped untracked, then forgotten within
-        // 1.6 m of where it stands: its cells go back to never seen (no lethal ring, no
-        // inflation from it), the flat ground round it within the disc stays known, and a second
-        // body 5 m further on, outside the disc, stays lethal
+    /// Two flat-topped mounds (x, y, radius, height) under a nadir camera at 25 m, six frames
+    /// mapped and the grids updated.
+    fn two_mounds_mapped(a: (f64, f64, f64, f64), b: (f64, f64, f64, f64)) -> Mapper {
         let pose = nadir_camera(0.0, 0.0, 25.0);
-        let mut both = synthetic_depth(&cam(), 25.0, Some((3.0, 0.0, 0.8, 1.0)), &pose);
-        let other = synthetic_depth(&cam(), 25.0, Some((8.0, 0.0, 0.8, 1.0)), &pose);
-        for (a, b) in both.data.iter_mut().zip(&other.data) {
-            *a = a.min(*b);
+        let mut both = synthetic_depth(&cam(), 25.0, Some(a), &pose);
+        let other = synthetic_depth(&cam(), 25.0, Some(b), &pose);
+        for (p, q) in both.data.iter_mut().zip(&other.data) {
+            *p = p.min(*q);
         }
         let mut m = Mapper::new(small()).unwrap();
         for i in 0..6 {
             m.integrate(&both, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
         }
         m.update_products();
+        m
+    }
+
+    #[test]
+    fn forgetting_round_the_ugv_drops_its_raised_cells_and_keeps_flat_ground_and_what_is_beyond() {
+        // a 1 m high body of 0.8 m radius at (3, 0), mapped untracked, then forgotten within
+        // 1.6 m of where it stands: its cells go back to never seen (no lethal ring, no
+        // inflation from it), the flat ground round it within the disc stays known, and a second
+        // body 5 m further on, outside the disc, stays lethal
+        let mut m = two_mounds_mapped((3.0, 0.0, 0.8, 1.0), (8.0, 0.0, 0.8, 1.0));
         let at = |m: &Mapper, x: f64, y: f64| m.cost[m.grid.index(x, y).unwrap()];
         assert_eq!(at(&m, 3.0, 0.0), cost::LETHAL, "the body is mapped");
         assert_eq!(at(&m, 3.0, 1.3), cost::INSCRIBED, "and inflated round it");
@@ -1188,17 +1195,7 @@ mod tests {
         // a 1 m body at (3, 0) and a 2.5 m tree at (-3, 0), both mapped: forgetting up to the
         // obstacle height round each drops the body and keeps the tree, its edge (whose mapped
         // heights are the mean of ground and crown) too
-        let pose = nadir_camera(0.0, 0.0, 25.0);
-        let mut both = synthetic_depth(&cam(), 25.0, Some((3.0, 0.0, 0.8, 1.0)), &pose);
-        let tree = synthetic_depth(&cam(), 25.0, Some((-3.0, 0.0, 0.8, 2.5)), &pose);
-        for (a, b) in both.data.iter_mut().zip(&tree.data) {
-            *a = a.min(*b);
-        }
-        let mut m = Mapper::new(small()).unwrap();
-        for i in 0..6 {
-            m.integrate(&both, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
-        }
-        m.update_products();
+        let mut m = two_mounds_mapped((3.0, 0.0, 0.8, 1.0), (-3.0, 0.0, 0.8, 2.5));
         let at = |m: &Mapper, x: f64, y: f64| m.cost[m.grid.index(x, y).unwrap()];
         let top = m.cfg.obstacle_height_m;
         assert_eq!((at(&m, 3.0, 0.0), at(&m, -3.0, 0.0)), (cost::LETHAL, cost::LETHAL));
