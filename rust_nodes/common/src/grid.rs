@@ -49,11 +49,26 @@ impl GridSpec {
     pub fn center_of(&self, i: usize) -> (f64, f64) {
         self.center(i % self.width, i / self.width)
     }
+    /// The indices of the cells within `n` cells of cell `i` (the (2n + 1)^2 square round it,
+    /// clipped to the grid), `i` among them, row by row.
+    pub fn window(&self, i: usize, n: usize) -> impl Iterator<Item = usize> {
+        let (w, x, y) = (self.width, i % self.width, i / self.width);
+        let (x0, x1) = (x.saturating_sub(n), (x + n).min(w - 1));
+        (y.saturating_sub(n)..=(y + n).min(self.height - 1)).flat_map(move |yy| (x0..=x1).map(move |xx| yy * w + xx))
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[test]
+    fn a_window_is_clipped_to_the_grid() {
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 1.0, width: 5, height: 4 };
+        assert_eq!(g.window(2 * 5 + 2, 1).collect::<Vec<_>>(), vec![6, 7, 8, 11, 12, 13, 16, 17, 18]);
+        assert_eq!(g.window(0, 1).collect::<Vec<_>>(), vec![0, 1, 5, 6], "a corner");
+        assert_eq!(g.window(19, 2).collect::<Vec<_>>(), vec![7, 8, 9, 12, 13, 14, 17, 18, 19]);
+        assert_eq!(g.window(7, 0).collect::<Vec<_>>(), vec![7]);
+    }
     #[test]
     fn cells_and_centres() {
         let g = GridSpec::square(10.0, 0.5);

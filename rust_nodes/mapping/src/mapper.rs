@@ -424,13 +424,7 @@ impl Mapper {
     pub fn forget_raised_under(&mut self, x: f64, y: f64, r: f64, top_m: f64) -> usize {
         let above = self.cfg.cost.raise_start_m;
         self.forget_where(x, y, r, |m, k| {
-            let (w, h) = (m.grid.width as i64, m.grid.height as i64);
-            let (cx, cy) = ((k % m.grid.width) as i64, (k / m.grid.width) as i64);
-            let near_obstacle = (-2..=2).any(|dy| (-2..=2).any(|dx| {
-                let (xx, yy) = (cx + dx, cy + dy);
-                xx >= 0 && yy >= 0 && xx < w && yy < h && m.semantic[(yy * w + xx) as usize] == semantic::OBSTACLE
-            }));
-            !near_obstacle && m.height_above_ground(k).is_some_and(|h| h > above && h <= top_m)
+            m.height_above_ground(k).is_some_and(|h| h > above && h <= top_m) && !m.grid.window(k, 2).any(|j| m.semantic[j] == semantic::OBSTACLE)
         })
     }
 
@@ -718,7 +712,7 @@ impl Mapper {
         let c = &self.cfg.cost;
         let (now, res, w) = (self.now, self.cfg.grid_resolution, self.grid.width);
         let held = |k: usize| self.rise_until[k] as f64 > now;
-        let near = (1.0 / res).round() as i64;
+        let near = (1.0 / res).round() as usize;
         let reach = (c.rise_zone_m / res).ceil() as i64;
         let mut seeds = Vec::new();
         for iy in fine.y0..fine.y1 {
@@ -735,15 +729,9 @@ impl Mapper {
                 if !(self.rise_ref[k] < c.raise_start_m as f32) || !(self.road_log_odds[k] > 0.0) {
                     continue;
                 }
-                let (mut n, mut obstacle) = (0u32, false);
-                for yy in (iy as i64 - near).max(0)..=(iy as i64 + near).min(self.grid.height as i64 - 1) {
-                    for xx in (ix as i64 - near).max(0)..=(ix as i64 + near).min(w as i64 - 1) {
-                        let j = yy as usize * w + xx as usize;
-                        n += held(j) as u32;
-                        obstacle |= self.semantic[j] == semantic::OBSTACLE;
-                    }
-                }
-                if n >= c.rise_zone_cells && !obstacle {
+                let n = self.grid.window(k, near).filter(|&j| held(j)).count();
+                let obstacle = self.grid.window(k, near).any(|j| self.semantic[j] == semantic::OBSTACLE);
+                if n >= c.rise_zone_cells as usize && !obstacle {
                     seeds.push((ix, iy, self.rise_until[k]));
                 }
             }
@@ -774,19 +762,7 @@ impl Mapper {
         if !(rise(k) >= by) {
             return false;
         }
-        let (w, h) = (self.grid.width, self.grid.height);
-        let (x, y) = (k % w, k / w);
-        let mut n = 0;
-        for dy in -1i64..=1 {
-            for dx in -1i64..=1 {
-                let (xx, yy) = (x as i64 + dx, y as i64 + dy);
-                if (dx, dy) == (0, 0) || xx < 0 || yy < 0 || xx >= w as i64 || yy >= h as i64 {
-                    continue;
-                }
-                n += (rise(yy as usize * w + xx as usize) >= 0.5 * by) as usize;
-            }
-        }
-        n >= 4
+        self.grid.window(k, 1).filter(|&j| j != k && rise(j) >= 0.5 * by).count() >= 4
     }
 
     /// The base (uninflated) cost of a cell as it stands (for cells outside an update's band).
