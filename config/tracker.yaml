@@ -17,6 +17,15 @@
 #                    |dR|+|dG|+|dB|) count as vehicle too
 #   pose.front_is_higher  the UGV's taller end (cabin) is its front: full heading per frame
 #   pose.front_min_height_diff_m  the ends' mean heights must differ by this much (m)
+#   the heading (PCA of the mask on the ground) leaves out the mask pixels that are not the
+#   vehicle, where at least min_mask_px are left (rust_nodes/tracking/README.md):
+#   pose.ground_band_m    snow-coloured and lower than this above the ground: a shadow (0: off)
+#   pose.snow_chroma      snow-coloured: the RGB channels within this of each other (0..255)
+#   pose.snow_luma_frac   snow-coloured and at least this fraction as bright as the lit snow round
+#                    the box: snow, at any height (a drift rising beside the UGV; 0: off)
+#   pose.foliage_green_margin  green above red and blue by more than this: foliage (negative: off)
+#   pose.body_max_height_m     higher than this above the ground: not the UGV (a canopy; 0: off)
+#   pose.box_margin_px    farther than this outside the detector's box (negative: off)
 #   track.accel_noise, track.yaw_accel_noise  process noise (m/s^2, rad/s^2)
 #   track.position_sigma, track.yaw_sigma     measurement noise (m, rad); x3 for boxes at the edge
 #   track.gate, track.yaw_gate                Mahalanobis gates (standard deviations)
@@ -55,6 +64,12 @@ pose:
   colour_threshold: 60.0
   front_is_higher: true
   front_min_height_diff_m: 0.08
+  ground_band_m: 0.3
+  snow_chroma: 40.0
+  snow_luma_frac: 0.8
+  foliage_green_margin: 10.0
+  body_max_height_m: 1.3
+  box_margin_px: 1.0
 track:
   accel_noise: 1.0
   yaw_accel_noise: 0.5

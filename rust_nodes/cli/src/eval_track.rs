@@ -27,6 +27,8 @@ pub struct TrackEval<'a> {
     pub nms: NmsParams,
     /// Take the pose from the ground-truth box instead of the detector's (the pose alone).
     pub truth_boxes: bool,
+    /// The robust method's parameters (tracker_node's `pose`).
+    pub pose: PoseConfig,
 }
 
 #[derive(Default)]
@@ -81,7 +83,7 @@ pub fn eval(seeds: &[u64], cfg: &DatasetConfig, opt: &TrackEval, quiet: bool) ->
         bail!("no frames");
     }
     let cam = PinholeCamera::from_k(cfg.camera.width, cfg.camera.height, &frames[0].meta.k).ok_or_else(|| anyhow::anyhow!("bad K"))?;
-    let methods = [("robust", PoseConfig::default()), ("paper", PoseConfig { method: Method::Paper, ..Default::default() })];
+    let methods = [("robust", opt.pose), ("paper", PoseConfig { method: Method::Paper, ..Default::default() })];
     let pb = crate::progress(frames.len() as u64, "detecting", quiet);
     let (mut all, mut per) = (Acc::default(), BTreeMap::<String, Acc>::new());
     let mut pose_err: BTreeMap<&str, PoseErr> = BTreeMap::new();
@@ -191,6 +193,8 @@ pub struct DriveEval<'a> {
     pub weather: &'a str,
     /// Write tracker_node's debug image of a few frames of the first run (one strip) here.
     pub examples: Option<&'a Path>,
+    /// tracker_node's parameters (its model and threads are the ones above).
+    pub params: snow_track_node::TrackerParams,
 }
 
 pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
@@ -198,7 +202,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     use snow_msgs::tf::transform_msg;
     use snow_sim::scenario::{Output, ScenarioConfig, Sim};
     use snow_sim_node::{to_ros, RosOut};
-    use snow_track_node::{Tracker, TrackerParams};
+    use snow_track_node::Tracker;
     let pb = crate::progress((seeds.len() as f64 * opt.duration) as u64, "tracking", quiet);
     let (mut pos, mut yaw, mut ms) = (Vec::new(), Vec::new(), Vec::new());
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
@@ -209,7 +213,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         let sc = ScenarioConfig { duration_s: opt.duration, weather: opt.weather.into(), ..ScenarioConfig::named("track").map_err(anyhow::Error::msg)? };
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
         let det = Detector::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
-        let mut tr = Tracker::new(det, TrackerParams::default());
+        let mut tr = Tracker::new(det, opt.params.clone());
         let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default());
         tr.tf.add(&transform_msg("uav/base_link", frames::UAV_CAMERA_OPTICAL, 0, &frames::base_to_optical()), true).map_err(|e| anyhow::anyhow!("{e}"))?;
         while sim.time() < opt.duration {

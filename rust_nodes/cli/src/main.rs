@@ -16,6 +16,7 @@ mod eval_map;
 mod eval_plan;
 mod eval_seg;
 mod eval_track;
+mod eval_track_at;
 mod mission;
 mod render;
 mod report;
@@ -355,6 +356,10 @@ enum EvalCmd {
         /// Write tracker_node's debug image (box, heading) of four frames of the first run.
         #[arg(long)]
         examples: Option<PathBuf>,
+        /// tracker_node's parameter file (as config/tracker.yaml): its `pose` for the still
+        /// frames' robust method, all of it for the runs; default: the built-in defaults.
+        #[arg(long)]
+        tracker_config: Option<PathBuf>,
         #[arg(long)]
         json: bool,
     },
@@ -460,6 +465,42 @@ enum EvalCmd {
         replay: bool,
         #[arg(long)]
         tracker_config: Option<PathBuf>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The tracker's view at moments of a recorded mission, rendered again (mission bags hold no
+    /// camera frames): the world from --seed and --sim-config, the drifts, camera and UGV as the
+    /// bag's /sim/ topics had them; the detector and depth pose (tracker_node's library) against
+    /// the truth, beside what tracker_node measured then (/ugv/tracker/fix), the heights of the
+    /// vehicle mask's pixels, and with --out a PNG a moment.
+    TrackAt {
+        #[arg(long)]
+        bag: PathBuf,
+        /// The mission's world seed.
+        #[arg(long)]
+        seed: u64,
+        /// The mission's scenario YAML (sim_node's ~config); default: the default scenario.
+        #[arg(long)]
+        sim_config: Option<PathBuf>,
+        /// Sim seconds (header stamps), comma-separated...
+        #[arg(long, value_delimiter = ',')]
+        at: Vec<f64>,
+        /// ...or from --from to --to every --step s.
+        #[arg(long)]
+        from: Option<f64>,
+        #[arg(long)]
+        to: Option<f64>,
+        #[arg(long, default_value_t = 1.0)]
+        step: f64,
+        /// tracker_node's parameter file; default: config/tracker.yaml's values.
+        #[arg(long)]
+        tracker_config: Option<PathBuf>,
+        /// Write two PNGs of each moment here: the frame, and the UGV's surroundings close up.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// With --json: list each mask pixel (u, v, height above the ground, r, g, b).
+        #[arg(long)]
+        mask_pixels: bool,
         #[arg(long)]
         json: bool,
     },
@@ -682,11 +723,15 @@ fn main() -> Result<()> {
                 eval_seg::print_table(&r);
             }
         }
-        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, drive_seeds, drive_duration, camera_pose, drive_weather, examples, json }) => {
+        Cmd::Eval(EvalCmd::Track { set, model, threads, conf, iou, map_conf, truth_boxes, drive_seeds, drive_duration, camera_pose, drive_weather, examples, tracker_config, json }) => {
+            let params = match tracker_config {
+                Some(p) => snow_common::config::load_yaml::<snow_track_node::TrackerParams>(&p)?,
+                None => Default::default(),
+            };
             let seeds = seeds(&set.seeds)?;
             let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let model = model.unwrap_or_else(snow_track::yolo::default_model);
-            let opt = eval_track::TrackEval { model: &model, threads, map_conf, nms: snow_track::NmsParams { conf, iou, ..Default::default() }, truth_boxes };
+            let opt = eval_track::TrackEval { model: &model, threads, map_conf, nms: snow_track::NmsParams { conf, iou, ..Default::default() }, truth_boxes, pose: params.pose };
             let mut r = eval_track::eval(&seeds, &cfg, &opt, json)?;
             r["still_pose"] = r["pose"].take();
             r.as_object_mut().unwrap().remove("pose");
@@ -696,7 +741,7 @@ fn main() -> Result<()> {
                     "truth" => false,
                     other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
                 };
-                let d = eval_track::drive(&self::seeds(&drive_seeds)?, &eval_track::DriveEval { model: &model, threads, duration: drive_duration, ekf, weather: &drive_weather, examples: examples.as_deref() }, json)?;
+                let d = eval_track::drive(&self::seeds(&drive_seeds)?, &eval_track::DriveEval { model: &model, threads, duration: drive_duration, ekf, weather: &drive_weather, examples: examples.as_deref(), params: params.clone() }, json)?;
                 r["pos_rms_m"] = d["pos_rms_m"].clone();
                 r["yaw_rms_deg"] = d["yaw_rms_deg"].clone();
                 r["drive"] = d;
@@ -818,6 +863,42 @@ fn main() -> Result<()> {
             } else {
                 let f = |k: &str| r[k].as_f64().map_or("-".into(), |v| format!("{v:.1}"));
                 println!("found a way {} of {} times in {} s (margin {} m); median length {} m ({} m backing up), cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("reverse_m_median"), f("cost_median"));
+            }
+        }
+        Cmd::Eval(EvalCmd::TrackAt { bag, seed, sim_config, at, from, to, step, tracker_config, out, mask_pixels, json }) => {
+            let scenario = match sim_config {
+                Some(p) => snow_common::config::load_yaml(&p)?,
+                None => snow_sim::scenario::ScenarioConfig::default(),
+            };
+            let params = match tracker_config {
+                Some(p) => snow_common::config::load_yaml::<snow_track_node::TrackerParams>(&p)?,
+                None => Default::default(),
+            };
+            let mut times = at;
+            if let (Some(a), Some(b)) = (from, to) {
+                anyhow::ensure!(step > 0.0 && b >= a, "--from/--to/--step: want --to >= --from and --step > 0");
+                times.extend((0..=((b - a) / step).floor() as usize).map(|k| a + k as f64 * step));
+            }
+            anyhow::ensure!(!times.is_empty(), "give --at T[,T...] or --from A --to B");
+            let r = eval_track_at::run(&eval_track_at::TrackAtOpts { bag: &bag, seed, scenario, times, params, out: out.as_deref(), mask_pixels })?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                let f = |v: &serde_json::Value| v.as_f64().map_or("     -".into(), |x| format!("{x:6.1}"));
+                for row in r["rows"].as_array().into_iter().flatten() {
+                    if let Some(e) = row.get("error") {
+                        println!("{:7.1} s  {}", row["t"].as_f64().unwrap_or(f64::NAN), e);
+                        continue;
+                    }
+                    let rec = &row["recorded"];
+                    println!(
+                        "{:7.1} s  true yaw {} deg  box IoU {:4.2}  pos {:4.2} m  axis off {}  front off {}  mask {:4} px ({:3.0} % high, {:3.0} % low)  | recorded: pos {:4.2} m  axis off {}  front off {}",
+                        row["t"].as_f64().unwrap_or(f64::NAN), f(&row["truth"]["yaw_deg"]), row["box_iou"].as_f64().unwrap_or(0.0), row["pos_err_m"].as_f64().unwrap_or(f64::NAN),
+                        f(&row["axis_err_deg"]), f(&row["front_err_deg"]), row["mask_px"].as_u64().unwrap_or(0), 100.0 * row["mask_high_frac"].as_f64().unwrap_or(0.0), 100.0 * row["mask_low_frac"].as_f64().unwrap_or(0.0),
+                        rec["pos_err_m"].as_f64().unwrap_or(f64::NAN), f(&rec["axis_err_deg"]), f(&rec["front_err_deg"])
+                    );
+                }
+                println!("axis error RMS: rendered again {} deg, recorded {} deg, over {} moments", f(&r["axis_err_rms_deg"]), f(&r["recorded_axis_err_rms_deg"]), r["moments"]);
             }
         }
         Cmd::Eval(EvalCmd::Heading { bag, from, to, step, replay, tracker_config, json }) => {

@@ -42,6 +42,60 @@ impl RgbImage {
     pub fn save_png(&self, path: &Path) -> Result<()> {
         write_png(path, self.width, self.height, png::ColorType::Rgb, &self.data)
     }
+    /// Set pixel (x, y) to `c`; nothing outside the image.
+    pub fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
+        if x >= 0 && y >= 0 && x < self.width as i64 && y < self.height as i64 {
+            let k = ((y * self.width as i64 + x) * 3) as usize;
+            self.data[k..k + 3].copy_from_slice(&c);
+        }
+    }
+    /// A straight line from pixel position `a` to `b` (at most 400 steps), clipped to the image.
+    pub fn line(&mut self, a: (f64, f64), b: (f64, f64), c: [u8; 3]) {
+        let n = ((b.0 - a.0).hypot(b.1 - a.1).ceil() as usize).clamp(1, 400);
+        for i in 0..=n {
+            let f = i as f64 / n as f64;
+            self.put((a.0 + f * (b.0 - a.0)) as i64, (a.1 + f * (b.1 - a.1)) as i64, c);
+        }
+    }
+    /// The outline of the pixels [x0, x1] x [y0, y1], clipped to the image.
+    pub fn rect(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, c: [u8; 3]) {
+        for x in x0..=x1 {
+            self.put(x, y0, c);
+            self.put(x, y1, c);
+        }
+        for y in y0..=y1 {
+            self.put(x0, y, c);
+            self.put(x1, y, c);
+        }
+    }
+    /// The pixels [x0, x0 + w) x [y0, y0 + h) (black where outside the image).
+    pub fn crop(&self, x0: i64, y0: i64, w: u32, h: u32) -> RgbImage {
+        let mut out = RgbImage::new(w, h);
+        for y in 0..h as i64 {
+            for x in 0..w as i64 {
+                let (sx, sy) = (x0 + x, y0 + y);
+                if sx >= 0 && sy >= 0 && sx < self.width as i64 && sy < self.height as i64 {
+                    let s = ((sy * self.width as i64 + sx) * 3) as usize;
+                    let d = ((y * w as i64 + x) * 3) as usize;
+                    out.data[d..d + 3].copy_from_slice(&self.data[s..s + 3]);
+                }
+            }
+        }
+        out
+    }
+    /// Each pixel repeated `k` x `k` times (nearest neighbour), for looking at small details.
+    pub fn upscaled(&self, k: u32) -> RgbImage {
+        let k = k.max(1);
+        let mut out = RgbImage::new(self.width * k, self.height * k);
+        for y in 0..out.height {
+            for x in 0..out.width {
+                let s = (((y / k) * self.width + x / k) * 3) as usize;
+                let d = ((y * out.width + x) * 3) as usize;
+                out.data[d..d + 3].copy_from_slice(&self.data[s..s + 3]);
+            }
+        }
+        out
+    }
 }
 
 impl MonoImage {
@@ -147,5 +201,34 @@ pub fn vstack(images: &[&RgbImage], gap: u32) -> RgbImage {
 impl From<&MonoImage> for RgbImage {
     fn from(m: &MonoImage) -> Self {
         RgbImage { width: m.width, height: m.height, data: m.data.iter().flat_map(|&v| [v, v, v]).collect() }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn drawing_crops_and_upscaling_stay_inside_the_image() {
+        let mut img = RgbImage::new(8, 6);
+        img.put(-1, 0, [9, 9, 9]);
+        img.put(8, 5, [9, 9, 9]);
+        assert!(img.data.iter().all(|&v| v == 0), "nothing drawn outside");
+        img.line((0.5, 0.5), (7.5, 5.5), [255, 0, 0]);
+        assert_eq!(&img.data[0..3], &[255, 0, 0]);
+        assert_eq!(&img.data[(5 * 8 + 7) * 3..(5 * 8 + 7) * 3 + 3], &[255, 0, 0], "both ends");
+        img.rect(-2, -2, 20, 20, [0, 255, 0]);
+        let mut r = RgbImage::new(8, 6);
+        r.rect(1, 1, 3, 2, [0, 0, 255]);
+        let blue = r.data.chunks(3).filter(|p| p == &[0, 0, 255]).count();
+        assert_eq!(blue, 6, "the outline of 3 x 2 pixels");
+        let c = r.crop(-1, 0, 4, 3);
+        assert_eq!((c.width, c.height), (4, 3));
+        assert_eq!(&c.data[0..3], &[0, 0, 0], "outside: black");
+        assert_eq!(&c.data[(4 + 2) * 3..(4 + 2) * 3 + 3], &[0, 0, 255], "pixel (1, 1) lands at (2, 1)");
+        let u = r.upscaled(3);
+        assert_eq!((u.width, u.height), (24, 18));
+        assert_eq!(&u.data[(3 * 24 + 3) * 3..(3 * 24 + 3) * 3 + 3], &[0, 0, 255]);
+        assert_eq!(&u.data[(5 * 24 + 5) * 3..(5 * 24 + 5) * 3 + 3], &[0, 0, 255]);
     }
 }

@@ -57,11 +57,21 @@ fn strip(f: &str) -> &str {
 }
 
 pub fn iso_from_msg(t: &TransformStamped) -> Option<Isometry3<f64>> {
-    let tr = &t.transform.translation;
-    let r = &t.transform.rotation;
-    let q = Quaternion::new(r.w, r.x, r.y, r.z);
-    let ok = [tr.x, tr.y, tr.z, r.x, r.y, r.z, r.w].iter().all(|v| v.is_finite()) && q.norm() > 1e-6;
-    ok.then(|| Isometry3::from_parts(Translation3::new(tr.x, tr.y, tr.z), UnitQuaternion::from_quaternion(q)))
+    let (tr, r) = (&t.transform.translation, &t.transform.rotation);
+    iso([tr.x, tr.y, tr.z], [r.x, r.y, r.z, r.w])
+}
+
+/// A geometry_msgs/Pose as the isometry parent_from_child (None if not finite or the
+/// quaternion is zero).
+pub fn iso_from_pose(p: &crate::msg::geometry_msgs::Pose) -> Option<Isometry3<f64>> {
+    let (tr, r) = (&p.position, &p.orientation);
+    iso([tr.x, tr.y, tr.z], [r.x, r.y, r.z, r.w])
+}
+
+fn iso(tr: [f64; 3], [x, y, z, w]: [f64; 4]) -> Option<Isometry3<f64>> {
+    let q = Quaternion::new(w, x, y, z);
+    let ok = tr.iter().chain(&[x, y, z, w]).all(|v| v.is_finite()) && q.norm() > 1e-6;
+    ok.then(|| Isometry3::from_parts(Translation3::new(tr[0], tr[1], tr[2]), UnitQuaternion::from_quaternion(q)))
 }
 
 /// A TransformStamped of `parent_from_child` at `stamp_ns` (the one place that builds them).

@@ -66,11 +66,39 @@ pub struct PoseConfig {
     pub front_is_higher: bool,
     /// The two ends' mean heights must differ by this much for a full heading (m).
     pub front_min_height_diff_m: f64,
+    /// Robust method with an RGB image: mask pixels less than this high above the ground (m,
+    /// from their depth) whose colour is snow's (`snow_chroma`) are snow or a shadow on it, not
+    /// the vehicle, and are left out of the heading (a tree's shadow the UGV stood at the edge
+    /// of joined its mask through the colour rule and turned the axis up to 85 deg). 0: off.
+    pub ground_band_m: f64,
+    /// A colour whose channels (0..255) differ by at most this (max - min) is snow-coloured:
+    /// lit, or grey-blue in a shadow. The UGV's chassis is orange (about 160).
+    pub snow_chroma: f64,
+    /// Robust method with an RGB image: a snow-coloured mask pixel (`snow_chroma`) at least
+    /// this fraction as bright as the lit snow round the box is snow, at any height (a drift
+    /// rising beside the UGV), and is left out of the heading; the UGV's dark grey cabin is 0.4
+    /// of the snow's luma in clear air and brighter in haze or overexposed (0.55 left out too
+    /// much of it: the front was told in 74 of the held-out still frames, not 91), a shadow on
+    /// snow 0.6-0.7 (left out by `ground_band_m`). 0: off.
+    pub snow_luma_frac: f64,
+    /// Robust method with an RGB image: a mask pixel whose green channel exceeds both red and
+    /// blue by more than this (0..255) is foliage (the UGV has no green: an orange chassis, a
+    /// dark grey cabin), and is left out of the heading (a tree's lower branches beside it).
+    /// Negative: off.
+    pub foliage_green_margin: f64,
+    /// Robust method: mask pixels higher than this above the ground (m, from their depth) are
+    /// not the vehicle (the simulator's UGV is 1.0 m high) but, say, the canopy of a tree it
+    /// stands under the edge of, and are left out of the heading. 0: off.
+    pub body_max_height_m: f64,
+    /// Robust method: mask pixels farther than this outside the detector's box (px) are left
+    /// out of the heading (the depth rule's near half takes in snow banks beside the box where
+    /// the ground slopes). Negative: off.
+    pub box_margin_px: f64,
 }
 
 impl Default for PoseConfig {
     fn default() -> Self {
-        PoseConfig { method: Method::Robust, kernel_px: 3, target_height_m: 0.575, min_mask_px: 6, colour_threshold: 60.0, front_is_higher: true, front_min_height_diff_m: 0.08 }
+        PoseConfig { method: Method::Robust, kernel_px: 3, target_height_m: 0.575, min_mask_px: 6, colour_threshold: 60.0, front_is_higher: true, front_min_height_diff_m: 0.08, ground_band_m: 0.3, snow_chroma: 40.0, snow_luma_frac: 0.8, foliage_green_margin: 10.0, body_max_height_m: 1.3, box_margin_px: 1.0 }
     }
 }
 
@@ -98,6 +126,13 @@ pub struct ImagePose {
     /// The mask's pixel centres (image coordinates) and their depths (NaN where none).
     pub mask_points: Vec<(f64, f64)>,
     pub mask_depths: Vec<f64>,
+    /// Their colours (empty without an RGB image of the depth's size).
+    pub mask_colours: Vec<[u8; 3]>,
+    /// The detection box (x0, y0, x1, y1, pixels).
+    pub bbox: [f64; 4],
+    /// The lit snow's luma (0..255) round the box: the 90th percentile of the ROI's pixels
+    /// outside it (robust method with an RGB image).
+    pub snow_luma: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -133,6 +168,11 @@ fn median(v: &mut [f64]) -> Option<f64> {
     v.sort_by(|a, b| a.total_cmp(b));
     let n = v.len();
     Some(if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) })
+}
+
+/// ITU-R 601 luma of an RGB pixel (as `RgbImage::to_grey`).
+fn luma(p: &[u8]) -> f64 {
+    0.299 * p[0] as f64 + 0.587 * p[1] as f64 + 0.114 * p[2] as f64
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -240,6 +280,8 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
         Method::Paper => (valid[0], valid[valid.len() - 1]),
         Method::Robust => (percentile(&valid, 0.02), percentile(&valid, 0.98)),
     };
+    // the lit snow's brightness round the box (the ring's 90th percentile luma)
+    let mut snow_luma = None;
     let colour = match (cfg.method, rgb) {
         (Method::Robust, Some(img)) if img.width == depth.width && img.height == depth.height && img.data.len() == w * h * 3 => {
             let px = |x: usize, y: usize| &img.data[(y * w + x) * 3..(y * w + x) * 3 + 3];
@@ -247,6 +289,9 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
             let ring: Vec<(usize, usize)> = (y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).filter(|&(x, y)| !inside(x, y)).collect();
             if ring.len() >= 8 {
                 let bg: Vec<f64> = (0..3).map(|c| median(&mut ring.iter().map(|&(x, y)| px(x, y)[c] as f64).collect::<Vec<_>>()).unwrap_or(0.0)).collect();
+                let mut lumas: Vec<f64> = ring.iter().map(|&(x, y)| luma(px(x, y))).collect();
+                lumas.sort_by(|a, b| a.total_cmp(b));
+                snow_luma = Some(percentile(&lumas, 0.9));
                 Some((y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).map(|(x, y)| {
                     let p = px(x, y);
                     inside(x, y) && (0..3).map(|c| (p[c] as f64 - bg[c]).abs()).sum::<f64>() > cfg.colour_threshold
@@ -313,6 +358,18 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
         touches_edge,
         mask_points: pts.iter().map(|p| (x0 as f64 + p.0, y0 as f64 + p.1)).collect(),
         mask_depths: mask.iter().map(|&(x, y)| roi[y * rw + x]).collect(),
+        bbox: [det.x0, det.y0, det.x1, det.y1],
+        snow_luma,
+        mask_colours: match rgb {
+            Some(img) if img.width == depth.width && img.height == depth.height && img.data.len() == w * h * 3 => mask
+                .iter()
+                .map(|&(x, y)| {
+                    let k = ((y0 + y) * w + x0 + x) * 3;
+                    [img.data[k], img.data[k + 1], img.data[k + 2]]
+                })
+                .collect(),
+            _ => Vec::new(),
+        },
     })
 }
 
@@ -351,6 +408,35 @@ fn ray_to_height(o: &Vector3<f64>, d: &Vector3<f64>, height: f64) -> Option<Vect
     (t > 0.0).then(|| o + d * t)
 }
 
+/// Per mask pixel of `ip`, whether the robust heading leaves it out as not the vehicle (the
+/// ground under the UGV at `ground_z` in odom): outside the box (`box_margin_px`), foliage
+/// (`foliage_green_margin`), lit snow at any height (`snow_luma_frac`), snow-coloured at the
+/// ground's height (`ground_band_m`: a shadow on it), above the body (`body_max_height_m`).
+pub fn not_vehicle(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3<f64>, ground_z: f64, cfg: &PoseConfig) -> Vec<bool> {
+    let colours = (ip.mask_colours.len() == ip.mask_points.len()).then_some(&ip.mask_colours);
+    let [bx0, by0, bx1, by1] = ip.bbox;
+    let margin = cfg.box_margin_px;
+    let left_out = |k: usize, (u, v): (f64, f64), d: f64| {
+        if margin >= 0.0 && (u < bx0 - margin || u > bx1 + margin || v < by0 - margin || v > by1 + margin) {
+            return true;
+        }
+        let green = |c: &[u8; 3]| c[1] as f64 - (c[0].max(c[2]) as f64) > cfg.foliage_green_margin;
+        if cfg.foliage_green_margin >= 0.0 && colours.is_some_and(|c| green(&c[k])) {
+            return true;
+        }
+        let grey = colours.filter(|c| (c[k].iter().max().unwrap() - c[k].iter().min().unwrap()) as f64 <= cfg.snow_chroma).map(|c| luma(&c[k]));
+        if cfg.snow_luma_frac > 0.0 && grey.zip(ip.snow_luma).is_some_and(|(l, snow)| l >= cfg.snow_luma_frac * snow) {
+            return true;
+        }
+        if !(d.is_finite() && d > 0.0) {
+            return false;
+        }
+        let h = (odom_from_optical * cam.back_project(u, v, d)).z - ground_z;
+        (cfg.body_max_height_m > 0.0 && h > cfg.body_max_height_m) || (cfg.ground_band_m > 0.0 && grey.is_some() && h < cfg.ground_band_m)
+    };
+    ip.mask_points.iter().zip(&ip.mask_depths).enumerate().map(|(k, (&p, &d))| left_out(k, p, d)).collect()
+}
+
 /// Put an image pose on the ground: see the module documentation.
 pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3<f64>, cfg: &PoseConfig) -> GroundPose {
     let o = odom_from_optical.translation.vector;
@@ -379,13 +465,17 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
     };
     if cfg.method == Method::Robust && ip.mask_points.len() >= cfg.min_mask_px {
         // the mask's pixels on the plane (each with its depth), PCA there (metric, free of
-        // perspective)
-        let g: Vec<(Vector3<f64>, f64, (f64, f64))> = ip
+        // perspective), those that are not the vehicle left out where enough is left
+        let not_vehicle = not_vehicle(ip, cam, odom_from_optical, position.z, cfg);
+        let all: Vec<((Vector3<f64>, f64, (f64, f64)), bool)> = ip
             .mask_points
             .iter()
             .zip(&ip.mask_depths)
-            .filter_map(|(&(u, v), &d)| ray_to_height(&o, &ray(u, v), plane).map(|q| (q, d, (u, v))))
+            .enumerate()
+            .filter_map(|(k, (&(u, v), &d))| ray_to_height(&o, &ray(u, v), plane).map(|q| ((q, d, (u, v)), not_vehicle[k])))
             .collect();
+        let body = all.iter().filter(|p| !p.1).count();
+        let g: Vec<(Vector3<f64>, f64, (f64, f64))> = all.iter().filter(|p| body < cfg.min_mask_px || !p.1).map(|p| p.0).collect();
         if g.len() >= cfg.min_mask_px {
             let n = g.len() as f64;
             let m = g.iter().fold(Vector3::zeros(), |a, p| a + p.0) / n;
@@ -556,6 +646,157 @@ mod tests {
         empty.data.iter_mut().for_each(|v| *v = f32::NAN);
         let inside = Detection { x0: 10.0, y0: 10.0, x1: 20.0, y1: 20.0, score: 0.9, class: 0 };
         assert_eq!(image_pose(&empty, &cam(), &inside, &PoseConfig::default()).unwrap_err(), PoseError::NoDepth);
+    }
+
+    /// The camera 20 m above flat ground (z = 0) looking straight down (image x east, image up
+    /// north), and the pixel the point (x, y, z) is seen at.
+    fn overhead() -> (Isometry3<f64>, impl Fn(f64, f64, f64) -> (f64, f64)) {
+        let m = Isometry3::from_parts(nalgebra::Translation3::new(0.0, 0.0, 20.0), nalgebra::UnitQuaternion::from_euler_angles(PI, 0.0, 0.0));
+        let inv = m.inverse();
+        (m, move |x, y, z| cam().project(&(inv * Point3::new(x, y, z))).unwrap())
+    }
+
+    /// The RGB of `scene`'s depth: snow, the vehicle orange where it stands above the ground,
+    /// and a shadow's grey-blue on the ground pixels `shade` picks.
+    fn scene_rgb(d: &DepthImage, zg: f32, shade: impl Fn(u32, u32) -> bool) -> RgbImage {
+        let mut img = RgbImage::new(d.width, d.height);
+        for y in 0..d.height {
+            for x in 0..d.width {
+                let above = d.data[(y * d.width + x) as usize] < zg - 0.5;
+                let c = if above { [230, 144, 69] } else if shade(x, y) { [136, 140, 146] } else { [205, 208, 212] };
+                img.put(x as i64, y as i64, c);
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn a_shadow_beside_the_vehicle_is_left_out_of_its_heading() {
+        // a tree's shadow on the snow at the vehicle's side, inside its box: it differs from the
+        // snow in colour, so the colour rule takes it into the mask; at the ground's height and
+        // snow-coloured, it is left out of the heading
+        let (m, px) = overhead();
+        let (u, v) = px(2.0, 1.0, 0.575);
+        let th = 0.5;
+        let (d, det) = scene(u, v, th, 20.0);
+        let (s, c) = th.sin_cos();
+        let rgb = scene_rgb(&d, 20.0, |x, y| {
+            let (dx, dy) = (x as f64 + 0.5 - u, y as f64 + 0.5 - v);
+            // below the vehicle's long side in the image, within the box
+            -s * dx + c * dy > 4.5 && (x as f64) < det.x1 && (y as f64) < det.y1
+        });
+        let truth = -th; // image y points south: the image angle 0.5 is heading -0.5 rad
+        let with = PoseConfig::default();
+        let without = PoseConfig { ground_band_m: 0.0, snow_luma_frac: 0.0, ..with };
+        let ip = image_pose_rgbd(&d, Some(&rgb), &cam(), &det, &with).unwrap();
+        assert_eq!(ip.mask_colours.len(), ip.mask_points.len());
+        let shaded = ip.mask_colours.iter().filter(|c| **c == [136, 140, 146]).count();
+        assert!(shaded >= 10, "the shadow is in the mask ({shaded} px): the case the rule is for");
+        let err = |cfg: &PoseConfig| angle_mod_pi(locate(&ip, &cam(), &m, cfg).yaw_mod_pi.unwrap(), truth);
+        assert!(err(&without) > 0.1, "without the rule the shadow turns the axis: {}", err(&without));
+        assert!(err(&with) < 0.05, "with it: {}", err(&with));
+        // the ground band does it: the shadow (0.67 of the snow's luma) is darker than what the
+        // luma rule takes for snow
+        assert!(err(&PoseConfig { snow_luma_frac: 0.0, ..with }) < 0.05);
+        assert!(!(err(&PoseConfig { ground_band_m: 0.0, ..with }) < 0.1));
+    }
+
+    #[test]
+    fn a_drift_rising_beside_the_vehicle_is_left_out_of_its_heading() {
+        // snow 0.8 m deep in a corner of the box (a drift forming beside the UGV): nearer than
+        // the ground, the depth rule takes it in; snow-coloured and as bright as the snow round
+        // the box, it is left out of the heading
+        let (m, px) = overhead();
+        let (u, v) = px(2.0, 1.0, 0.575);
+        let th = 0.5;
+        let (mut d, det) = scene(u, v, th, 20.0);
+        let rgb = scene_rgb(&d, 20.0, |_, _| false);
+        for y in 0..d.height {
+            for x in 0..d.width {
+                let k = (y * d.width + x) as usize;
+                if d.data[k] > 19.5 && (x as f64) >= det.x1 - 7.0 && (y as f64) < det.y0 + 6.0 {
+                    d.data[k] = 19.2;
+                }
+            }
+        }
+        let with = PoseConfig::default();
+        let ip = image_pose_rgbd(&d, Some(&rgb), &cam(), &det, &with).unwrap();
+        let snow = ip.mask_colours.iter().filter(|c| **c == [205, 208, 212]).count();
+        assert!(snow >= 10, "the drift is in the mask ({snow} px): the case the rule is for");
+        let err = |cfg: &PoseConfig| angle_mod_pi(locate(&ip, &cam(), &m, cfg).yaw_mod_pi.unwrap_or(f64::NAN), -th);
+        assert!(!(err(&PoseConfig { snow_luma_frac: 0.0, ..with }) < 0.1), "without the rule the drift turns the axis (or leaves none)");
+        assert!(err(&with) < 0.05, "with it: {}", err(&with));
+    }
+
+    #[test]
+    fn a_snow_bank_beside_the_box_is_left_out_of_the_heading() {
+        // the ground rises 0.8 m right of the vehicle (a bank at the road's edge): the depth
+        // rule's near half takes it in; outside the box grown by a pixel, it is left out
+        let (m, px) = overhead();
+        let (u, v) = px(2.0, 1.0, 0.575);
+        let th = 0.0;
+        let (mut d, det) = scene(u, v, th, 20.0);
+        // beside the vehicle's front half, from its side to the ROI's edge and above the box
+        for y in (det.y0 as u32 - 4)..((det.y0 + det.y1) as u32 / 2) {
+            for x in (det.x1 as u32)..(det.x1 as u32 + 4) {
+                d.data[(y * d.width + x) as usize] = 19.2;
+            }
+        }
+        let rgb = scene_rgb(&d, 20.0, |_, _| false);
+        let with = PoseConfig::default();
+        let ip = image_pose_rgbd(&d, Some(&rgb), &cam(), &det, &with).unwrap();
+        let outside = ip.mask_points.iter().filter(|p| p.0 > det.x1 + 1.0).count();
+        assert!(outside >= 10, "the bank is in the mask ({outside} px): the case the rule is for");
+        let err = |cfg: &PoseConfig| angle_mod_pi(locate(&ip, &cam(), &m, cfg).yaw_mod_pi.unwrap_or(f64::NAN), -th);
+        assert!(!(err(&PoseConfig { box_margin_px: -1.0, ..with }) < 0.2), "without the rule the bank turns the axis (or leaves none)");
+        // the bank's column within the pixel the box is grown by stays
+        assert!(err(&with) < 0.07, "with it: {}", err(&with));
+    }
+
+    #[test]
+    fn a_tree_canopy_over_the_vehicle_is_left_out_of_its_heading() {
+        // the vehicle stands by a tree: its canopy, 3 m up and dark green, covers the ground at
+        // a corner of the box (a rotated vehicle leaves the box's corners to the ground); nearer
+        // than the vehicle and unlike the snow, both mask rules take it in; higher than any
+        // part of the vehicle, and green, it is left out of the heading
+        let (m, px) = overhead();
+        let (u, v) = px(2.0, 1.0, 0.575);
+        let th = 0.5;
+        let (mut d, det) = scene(u, v, th, 20.0);
+        let ground: Vec<bool> = d.data.iter().map(|&z| z > 19.5).collect();
+        let canopy = |x: u32, y: u32| ground[(y * 64 + x) as usize] && (x as f64) < det.x0 + 8.0 && (y as f64) < det.y0 + 6.0 && (x as f64) >= det.x0 - 4.0 && (y as f64) >= det.y0 - 4.0;
+        for y in 0..d.height {
+            for x in 0..d.width {
+                if canopy(x, y) {
+                    d.data[(y * d.width + x) as usize] = 17.0;
+                }
+            }
+        }
+        let mut rgb = scene_rgb(&d, 20.0, |_, _| false);
+        for y in 0..d.height {
+            for x in 0..d.width {
+                if canopy(x, y) {
+                    rgb.put(x as i64, y as i64, [30, 60, 40]);
+                }
+            }
+        }
+        let with = PoseConfig::default();
+        let ip = image_pose_rgbd(&d, Some(&rgb), &cam(), &det, &with).unwrap();
+        let leaves = ip.mask_colours.iter().filter(|c| **c == [30, 60, 40]).count();
+        assert!(leaves >= 10, "the canopy is in the mask ({leaves} px): the case the rule is for");
+        let err = |cfg: &PoseConfig| angle_mod_pi(locate(&ip, &cam(), &m, cfg).yaw_mod_pi.unwrap_or(f64::NAN), -th);
+        assert!(!(err(&PoseConfig { body_max_height_m: 0.0, box_margin_px: -1.0, foliage_green_margin: -1.0, ..with }) < 0.1), "without the rules the canopy turns the axis (or leaves none)");
+        assert!(err(&with) < 0.05, "with them: {}", err(&with));
+        // either alone: the canopy is higher than the body, and green
+        assert!(err(&PoseConfig { foliage_green_margin: -1.0, ..with }) < 0.05);
+        assert!(err(&PoseConfig { body_max_height_m: 0.0, box_margin_px: -1.0, ..with }) < 0.05);
+        // low branches (1 m up) only by their green
+        let low: Vec<f32> = d.data.iter().map(|&z| if z == 17.0 { 19.0 } else { z }).collect();
+        let d_low = DepthImage { data: low, ..d.clone() };
+        let ip = image_pose_rgbd(&d_low, Some(&rgb), &cam(), &det, &with).unwrap();
+        let err = |cfg: &PoseConfig| angle_mod_pi(locate(&ip, &cam(), &m, cfg).yaw_mod_pi.unwrap_or(f64::NAN), -th);
+        assert!(!(err(&PoseConfig { foliage_green_margin: -1.0, ..with }) < 0.08), "low branches turn the axis without the green rule");
+        assert!(err(&with) < 0.05, "with it: {}", err(&with));
     }
 
     #[test]

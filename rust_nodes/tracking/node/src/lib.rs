@@ -271,13 +271,6 @@ pub fn fix_message(r: &FrameResult, stamp: rosrust::Time, odom_frame: &str) -> O
 
 pub fn debug_image(r: &FrameResult, header: Header) -> Image {
     let mut img = r.rgb.clone();
-    let (w, h) = (img.width as i64, img.height as i64);
-    let mut put = |x: i64, y: i64, c: [u8; 3]| {
-        if x >= 0 && y >= 0 && x < w && y < h {
-            let k = ((y * w + x) * 3) as usize;
-            img.data[k..k + 3].copy_from_slice(&c);
-        }
-    };
     if let Some(d) = &r.detection {
         let ok = matches!(r.observation, Some(Ok(_)));
         let colour = match (ok, r.state.and_then(|s| s.yaw)) {
@@ -285,15 +278,7 @@ pub fn debug_image(r: &FrameResult, header: Header) -> Image {
             (true, None) => [255, 220, 0],
             (true, Some(_)) => [0, 230, 0],
         };
-        let (x0, y0, x1, y1) = (d.x0.floor() as i64, d.y0.floor() as i64, d.x1.ceil() as i64 - 1, d.y1.ceil() as i64 - 1);
-        for x in x0..=x1 {
-            put(x, y0, colour);
-            put(x, y1, colour);
-        }
-        for y in y0..=y1 {
-            put(x0, y, colour);
-            put(x1, y, colour);
-        }
+        img.rect(d.x0.floor() as i64, d.y0.floor() as i64, d.x1.ceil() as i64 - 1, d.y1.ceil() as i64 - 1, colour);
         if let Some(s) = r.state {
             let (m, cam) = (&r.odom_from_optical, &r.camera);
             if let Some(yaw) = s.yaw {
@@ -302,11 +287,7 @@ pub fn debug_image(r: &FrameResult, header: Header) -> Image {
                 let a = inv * nalgebra::Point3::new(s.position.x, s.position.y, 0.5);
                 let b = inv * nalgebra::Point3::new(s.position.x + 2.0 * yaw.cos(), s.position.y + 2.0 * yaw.sin(), 0.5);
                 if let (Some(pa), Some(pb)) = (cam.project(&a), cam.project(&b)) {
-                    let n = ((pb.0 - pa.0).hypot(pb.1 - pa.1).ceil() as usize).clamp(1, 400);
-                    for i in 0..=n {
-                        let f = i as f64 / n as f64;
-                        put((pa.0 + f * (pb.0 - pa.0)) as i64, (pa.1 + f * (pb.1 - pa.1)) as i64, [0, 120, 255]);
-                    }
+                    img.line(pa, pb, [0, 120, 255]);
                 }
             }
         }
