@@ -22,6 +22,7 @@
   <arg name="record_exclude" default="/rosout(.*)"/>  <!-- regex of topics left out of the bag -->
   <arg name="octomap" default=""/>           <!-- .bt written on shutdown; "" = none -->
   <arg name="mapper_config" default="$(find snow_nav)/config/mapper.yaml"/>
+  <arg name="tracker_config" default="$(find snow_nav)/config/tracker.yaml"/>  <!-- tracker_node parameters (a changed one tried in a batch: --arg tracker_config:=FILE) -->
   <arg name="link_config" default="$(find snow_nav)/config/link.yaml"/>
   <arg name="link_outages" default="[]"/>    <!-- [[start_s, duration_s], ...] in sim time -->
   <arg name="local_planner" default="teb"/>  <!-- teb: pure pursuit follows the TEB's trajectory; global: the global path -->
@@ -59,6 +60,7 @@
   <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
   <include file="$(find snow_nav)/launch/tracker.launch">
     <arg name="respawn" value="true"/>
+    <arg name="config" value="$(arg tracker_config)"/>
   </include>
   <!-- the controller stops the UGV while it is not tracked: a lost track is restarted only near
        where it was lost (false detections on the terrain far away are not the UGV) -->
