@@ -22,7 +22,7 @@
   <arg name="record_exclude" default="/rosout(.*)"/>  <!-- regex of topics left out of the bag -->
   <arg name="octomap" default=""/>           <!-- .bt written on shutdown; "" = none -->
   <arg name="mapper_config" default="$(find snow_nav)/config/mapper.yaml"/>
-  <arg name="tracker_config" default="$(find snow_nav)/config/tracker.yaml"/>  <!-- tracker_node parameters (a changed one tried in a batch: --arg tracker_config:=FILE) -->
+  <arg name="tracker_config" default="$(find snow_nav)/config/tracker.yaml"/>  <!-- tracker_node parameters (a changed one tried in a batch: arg tracker_config:=FILE) -->
   <arg name="link_config" default="$(find snow_nav)/config/link.yaml"/>
   <arg name="link_outages" default="[]"/>    <!-- [[start_s, duration_s], ...] in sim time -->
   <arg name="local_planner" default="teb"/>  <!-- teb: pure pursuit follows the TEB's trajectory; global: the global path -->
