@@ -282,8 +282,10 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
     };
     // the lit snow's brightness round the box (the ring's 90th percentile luma)
     let mut snow_luma = None;
+    // an RGB image of the depth's size, or none
+    let rgb = rgb.filter(|img| img.width == depth.width && img.height == depth.height && img.data.len() == w * h * 3);
     let colour = match (cfg.method, rgb) {
-        (Method::Robust, Some(img)) if img.width == depth.width && img.height == depth.height && img.data.len() == w * h * 3 => {
+        (Method::Robust, Some(img)) => {
             let px = |x: usize, y: usize| &img.data[(y * w + x) * 3..(y * w + x) * 3 + 3];
             let inside = |x: usize, y: usize| (x as f64 + 0.5) >= det.x0 && (x as f64 + 0.5) < det.x1 && (y as f64 + 0.5) >= det.y0 && (y as f64 + 0.5) < det.y1;
             let ring: Vec<(usize, usize)> = (y0..y1).flat_map(|y| (x0..x1).map(move |x| (x, y))).filter(|&(x, y)| !inside(x, y)).collect();
@@ -361,7 +363,7 @@ pub fn image_pose_rgbd(depth: &DepthImage, rgb: Option<&RgbImage>, cam: &Pinhole
         bbox: [det.x0, det.y0, det.x1, det.y1],
         snow_luma,
         mask_colours: match rgb {
-            Some(img) if img.width == depth.width && img.height == depth.height && img.data.len() == w * h * 3 => mask
+            Some(img) => mask
                 .iter()
                 .map(|&(x, y)| {
                     let k = ((y0 + y) * w + x0 + x) * 3;
