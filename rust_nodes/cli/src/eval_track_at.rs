@@ -135,7 +135,8 @@ pub fn run(o: &TrackAtOpts) -> Result<Value> {
         let (mut heights, mut left_out) = (Vec::new(), Vec::new());
         match &obs {
             Some(Ok(ob)) => {
-                heights = mask_heights(ob, &cam, &pose);
+                // the mask pixels with a depth, their heights above the ground under the UGV
+                heights = snow_track::pose::mask_heights(&ob.image, &cam, &pose, ob.ground.position.z).into_iter().filter(|h| !h.is_nan()).collect();
                 left_out = snow_track::pose::not_vehicle(&ob.image, &cam, &pose, ob.ground.position.z, &o.params.pose);
                 row["left_out_frac"] = json!(left_out.iter().filter(|x| **x).count() as f64 / left_out.len().max(1) as f64);
                 let n = heights.len().max(1) as f64;
@@ -191,19 +192,6 @@ pub fn run(o: &TrackAtOpts) -> Result<Value> {
         "mask_high_frac_mean": high_mean,
         "rows": rows,
     }))
-}
-
-/// Heights (m) above the ground under the UGV (the pose's ground z) of the mask's pixels with a
-/// depth.
-fn mask_heights(ob: &Observation, cam: &snow_common::PinholeCamera, odom_from_optical: &Isometry3<f64>) -> Vec<f64> {
-    let gz = ob.ground.position.z;
-    ob.image
-        .mask_points
-        .iter()
-        .zip(&ob.image.mask_depths)
-        .filter(|(_, d)| d.is_finite() && **d > 0.0)
-        .map(|(&(u, v), &d)| (odom_from_optical * cam.back_project(u, v, d)).z - gz)
-        .collect()
 }
 
 /// A view of the frame: the pixels from (x0, y0) on, `k` times their size.

@@ -415,10 +415,15 @@ fn ray_to_height(o: &Vector3<f64>, d: &Vector3<f64>, height: f64) -> Option<Vect
 /// (`foliage_green_margin`), lit snow at any height (`snow_luma_frac`), snow-coloured at the
 /// ground's height (`ground_band_m`: a shadow on it), above the body (`body_max_height_m`).
 pub fn not_vehicle(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3<f64>, ground_z: f64, cfg: &PoseConfig) -> Vec<bool> {
+    not_vehicle_at(ip, &mask_heights(ip, cam, odom_from_optical, ground_z), cfg)
+}
+
+/// `not_vehicle` with the mask pixels' heights (`mask_heights`) given.
+fn not_vehicle_at(ip: &ImagePose, heights: &[f64], cfg: &PoseConfig) -> Vec<bool> {
     let colours = (ip.mask_colours.len() == ip.mask_points.len()).then_some(&ip.mask_colours);
     let [bx0, by0, bx1, by1] = ip.bbox;
     let margin = cfg.box_margin_px;
-    let left_out = |k: usize, (u, v): (f64, f64), d: f64| {
+    let left_out = |k: usize, (u, v): (f64, f64)| {
         if margin >= 0.0 && (u < bx0 - margin || u > bx1 + margin || v < by0 - margin || v > by1 + margin) {
             return true;
         }
@@ -430,13 +435,21 @@ pub fn not_vehicle(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isom
         if cfg.snow_luma_frac > 0.0 && grey.zip(ip.snow_luma).is_some_and(|(l, snow)| l >= cfg.snow_luma_frac * snow) {
             return true;
         }
-        if !(d.is_finite() && d > 0.0) {
-            return false;
-        }
-        let h = (odom_from_optical * cam.back_project(u, v, d)).z - ground_z;
+        // no depth: no height (NaN), neither above the body nor at the ground
+        let h = heights[k];
         (cfg.body_max_height_m > 0.0 && h > cfg.body_max_height_m) || (cfg.ground_band_m > 0.0 && grey.is_some() && h < cfg.ground_band_m)
     };
-    ip.mask_points.iter().zip(&ip.mask_depths).enumerate().map(|(k, (&p, &d))| left_out(k, p, d)).collect()
+    ip.mask_points.iter().enumerate().map(|(k, &p)| left_out(k, p)).collect()
+}
+
+/// Per mask pixel of `ip`, its height (m) above the ground at `ground_z` (odom), from its depth;
+/// NaN where it has none.
+pub fn mask_heights(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3<f64>, ground_z: f64) -> Vec<f64> {
+    ip.mask_points
+        .iter()
+        .zip(&ip.mask_depths)
+        .map(|(&(u, v), &d)| if d.is_finite() && d > 0.0 { (odom_from_optical * cam.back_project(u, v, d)).z - ground_z } else { f64::NAN })
+        .collect()
 }
 
 /// Put an image pose on the ground: see the module documentation.
@@ -468,21 +481,22 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
     if cfg.method == Method::Robust && ip.mask_points.len() >= cfg.min_mask_px {
         // the mask's pixels on the plane (each with its depth), PCA there (metric, free of
         // perspective), those that are not the vehicle left out where enough is left
-        let not_vehicle = not_vehicle(ip, cam, odom_from_optical, position.z, cfg);
-        let all: Vec<((Vector3<f64>, f64, (f64, f64)), bool)> = ip
+        let heights = mask_heights(ip, cam, odom_from_optical, position.z);
+        let not_vehicle = not_vehicle_at(ip, &heights, cfg);
+        // each pixel on the plane, with its height above the ground (NaN: no depth)
+        let all: Vec<((Vector3<f64>, f64), bool)> = ip
             .mask_points
             .iter()
-            .zip(&ip.mask_depths)
             .enumerate()
-            .filter_map(|(k, (&(u, v), &d))| ray_to_height(&o, &ray(u, v), plane).map(|q| ((q, d, (u, v)), not_vehicle[k])))
+            .filter_map(|(k, &(u, v))| ray_to_height(&o, &ray(u, v), plane).map(|q| ((q, heights[k]), not_vehicle[k])))
             .collect();
         let body = all.iter().filter(|p| !p.1).count();
-        let g: Vec<(Vector3<f64>, f64, (f64, f64))> = all.iter().filter(|p| body < cfg.min_mask_px || !p.1).map(|p| p.0).collect();
+        let g: Vec<(Vector3<f64>, f64)> = all.iter().filter(|p| body < cfg.min_mask_px || !p.1).map(|p| p.0).collect();
         if g.len() >= cfg.min_mask_px {
             let n = g.len() as f64;
             let m = g.iter().fold(Vector3::zeros(), |a, p| a + p.0) / n;
             let (mut sxx, mut sxy, mut syy) = (0.0, 0.0, 0.0);
-            for (p, _, _) in &g {
+            for (p, _) in &g {
                 let (dx, dy) = (p.x - m.x, p.y - m.y);
                 sxx += dx * dx;
                 sxy += dx * dy;
@@ -495,14 +509,12 @@ pub fn locate(ip: &ImagePose, cam: &PinholeCamera, odom_from_optical: &Isometry3
             let full = yaw.filter(|_| cfg.front_is_higher).and_then(|y| {
                 // heights of the mask's pixels above the ground (from their depth), split by the
                 // side of the centre along the axis
-                let gz = position.z;
                 let (c, s) = (y.cos(), y.sin());
                 let (mut hp, mut np, mut hn, mut nn) = (0.0, 0usize, 0.0, 0usize);
-                for &(q, d, (u, v)) in &g {
-                    if !(d.is_finite() && d > 0.0) {
+                for &(q, h) in &g {
+                    if h.is_nan() {
                         continue;
                     }
-                    let h = (odom_from_optical * cam.back_project(u, v, d)).z - gz;
                     if (q.x - m.x) * c + (q.y - m.y) * s > 0.0 {
                         hp += h;
                         np += 1;
