@@ -27,7 +27,9 @@
 #                        are watched (see CostConfig::rise_lethal_m); round risen cells (where
 #                        rise_zone_cells of them lie within 1 m) the rise_zone_m about them is
 #                        lethal too while they are held (the drift to come; not within 1.6 m of the
-#                        tracked UGV; 0: off; see CostConfig::rise_zone_m);
+#                        tracked UGV; 0: off; see CostConfig::rise_zone_m); snow risen rise_caution_m
+#                        (less than rise_lethal_m; 0: off) is semantic 50 "rising" for rise_hold_s,
+#                        its cost unchanged (the controller slows down for it; needs the rise rule on);
 #                        costmap_2d inflation (inscribed radius 99, then
 #                        98 exp(-cost_scaling_factor (d - inscribed)) out to inflation_radius_m)
 # explore (explorer_node; explore_lite's scheme):
@@ -87,6 +89,7 @@ mapper:
     rise_range_m: 10.0
     rise_zone_m: 2.0
     rise_zone_cells: 6
+    rise_caution_m: 0.07
     inscribed_radius_m: 0.8
     inflation_radius_m: 1.8
     cost_scaling_factor: 3.0

@@ -14,6 +14,9 @@
 #   pursuit.curvature_window       the path's curvature over this much of it (m)
 #   pursuit.guard_cost, guard_distance  collision guard: stop while the path within guard_distance (m)
 #                                  ahead crosses a cell costing guard_cost or more (100: lethal; 0: off)
+#   pursuit.caution_distance, caution_speed  at most caution_speed (m/s) while the path within
+#                                  caution_distance (m) ahead crosses snow the map sees rising (semantic
+#                                  50, mapper cost.rise_caution_m) or a cell the guard stops for (0: off)
 #   node.rate_hz, timeout_s        command rate; inputs older than timeout stop the UGV
 #   node.need_link                 also require /link/heartbeat
 pursuit:
@@ -36,6 +39,8 @@ pursuit:
   curvature_window: 0.5
   guard_cost: 100
   guard_distance: 2.5
+  caution_distance: 6.0
+  caution_speed: 0.5
 node:
   odom_frame: odom
   rate_hz: 10.0

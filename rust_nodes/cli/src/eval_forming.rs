@@ -9,7 +9,7 @@
 use anyhow::{bail, Result};
 use nalgebra::Vector3;
 use serde_json::{json, Value};
-use snow_map::mapper::{cost, Mapper, MapperConfig};
+use snow_map::mapper::{cost, semantic, Mapper, MapperConfig};
 use snow_sim::scenario::{Output, ScenarioConfig, Sim};
 
 use crate::eval_seg::{median, p90};
@@ -41,6 +41,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
     }
     let mut runs = Vec::new();
     let (mut all_delay, mut all_first, mut all_lag, mut all_warn, mut all_end) = (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut all_caution = Vec::new();
     let pb = crate::progress(seeds.len() as u64, "forming drifts", quiet);
     for &seed in seeds {
         let mut sim = Sim::new(seed, opt.scenario.clone()).map_err(anyhow::Error::msg)?;
@@ -68,6 +69,9 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         // ...and of those, the cells beyond the forming drift's ellipse, where no snow of it ever
         // comes (a rise zone round its crest, mapper cost.rise_zone_m, covers its edge early)
         let mut false_off = std::collections::HashSet::new();
+        // ...and the road cells marked rising (mapper cost.rise_caution_m) while shallow: what
+        // slows the UGV for nothing
+        let mut false_rising = std::collections::HashSet::new();
         // the road cells under the drift when fully formed, deeper than lethal then
         let lethal_h = opt.mapper.cost.lethal_height_m;
         let cells: Vec<usize> = (0..m.grid.len())
@@ -86,6 +90,8 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         let mut t_map: Vec<Option<f64>> = vec![None; cells.len()];
         let mut lag: Vec<Option<f64>> = vec![None; cells.len()];
         let (mut next_map, mut next_upd) = (0.0, 0.0);
+        // the first update with one of those cells rising or lethal (what slows the UGV)
+        let mut first_caution: Option<f64> = None;
         while sim.time() < end {
             sim.set_render(sim.time() + 0.1 + 1e-9 >= next_map);
             let steps = sim.step();
@@ -106,9 +112,7 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                 if opt.escort_speed > 0.0 {
                     uav_at(&mut sim, t);
                 }
-                let now_false: Vec<usize> = (0..m.cost.len())
-                    .filter(|&k| m.cost[k] == cost::LETHAL)
-                    .filter(|&k| {
+                let shallow_road = |k: usize| {
                         let (x, y) = m.grid.center_of(k);
                         // a road cell, not the UGV standing at its start, and shallow there and
                         // within 1 m round (the mapped flank of a drift is the blur of its
@@ -121,8 +125,9 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                                 let r = if i == 8 { 0.0 } else { 1.0 };
                                 sim.world.drift_depth(x + r * a.cos(), y + r * a.sin()) < 0.1
                             })
-                    })
-                    .collect();
+                };
+                let now_false: Vec<usize> = (0..m.cost.len()).filter(|&k| m.cost[k] == cost::LETHAL && shallow_road(k)).collect();
+                false_rising.extend((0..m.cost.len()).filter(|&k| m.semantic[k] == semantic::RISING && shallow_road(k)));
                 false_max = false_max.max(now_false.len());
                 false_off.extend(now_false.iter().copied().filter(|&k| {
                     let (x, y) = m.grid.center_of(k);
@@ -135,6 +140,9 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                 for (i, &k) in cells.iter().enumerate() {
                     if t_map[i].is_none() && m.cost[k] == cost::LETHAL {
                         t_map[i] = Some(t);
+                    }
+                    if first_caution.is_none() && (m.cost[k] == cost::LETHAL || m.semantic[k] == semantic::RISING) {
+                        first_caution = Some(t);
                     }
                     // how far the mapped height above ground is behind the truth when the truth
                     // turns lethal (the first update after)
@@ -175,6 +183,8 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         if warning.is_finite() {
             all_warn.push(warning);
         }
+        let caution_warning = first_caution.map(|t| first_stuck - t).filter(|w| w.is_finite());
+        all_caution.extend(caution_warning);
         if first.is_finite() {
             all_first.push(first);
         }
@@ -186,10 +196,11 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
             "start_time_s": d.start_time, "growth_s": d.growth_s, "full_height_m": d.full_height,
             "first_lethal_true_s": first_true, "first_lethal_map_s": first_map.is_finite().then_some(first_map), "first_delay_s": first.is_finite().then_some(first),
             "first_stuck_true_s": first_stuck, "warning_s": warning.is_finite().then_some(warning),
+            "first_caution_map_s": first_caution, "caution_warning_s": caution_warning,
             "delay_median_s": median(&mut dm), "delay_p90_s": p90(&mut dm), "height_lag_median_m": median(&mut lm),
             "formed_lag_median_m": median(&mut el),
             "false_lethal_road_cells": false_cells.len(), "false_lethal_road_max": false_max,
-            "false_lethal_off_drift_cells": false_off.len(),
+            "false_lethal_off_drift_cells": false_off.len(), "false_rising_road_cells": false_rising.len(),
         }));
         all_end.extend(&end_lags);
         pb.inc(1);
@@ -203,7 +214,9 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
         "false_lethal_off_drift_cells": runs.iter().map(|r| r["false_lethal_off_drift_cells"].as_u64().unwrap_or(0)).sum::<u64>(), "mask": opt.mask, "camera_pose": if opt.ekf { "ekf" } else { "truth" },
         "map_rate_hz": opt.map_rate_hz, "update_rate_hz": opt.update_rate_hz, "lethal_height_m": opt.mapper.cost.lethal_height_m,
         "first_delay_median_s": median(&mut all_first.clone()),
-        "warning_median_s": median(&mut all_warn.clone()), "warning_min_s": all_warn.iter().cloned().fold(f64::NAN, f64::min), "first_delay_max_s": all_first.iter().cloned().fold(f64::NAN, f64::max),
+        "warning_median_s": median(&mut all_warn.clone()), "warning_min_s": all_warn.iter().cloned().fold(f64::NAN, f64::min),
+        "caution_warning_median_s": median(&mut all_caution.clone()), "caution_warning_min_s": all_caution.iter().cloned().fold(f64::NAN, f64::min),
+        "false_rising_road_cells": runs.iter().map(|r| r["false_rising_road_cells"].as_u64().unwrap_or(0)).sum::<u64>(), "first_delay_max_s": all_first.iter().cloned().fold(f64::NAN, f64::max),
         "delay_median_s": median(&mut all_delay.clone()), "delay_p90_s": p90(&mut all_delay.clone()),
         "height_lag_median_m": median(&mut all_lag.clone()), "formed_lag_median_m": median(&mut all_end.clone()), "missed_fraction": if cells > 0 { missed as f64 / cells as f64 } else { f64::NAN },
         "runs": runs,

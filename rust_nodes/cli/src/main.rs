@@ -846,6 +846,8 @@ fn main() -> Result<()> {
                 println!("all: costmap lethal {:.2} s median / {:.2} s least before the snow can trap the UGV; first lethal cell {:.2} s median / {:.2} s max late; cells {:.2} s median / {:.2} s p90; height lag {:.2} m (formed: {:.2} m); never lethal {:.3}",
                     r["warning_median_s"].as_f64().unwrap_or(f64::NAN), r["warning_min_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_median_s"].as_f64().unwrap_or(f64::NAN), r["first_delay_max_s"].as_f64().unwrap_or(f64::NAN), r["delay_median_s"].as_f64().unwrap_or(f64::NAN),
                     r["delay_p90_s"].as_f64().unwrap_or(f64::NAN), r["height_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["formed_lag_median_m"].as_f64().unwrap_or(f64::NAN), r["missed_fraction"].as_f64().unwrap_or(f64::NAN));
+                println!("     rising or lethal (the controller slows) {:.2} s median / {:.2} s least before the snow can trap the UGV; {} road cells marked rising under shallow snow",
+                    r["caution_warning_median_s"].as_f64().unwrap_or(f64::NAN), r["caution_warning_min_s"].as_f64().unwrap_or(f64::NAN), r["false_rising_road_cells"]);
             }
         }
         Cmd::Eval(EvalCmd::PlanAt { bag, at, goal, tries, time, planner_config, margin, json }) => {

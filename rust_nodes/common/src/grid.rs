@@ -1,7 +1,45 @@
 //! A 2D grid over the ground plane (odom, ENU), in nav_msgs/OccupancyGrid's convention: cell
 //! (0, 0) has its corner at `origin`, x along columns, row-major from the bottom row. The one
-//! home of grid geometry for the mapper, the planner and the evaluations.
+//! home of grid geometry for the mapper, the planner and the evaluations, and of the values of
+//! the mapper's semantic grid and costmap.
 use serde::{Deserialize, Serialize};
+
+/// Values of the semantic grid (/map/semantic_grid, nav_msgs/OccupancyGrid data).
+pub mod semantic {
+    pub const UNEXPLORED: i8 = -1;
+    /// Packed road, not covered by a drift.
+    pub const ROAD: i8 = 0;
+    /// Observed ground off the road (powder).
+    pub const GROUND: i8 = 30;
+    /// Snow raised above the ground model by drift_height_m or more (a drift; a snow-covered rock).
+    pub const DRIFT: i8 = 70;
+    /// Road or ground whose snow is rising, not lethal yet (`CostConfig::rise_caution_m`): a
+    /// drift may be forming there; the UGV's controller slows down before it.
+    pub const RISING: i8 = 50;
+    /// Taller than obstacle_height_m above the ground model (trees, the UGV).
+    pub const OBSTACLE: i8 = 100;
+
+    /// The classes' colours in pictures and the labelled cloud: road dark grey, ground white,
+    /// drift blue, rising orange, obstacle green, unexplored brown-grey.
+    pub fn colour(s: i8) -> [u8; 3] {
+        match s {
+            ROAD => [70, 70, 80],
+            GROUND => [235, 240, 250],
+            DRIFT => [80, 160, 255],
+            RISING => [255, 150, 40],
+            OBSTACLE => [20, 120, 40],
+            _ => [120, 110, 100],
+        }
+    }
+}
+
+/// Values of the costmap (/map/costmap): -1 unknown, 0..100, as costmap_2d's scaled to int8.
+pub mod cost {
+    pub const UNKNOWN: i8 = -1;
+    pub const LETHAL: i8 = 100;
+    /// Within the UGV's inscribed radius of a lethal cell: the centre may not go there.
+    pub const INSCRIBED: i8 = 99;
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GridSpec {

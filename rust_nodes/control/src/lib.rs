@@ -62,6 +62,15 @@ pub struct PursuitConfig {
     /// 4.7 m; at the 1.5 m/s cruise 2.3 m) plus a margin.
     pub guard_cost: i8,
     pub guard_distance: f64,
+    /// Caution: while the path within caution_distance (m) ahead has a pose on a cell where
+    /// the map sees snow rising (semantic RISING, mapper cost.rise_caution_m) or on a cell the
+    /// guard stops for (the re-plan round it not here yet), the speed is at most
+    /// caution_speed (m/s). A drift forming 5.4-5.7 m ahead of a UGV at 1.4 m/s trapped it:
+    /// the costmap said lethal 2 s after the onset, when it was 3 m away and took 1 m to stop
+    /// (short seeds 10 and 13 at b412fb8); the rise is seen earlier than it is lethal.
+    /// caution_distance 0: off.
+    pub caution_distance: f64,
+    pub caution_speed: f64,
 }
 
 impl Default for PursuitConfig {
@@ -86,6 +95,8 @@ impl Default for PursuitConfig {
             curvature_window: 0.5,
             guard_cost: 100,
             guard_distance: 2.5,
+            caution_distance: 6.0,
+            caution_speed: 0.5,
         }
     }
 }
@@ -101,6 +112,19 @@ pub struct Command {
     pub cross_track: f64,
     /// The piece being followed is driven backwards.
     pub reversing: bool,
+}
+
+impl Command {
+    /// The command at no more than `speed` (m/s): linear and angular scaled together, so the
+    /// arc is the same.
+    pub fn limited(self, speed: f64) -> Command {
+        let v = self.linear.abs();
+        if v <= speed || !(v > 0.0) {
+            return self;
+        }
+        let k = speed.max(0.0) / v;
+        Command { linear: self.linear * k, angular: self.angular * k, ..self }
+    }
 }
 
 /// The pursuit state: the path split at its cusps, the segment being followed.
@@ -182,13 +206,28 @@ impl Pursuit {
     /// costmap at a point (None: outside the map or unknown, which does not block).
     pub fn blocked_ahead(&self, cost_at: impl Fn(f64, f64) -> Option<i8>) -> Option<f64> {
         let c = &self.cfg;
-        if c.guard_cost <= 0 || self.segments.is_empty() {
+        if c.guard_cost <= 0 {
             return None;
         }
+        self.first_ahead(c.guard_distance, |x, y| cost_at(x, y).is_some_and(|v| v >= c.guard_cost))
+    }
+
+    /// Distance along the path to its first pose within `caution_distance` where `caution_at`
+    /// says so (snow rising there, or blocked: `PursuitConfig::caution_distance`).
+    pub fn caution_ahead(&self, caution_at: impl Fn(f64, f64) -> bool) -> Option<f64> {
+        if !(self.cfg.caution_distance > 0.0) {
+            return None;
+        }
+        self.first_ahead(self.cfg.caution_distance, caution_at)
+    }
+
+    /// Distance along the path (m, from the pose being followed) to its first pose within
+    /// `distance` where `flagged` holds, the poses from the UGV on that are flagged already
+    /// left out: it is there, and the path leads it out (the planner clears the UGV's own
+    /// footprint the same way).
+    fn first_ahead(&self, distance: f64, flagged: impl Fn(f64, f64) -> bool) -> Option<f64> {
         let mut along = 0.0;
         let mut prev: Option<Pose2> = None;
-        // the poses from the UGV on that are blocked already do not count: it is there, and
-        // the path leads it out (the planner clears the UGV's own footprint the same way)
         let mut leaving = true;
         for (si, (poses, _)) in self.segments.iter().enumerate().skip(self.seg) {
             let from = if si == self.seg { self.idx.min(poses.len().saturating_sub(1)) } else { 0 };
@@ -196,14 +235,14 @@ impl Pursuit {
                 if let Some(q) = prev {
                     along += dist(&q, p);
                 }
-                if along > c.guard_distance {
+                if along > distance {
                     return None;
                 }
-                let blocked = cost_at(p[0], p[1]).is_some_and(|v| v >= c.guard_cost);
-                if blocked && !leaving {
+                let hit = flagged(p[0], p[1]);
+                if hit && !leaving {
                     return Some(along);
                 }
-                leaving &= blocked;
+                leaving &= hit;
                 prev = Some(*p);
             }
         }
@@ -601,6 +640,30 @@ mod tests {
         off.set_path(&path);
         off.command([0.0, 0.0, 0.0], 1.5, None);
         assert_eq!(off.blocked_ahead(at((2.0, 2.5))), None, "guard_cost 0: off");
+    }
+
+    #[test]
+    fn caution_looks_further_than_the_guard_and_limits_the_speed_on_the_same_arc() {
+        let path: Vec<Pose2> = (0..80).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let rising = |from: f64, to: f64| move |x: f64, _y: f64| x >= from && x < to;
+        let mut p = Pursuit::new(PursuitConfig::default());
+        p.set_path(&path);
+        p.command([0.0, 0.0, 0.0], 1.5, None);
+        let d = p.caution_ahead(rising(5.0, 6.0)).expect("5 m ahead: within caution_distance 6 m");
+        assert!((d - 5.0).abs() < 0.01, "{d}");
+        assert_eq!(p.caution_ahead(rising(7.0, 8.0)), None, "7 m ahead: not yet");
+        assert_eq!(p.caution_ahead(rising(-1.0, 0.6)), None, "what the UGV stands on, the path leads out of");
+        let mut off = Pursuit::new(PursuitConfig { caution_distance: 0.0, ..Default::default() });
+        off.set_path(&path);
+        off.command([0.0, 0.0, 0.0], 1.5, None);
+        assert_eq!(off.caution_ahead(rising(5.0, 6.0)), None, "caution_distance 0: off");
+        // the limit keeps the arc: angular / linear unchanged
+        let c = Command { linear: 1.5, angular: 0.3, ..Default::default() };
+        let l = c.limited(0.5);
+        assert!((l.linear - 0.5).abs() < 1e-12 && (l.angular - 0.1).abs() < 1e-12, "{l:?}");
+        let r = Command { linear: -0.8, angular: 0.2, reversing: true, ..Default::default() }.limited(0.5);
+        assert!((r.linear + 0.5).abs() < 1e-12 && (r.angular - 0.125).abs() < 1e-12 && r.reversing, "{r:?}");
+        assert_eq!(Command { linear: 0.3, ..Default::default() }.limited(0.5).linear, 0.3, "slower already");
     }
 
     #[test]

@@ -13,38 +13,9 @@ use serde::{Deserialize, Serialize};
 use snow_common::{DepthImage, GridSpec, MonoImage, PinholeCamera};
 use std::time::Instant;
 
-/// Values of the semantic grid (/map/semantic_grid, nav_msgs/OccupancyGrid data).
-pub mod semantic {
-    pub const UNEXPLORED: i8 = -1;
-    /// Packed road, not covered by a drift.
-    pub const ROAD: i8 = 0;
-    /// Observed ground off the road (powder).
-    pub const GROUND: i8 = 30;
-    /// Snow raised above the ground model by drift_height_m or more (a drift; a snow-covered rock).
-    pub const DRIFT: i8 = 70;
-    /// Taller than obstacle_height_m above the ground model (trees, the UGV).
-    pub const OBSTACLE: i8 = 100;
-
-    /// The classes' colours in pictures and the labelled cloud: road dark grey, ground white,
-    /// drift blue, obstacle green, unexplored brown-grey.
-    pub fn colour(s: i8) -> [u8; 3] {
-        match s {
-            ROAD => [70, 70, 80],
-            GROUND => [235, 240, 250],
-            DRIFT => [80, 160, 255],
-            OBSTACLE => [20, 120, 40],
-            _ => [120, 110, 100],
-        }
-    }
-}
-
-/// Values of the costmap (/map/costmap): -1 unknown, 0..100, as costmap_2d's scaled to int8.
-pub mod cost {
-    pub const UNKNOWN: i8 = -1;
-    pub const LETHAL: i8 = 100;
-    /// Within the UGV's inscribed radius of a lethal cell: the centre may not go there.
-    pub const INSCRIBED: i8 = 99;
-}
+/// The semantic grid's and the costmap's values (their home is snow_common::grid: the UGV's
+/// controller reads them too).
+pub use snow_common::grid::{cost, semantic};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -99,6 +70,13 @@ pub struct CostConfig {
     /// disc), and it leaves the semantic grid as it is. 0: off.
     pub rise_zone_m: f64,
     pub rise_zone_cells: u32,
+    /// Snow risen this much (m; below `rise_lethal_m`), by the rise rule's reference and
+    /// neighbours, marks the cell `semantic::RISING` for `rise_hold_s`, its cost unchanged: a
+    /// caution that comes before the rise is lethal, on which the UGV's controller slows down
+    /// (pure_pursuit's `caution_distance`) and the planner does not re-plan. The drift that
+    /// trapped a UGV driving at it at 1.4 m/s began forming 5.4-5.7 m ahead of it, and the
+    /// costmap said lethal 2 s later, too late to stop. 0: off.
+    pub rise_caution_m: f64,
     /// UGV footprint: the inscribed radius (cells closer than it to a lethal one cost 99, a
     /// collision for the planner's footprint circles: the simulated UGV collides within 0.8 m
     /// of its centre) and the reach of the inflation.
@@ -121,6 +99,7 @@ impl Default for CostConfig {
             rise_range_m: 10.0,
             rise_zone_m: 2.0,
             rise_zone_cells: 6,
+            rise_caution_m: 0.07,
             inscribed_radius_m: 0.8,
             inflation_radius_m: 1.8,
             cost_scaling_factor: 3.0,
@@ -253,6 +232,8 @@ pub struct Mapper {
     pub rise_until: Vec<f32>,
     /// Until when (s) the cell is in a rise zone (`CostConfig::rise_zone_m`; NaN: never).
     pub zone_until: Vec<f32>,
+    /// Until when (s) the cell is marked rising (`CostConfig::rise_caution_m`; NaN: never).
+    pub caution_until: Vec<f32>,
     /// The latest frame's stamp (s), and the stamp at the last grid update (what the rise
     /// rule's reference follows over).
     pub now: f64,
@@ -295,6 +276,7 @@ impl Mapper {
             rise_n: vec![0; n],
             rise_until: vec![f32::NAN; n],
             zone_until: vec![f32::NAN; n],
+            caution_until: vec![f32::NAN; n],
             now: f64::NAN,
             rise_updated: f64::NAN,
             nadir: [f64::NAN; 2],
@@ -461,6 +443,7 @@ impl Mapper {
                 self.rise_n[k] = 0;
                 self.rise_until[k] = f32::NAN;
                 self.zone_until[k] = f32::NAN;
+                self.caution_until[k] = f32::NAN;
                 forgotten += 1;
                 rect = Some(Rect::cover(rect, ix, iy));
             }
@@ -585,6 +568,7 @@ impl Mapper {
         if let Some(sup) = support.as_ref() {
             let now = self.now;
             let (range, nadir, excluded) = (c.cost.rise_range_m, self.nadir, self.excluded.clone());
+            let caution = if c.cost.rise_caution_m < c.cost.rise_lethal_m { c.cost.rise_caution_m } else { 0.0 };
             let watched = |g: &GridSpec, ix: usize, iy: usize| {
                 let (x, y) = g.center(ix, iy);
                 (range <= 0.0 || (x - nadir[0]).hypot(y - nadir[1]) <= range)
@@ -594,8 +578,14 @@ impl Mapper {
             for iy in (fine.y0..fine.y1).filter(|_| now.is_finite()) {
                 for ix in fine.x0..fine.x1 {
                     let k = iy * fw + ix;
-                    if watched(&self.grid, ix, iy) && self.rising(k, by as f64) {
-                        self.rise_until[k] = (now + c.cost.rise_hold_s) as f32;
+                    if !watched(&self.grid, ix, iy) {
+                        continue;
+                    }
+                    let until = (now + c.cost.rise_hold_s) as f32;
+                    if self.rising(k, by as f64) {
+                        self.rise_until[k] = until;
+                    } else if caution > 0.0 && self.rising(k, caution) {
+                        self.caution_until[k] = until;
                     }
                 }
             }
@@ -694,6 +684,7 @@ impl Mapper {
         if cc.rise_lethal_m > 0.0 && cc.rise_zone_m > 0.0 && self.zone_until[k] as f64 > self.now {
             return (s, cost::LETHAL);
         }
+        let s = if cc.rise_caution_m > 0.0 && self.caution_until[k] as f64 > self.now && (s == semantic::ROAD || s == semantic::GROUND) { semantic::RISING } else { s };
         let b = if hag >= cc.lethal_height_m {
             cost::LETHAL
         } else if hag > cc.raise_start_m {
@@ -1039,6 +1030,45 @@ mod tests {
         assert!(freed > hold, "...but not before the hold is over: {after:?}");
         let c = m.cost[near_k];
         assert!(c > 40 && c < cost::INSCRIBED, "then 0.3 m of snow is costly by its height: {c}");
+    }
+
+    #[test]
+    fn snow_rising_less_than_lethal_is_marked_rising_for_a_while_its_cost_unchanged() {
+        // 0.15 m of snow rises 6 m from under the camera and stays (the mapped height lags, and
+        // the rise over the reference stays between rise_caution_m 0.07 and rise_lethal_m 0.15):
+        // the cell is RISING at once, and ground again once the reference has followed it and
+        // the hold is over; it costs what it would with the caution off, where it is never RISING
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let flat = synthetic_depth(&cam(), 25.0, None, &pose);
+        let risen = synthetic_depth(&cam(), 25.0, Some((6.0, 0.0, 2.5, 0.15)), &pose);
+        let run = |caution: f64| {
+            let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_caution_m: caution, ..Default::default() }, ..small() }).unwrap();
+            let k = m.grid.index(6.0, 0.0).unwrap();
+            let mut seen = Vec::new();
+            for i in 0..60 {
+                let t = i as f64 * 0.2;
+                m.integrate(if t < 4.0 { &flat } else { &risen }, None, &cam(), &pose, t, &[]).unwrap();
+                if i % 2 == 1 {
+                    m.update_products();
+                    seen.push((t, m.semantic[k], m.cost[k]));
+                }
+            }
+            seen
+        };
+        let on = run(0.07);
+        assert!(on.iter().filter(|s| s.0 < 4.0).all(|s| s.1 == semantic::GROUND), "flat: ground {on:?}");
+        let first = on.iter().position(|s| s.1 == semantic::RISING).expect("the rise marked rising");
+        assert!(on[first].0 < 4.0 + 1.5, "within 1.5 s of the rise: {on:?}");
+        let last = on.iter().rposition(|s| s.1 == semantic::RISING).unwrap();
+        assert!(last + 5 < on.len() && on[on.len() - 1].1 == semantic::GROUND, "ground again: {on:?}");
+        assert!(on[last].0 - on[first].0 >= m_hold() - 0.5, "held for rise_hold_s: {on:?}");
+        let off = run(0.0);
+        assert!(off.iter().all(|s| s.1 == semantic::GROUND), "caution off: {off:?}");
+        assert!(on.iter().zip(&off).all(|(a, b)| a.2 == b.2), "the costs are the same: {on:?} {off:?}");
+        assert!(on.iter().all(|s| s.2 < cost::INSCRIBED), "not lethal: {on:?}");
+        fn m_hold() -> f64 {
+            CostConfig::default().rise_hold_s
+        }
     }
 
     #[test]

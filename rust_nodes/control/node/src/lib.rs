@@ -1,5 +1,6 @@
 //! pure_pursuit_node's message-level logic, testable without a master: the path, the UGV's
 //! odometry, /ugv/tracking and the link heartbeat in; the velocity command and why it is zero out.
+use snow_common::grid::semantic;
 use snow_control::{Pursuit, PursuitConfig, StopReason, Watchdog};
 use snow_msgs::grid::{path_poses, yaw_of, GridMirror};
 use snow_msgs::msg::geometry_msgs::{Twist, Vector3};
@@ -104,13 +105,21 @@ impl ControllerNode {
         }
         let map = &self.map;
         let cost_at = |x: f64, y: f64| map.spec.and_then(|g| g.index(x, y)).map(|k| map.cost[k]).filter(|&c| c >= 0);
-        let c = self.pursuit.command(pose, v, cost_at(pose[0], pose[1]).map(|c| c as f64));
+        let mut c = self.pursuit.command(pose, v, cost_at(pose[0], pose[1]).map(|c| c as f64));
         if c.done {
             self.done = true;
             return (zero, None);
         }
         if self.pursuit.blocked_ahead(cost_at).is_some() {
             return (zero, Some(StopReason::PathBlocked));
+        }
+        // snow rising on the path ahead (or the path blocked beyond the guard's reach): slow
+        let guard = self.params.pursuit.guard_cost;
+        let caution_at = |x: f64, y: f64| {
+            map.spec.and_then(|g| g.index(x, y)).is_some_and(|k| map.semantic[k] == semantic::RISING || (guard > 0 && map.cost[k] >= guard))
+        };
+        if self.pursuit.caution_ahead(caution_at).is_some() {
+            c = c.limited(self.params.pursuit.caution_speed);
         }
         (Twist { linear: Vector3 { x: c.linear, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: c.angular } }, None)
     }
@@ -199,6 +208,47 @@ mod tests {
         let (t, r) = n.step(0.2);
         assert_eq!(r, None);
         assert!(t.linear.x > 0.0);
+    }
+
+    #[test]
+    fn slows_for_snow_rising_on_the_path_ahead_or_a_block_beyond_the_guard() {
+        use snow_common::GridSpec;
+        use snow_msgs::grid::occupancy_grid;
+        let params = PursuitParams::default();
+        let (cruise, caution) = (params.pursuit.desired_speed, params.pursuit.caution_speed);
+        let mut n = ControllerNode::new(params);
+        let poses: Vec<[f64; 3]> = (0..80).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let h = Header { frame_id: "odom".into(), ..Default::default() };
+        n.on_odometry(&odom(0.0, 0.0), 0.0).unwrap();
+        n.on_path(&path_msg(&poses, h.clone()), 0.0).unwrap();
+        let g = GridSpec::square(10.0, 0.25);
+        n.on_costmap(&occupancy_grid(&g, &vec![1i8; g.len()], h.clone())).unwrap();
+        let (t, r) = n.step(0.1);
+        assert_eq!(r, None);
+        assert!((t.linear.x - cruise).abs() < 1e-9, "clear: cruise {t:?}");
+        // the map sees snow rising across the path 4.5 m ahead (its cost unchanged)
+        let cells: Vec<u32> = (0..g.len()).filter(|&k| (4.5..5.0).contains(&g.center_of(k).0)).map(|k| k as u32).collect();
+        let update = |rev: u64, sem: i8, cost: i8| MapUpdate { header: h.clone(), revision: rev, width: g.width as u32, height: g.height as u32, semantic: vec![sem; cells.len()], cost: vec![cost; cells.len()], cells: cells.clone() };
+        n.on_update(&update(1, semantic::RISING, 1)).unwrap();
+        let (t, r) = n.step(0.2);
+        assert_eq!(r, None, "not stopped");
+        assert!(t.linear.x > 0.0 && t.linear.x <= caution + 1e-9, "rising ahead: at most {caution} m/s, {t:?}");
+        // it turned lethal there, beyond the guard's 2.5 m: still slow, not stopped
+        n.on_update(&update(2, semantic::DRIFT, 100)).unwrap();
+        let (t, r) = n.step(0.3);
+        assert_eq!(r, None);
+        assert!(t.linear.x > 0.0 && t.linear.x <= caution + 1e-9, "blocked 4.5 m ahead: slow, {t:?}");
+        // gone: cruise again
+        n.on_update(&update(3, semantic::ROAD, 1)).unwrap();
+        let (t, _) = n.step(0.4);
+        assert!((t.linear.x - cruise).abs() < 1e-9, "cleared: cruise {t:?}");
+        // with caution_distance 0 the rise does not slow it
+        let mut off = ControllerNode::new(PursuitParams { pursuit: PursuitConfig { caution_distance: 0.0, ..Default::default() }, ..Default::default() });
+        off.on_odometry(&odom(0.0, 0.0), 0.0).unwrap();
+        off.on_path(&path_msg(&poses, h.clone()), 0.0).unwrap();
+        off.on_costmap(&occupancy_grid(&g, &vec![1i8; g.len()], h.clone())).unwrap();
+        off.on_update(&update(1, semantic::RISING, 1)).unwrap();
+        assert!((off.step(0.1).0.linear.x - cruise).abs() < 1e-9);
     }
 
     #[test]
