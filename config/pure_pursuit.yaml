@@ -16,7 +16,8 @@
 #                                  ahead crosses a cell costing guard_cost or more (100: lethal; 0: off)
 #   pursuit.caution_distance, caution_speed  at most caution_speed (m/s) while the path within
 #                                  caution_distance (m) ahead crosses snow the map sees rising (semantic
-#                                  50, mapper cost.rise_caution_m) or a cell the guard stops for (0: off)
+#                                  50, mapper cost.rise_caution_m) or a cell the guard stops for (0: off),
+#                                  and for caution_hold_s (s) after it last did
 #   node.rate_hz, timeout_s        command rate; inputs older than timeout stop the UGV
 #   node.need_link                 also require /link/heartbeat
 pursuit:
@@ -41,6 +42,7 @@ pursuit:
   guard_distance: 2.5
   caution_distance: 6.0
   caution_speed: 0.5
+  caution_hold_s: 3.0
 node:
   odom_frame: odom
   rate_hz: 10.0

@@ -68,9 +68,13 @@ pub struct PursuitConfig {
     /// caution_speed (m/s). A drift forming 5.4-5.7 m ahead of a UGV at 1.4 m/s trapped it:
     /// the costmap said lethal 2 s after the onset, when it was 3 m away and took 1 m to stop
     /// (short seeds 10 and 13 at b412fb8); the rise is seen earlier than it is lethal.
-    /// caution_distance 0: off.
+    /// The limit holds caution_hold_s (s) after the path last did so: a re-plan round the
+    /// risen snow takes the path off the rising cells while the UGV is still beside them
+    /// (stress seed 2 at e126836: back to 1 m/s half a second after, on the new path into the
+    /// drift's flank). caution_distance 0: off.
     pub caution_distance: f64,
     pub caution_speed: f64,
+    pub caution_hold_s: f64,
 }
 
 impl Default for PursuitConfig {
@@ -97,6 +101,7 @@ impl Default for PursuitConfig {
             guard_distance: 2.5,
             caution_distance: 6.0,
             caution_speed: 0.5,
+            caution_hold_s: 3.0,
         }
     }
 }

@@ -40,6 +40,8 @@ pub struct ControllerNode {
     pub map: GridMirror,
     pose: Option<([f64; 3], f64)>,
     pub done: bool,
+    /// The caution's speed limit holds until then (s; PursuitConfig::caution_hold_s).
+    caution_until: f64,
 }
 
 impl ControllerNode {
@@ -51,6 +53,7 @@ impl ControllerNode {
             map: GridMirror::default(),
             pose: None,
             done: false,
+            caution_until: f64::NEG_INFINITY,
         }
     }
 
@@ -119,6 +122,9 @@ impl ControllerNode {
             map.spec.and_then(|g| g.index(x, y)).is_some_and(|k| map.semantic[k] == semantic::RISING || (guard > 0 && map.cost[k] >= guard))
         };
         if self.pursuit.caution_ahead(caution_at).is_some() {
+            self.caution_until = now + self.params.pursuit.caution_hold_s.max(0.0);
+        }
+        if now <= self.caution_until {
             c = c.limited(self.params.pursuit.caution_speed);
         }
         (Twist { linear: Vector3 { x: c.linear, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: c.angular } }, None)
@@ -238,10 +244,20 @@ mod tests {
         let (t, r) = n.step(0.3);
         assert_eq!(r, None);
         assert!(t.linear.x > 0.0 && t.linear.x <= caution + 1e-9, "blocked 4.5 m ahead: slow, {t:?}");
-        // gone: cruise again
+        // gone: slow for caution_hold_s more, then cruise again
         n.on_update(&update(3, semantic::ROAD, 1)).unwrap();
-        let (t, _) = n.step(0.4);
-        assert!((t.linear.x - cruise).abs() < 1e-9, "cleared: cruise {t:?}");
+        let hold = n.params.pursuit.caution_hold_s;
+        // (the odometry and the path kept fresh for the watchdog)
+        let mut fresh = |n: &mut ControllerNode, t: f64| {
+            n.on_odometry(&odom(0.0, t), t).unwrap();
+            n.on_path(&path_msg(&poses, h.clone()), t).unwrap();
+        };
+        fresh(&mut n, 0.3 + hold - 0.1);
+        let (t, _) = n.step(0.3 + hold - 0.1);
+        assert!(t.linear.x <= caution + 1e-9, "cleared {:.1} s ago: still slow, {t:?}", hold - 0.1);
+        fresh(&mut n, 0.3 + hold + 0.1);
+        let (t, _) = n.step(0.3 + hold + 0.1);
+        assert!((t.linear.x - cruise).abs() < 1e-9, "cleared {:.1} s ago: cruise {t:?}", hold + 0.1);
         // with caution_distance 0 the rise does not slow it
         let mut off = ControllerNode::new(PursuitParams { pursuit: PursuitConfig { caution_distance: 0.0, ..Default::default() }, ..Default::default() });
         off.on_odometry(&odom(0.0, 0.0), 0.0).unwrap();
