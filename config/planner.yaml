@@ -29,6 +29,8 @@
 #                              UGV goes: the new path may not begin that way (0: off)
 #   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
 #                              horizon (m) ahead risen this much since planning: re-plan (0: off)
+#   planner.rising_keep_margin  ...and take the path found only if it costs less than (1 - this) x the
+#                              current path's rest, both on the map now (negative: always, as before)
 #   planner.cusp_reconnect_rad, cusp_reconnect_m   a cusp reached with the heading (rad) or place (m)
 #                              off by more: the stretch after it re-connected from the UGV (0 rad: off)
 #   planner.cusp_reconnect_min_m, cusp_reconnect_max_m   ... to a pose of the path this far beyond it
@@ -64,6 +66,7 @@ planner:
   retreat_within_m: 4.0
   rising_replan_cost: 25
   rising_horizon_m: 20.0
+  rising_keep_margin: 0.05
   cusp_reconnect_rad: 0.05
   cusp_reconnect_m: 0.1
   cusp_reconnect_min_m: 2.0

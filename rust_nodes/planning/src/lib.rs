@@ -102,6 +102,13 @@ pub struct PlannerConfig {
     /// (no better one) re-plans again only if the snow rises by as much again. 0: off.
     pub rising_replan_cost: i16,
     pub rising_horizon_m: f64,
+    /// Such a re-costing re-plan's path is taken only where it costs less than (1 -
+    /// rising_keep_margin) times the rest of the current path, both costed on the map now
+    /// (`path_cost`); else the current path is kept (it is still clear). A 0.15 s RRT* finds
+    /// some way, not the best one: the short course's seed 5 at b412fb8 turned on the spot for
+    /// 36 s as re-plans flipped its route between the two sides of a drift, 12 of its 40 of
+    /// them re-costings. Negative: always taken, as before.
+    pub rising_keep_margin: f64,
     /// Re-connection at a cusp: where the UGV has reached a cusp (or turned back at it) with its
     /// heading off the path's by more than cusp_reconnect_rad, or beside it by more than
     /// cusp_reconnect_m, the stretch after the cusp is replaced by the shortest one-way curve
@@ -147,6 +154,7 @@ impl Default for PlannerConfig {
             retreat_within_m: 4.0,
             rising_replan_cost: 25,
             rising_horizon_m: 20.0,
+            rising_keep_margin: 0.05,
             cusp_reconnect_rad: 0.05,
             cusp_reconnect_m: 0.1,
             cusp_reconnect_min_m: 2.0,
@@ -221,6 +229,22 @@ pub fn drives_forward(a: &Pose2, b: &Pose2) -> bool {
 /// Length of a polyline of poses (m).
 pub fn path_length(path: &[Pose2]) -> f64 {
     path.windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
+}
+
+/// What driving `path` costs on `map`, as the planner's objective counts it (`cost_weight`,
+/// `reverse_factor`, `cusp_penalty_m`): per metre 1 + cost_weight * c / 100, c the footprint's
+/// cost (`Costmap::pose_cost`, the mean of a step's two ends; unknown as 0), times
+/// reverse_factor backing up, plus cusp_penalty_m per change of direction. For comparing two
+/// paths on one map.
+pub fn path_cost(path: &[Pose2], map: &Costmap, cfg: &PlannerConfig) -> f64 {
+    let costs: Vec<f64> = path.iter().map(|&p| map.pose_cost(p, cfg) as f64).collect();
+    let mut total = cusps(path).len() as f64 * cfg.cusp_penalty_m;
+    for (i, w) in path.windows(2).enumerate() {
+        let len = (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
+        let per_m = 1.0 + cfg.cost_weight * 0.5 * (costs[i] + costs[i + 1]) / 100.0;
+        total += len * per_m * if drives_forward(&w[0], &w[1]) { 1.0 } else { cfg.reverse_factor };
+    }
+    total
 }
 
 /// Length of a polyline of poses driven backing up (m).
@@ -438,6 +462,11 @@ pub(crate) mod tests {
             }
         }
         changed
+    }
+
+    /// `road_map`'s costs on a straight road along y = 10 (cost 1, 5 m wide) through powder (40).
+    pub fn straight_road(g: &GridSpec) -> Vec<i8> {
+        (0..g.len()).map(|k| if (g.center_of(k).1 - 10.0).abs() < 2.5 { 1 } else { 40 }).collect()
     }
 
     /// Start and goal on `road_map`'s road, near its two ends, heading along it.
@@ -761,13 +790,24 @@ impl Planner {
                 }
             }
         }
+        if let Ok(r) = &mut result {
+            if r.exact && !prefix.is_empty() {
+                prefix.extend_from_slice(&r.poses);
+                r.length_m += path_length(&prefix[..prefix.len() - r.poses.len() + 1]);
+                r.poses = std::mem::take(&mut prefix);
+            }
+        }
+        // re-costing: only a cheaper way than the current one, which is still clear
+        if trigger == Trigger::Rising && self.cfg.rising_keep_margin >= 0.0 && self.progress < self.path.len() {
+            if let Ok(r) = &result {
+                let (new, old) = (path_cost(&r.poses, map, &self.cfg), path_cost(&self.path[self.progress..], map, &self.cfg));
+                if r.exact && new >= (1.0 - self.cfg.rising_keep_margin) * old {
+                    result = Err(format!("the path found costs {new:.1}, the current one's rest {old:.1}: not cheaper by {:.0} %", 100.0 * self.cfg.rising_keep_margin));
+                }
+            }
+        }
         match &mut result {
             Ok(r) if r.exact => {
-                if !prefix.is_empty() {
-                    prefix.extend_from_slice(&r.poses);
-                    r.length_m += path_length(&prefix[..prefix.len() - r.poses.len() + 1]);
-                    r.poses = prefix;
-                }
                 self.path = r.poses.clone();
                 self.note_planned_cost(map);
                 self.progress = 0;
@@ -1474,6 +1514,56 @@ mod planner_tests {
         // suite failed so once, at ea353bc; what is tested here is the re-costing off: three tries)
         assert!((0..3).any(|_| q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
         assert!(q.on_map_change(&map, &ch, start).is_none());
+    }
+
+    #[test]
+    fn a_re_costing_keeps_the_path_unless_it_finds_a_cheaper_one() {
+        // a straight road (cost 1, 5 m wide) through powder (40); the current path is its
+        // centre line, the cheapest way there is; then snow rises right across the map 15 m
+        // ahead (80, passable): every way crosses it, none is cheaper, the path is kept (and
+        // judged against this map from now on); with the margin negative (as before) the path
+        // found is taken
+        let _serial = tests::one_planner_at_a_time();
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+        let mut d = tests::straight_road(&g);
+        let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
+        let line: Vec<Pose2> = (0..=216).map(|i| [3.0 + i as f64 * 0.25, 10.0, 0.0]).collect();
+        let mut changed = Vec::new();
+        let run = |margin: f64, d: &[i8], changed: &[u32]| {
+            let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, rising_keep_margin: margin, ..Default::default() });
+            p.goal = Some(goal);
+            p.goal_planned = true;
+            p.path = line.clone();
+            p.note_planned_cost(&Costmap { grid: g, data: &tests::straight_road(&g) });
+            p.track(start);
+            let map = Costmap { grid: g, data: d };
+            let o = p.on_map_change(&map, changed, start).expect("snow rose on the path: re-plan");
+            assert_eq!(o.trigger, Trigger::Rising);
+            (o, p)
+        };
+        for k in 0..g.len() {
+            if (g.center_of(k).0 - 18.0).abs() < 1.0 {
+                d[k] = 80;
+                changed.push(k as u32);
+            }
+        }
+        let (o, p) = run(0.05, &d, &changed);
+        let map = Costmap { grid: g, data: &d };
+        assert!(o.result.is_err(), "not cheaper: {:?}", o.result.map(|r| (r.length_m, path_cost(&r.poses, &map, &p.cfg))));
+        assert_eq!(p.path, line, "the current path kept");
+        assert_eq!(p.replans, 0);
+        assert!(p.rising_ahead(&map).is_none(), "judged against this map now");
+        let (o, p) = run(-1.0, &d, &changed);
+        assert!(o.result.unwrap().exact);
+        assert_ne!(p.path, line, "margin off: the path found taken");
+        // the cost: road 1.1 per metre, the band 9 over its 2 m and the footprint's length
+        let cfg = PlannerConfig::default();
+        let c = path_cost(&line, &map, &cfg);
+        let span = cfg.circles_x_m.iter().cloned().fold(f64::MIN, f64::max) - cfg.circles_x_m.iter().cloned().fold(f64::MAX, f64::min);
+        let want = 54.0 * 1.1 + (2.0 + span) * (9.0 - 1.1);
+        assert!((c - want).abs() < 1.5, "{c} vs {want}");
+        let back: Vec<Pose2> = line.iter().map(|q| [q[0], q[1], std::f64::consts::PI]).collect();
+        assert!(path_cost(&back, &map, &cfg) > c * (cfg.reverse_factor - 0.1), "backing up costs reverse_factor times");
     }
 
     #[test]

@@ -43,6 +43,9 @@ fn main() {
                     let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
                     ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms)", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms);
                 }
+                Err(e) if out.trigger == snow_plan::Trigger::Rising => {
+                    ros_info!("planner: snow rose on the path; {e}: the current one kept");
+                }
                 _ if out.trigger == snow_plan::Trigger::Rising => {
                     ros_info!("planner: snow rose on the path; no better path found in {} s, the current one kept", n.params.planner.replanning_time_s);
                 }
