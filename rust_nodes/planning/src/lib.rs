@@ -8,9 +8,8 @@ pub use ompl::{one_way_curve, rs_distance, rs_interpolate, rs_segments, Pose2};
 use serde::{Deserialize, Serialize};
 use snow_common::GridSpec;
 
-/// The costmap's values (as mapper_node's /map/costmap).
-pub const LETHAL: i8 = 100;
-pub const INSCRIBED: i8 = 99;
+/// The costmap's values (mapper_node's /map/costmap; their home is snow_common::grid::cost).
+pub use snow_common::grid::cost::{INSCRIBED, LETHAL};
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
