@@ -126,8 +126,19 @@ pub fn eval(seeds: &[u64], opt: &FormingEval, quiet: bool) -> Result<Value> {
                                 sim.world.drift_depth(x + r * a.cos(), y + r * a.sin()) < 0.1
                             })
                 };
-                let now_false: Vec<usize> = (0..m.cost.len()).filter(|&k| m.cost[k] == cost::LETHAL && shallow_road(k)).collect();
-                false_rising.extend((0..m.cost.len()).filter(|&k| m.semantic[k] == semantic::RISING && shallow_road(k)));
+                // one pass over the grid for both
+                let mut now_false = Vec::new();
+                for k in 0..m.cost.len() {
+                    let (lethal, rising) = (m.cost[k] == cost::LETHAL, m.semantic[k] == semantic::RISING);
+                    if (lethal || rising) && shallow_road(k) {
+                        if lethal {
+                            now_false.push(k);
+                        }
+                        if rising {
+                            false_rising.insert(k);
+                        }
+                    }
+                }
                 false_max = false_max.max(now_false.len());
                 false_off.extend(now_false.iter().copied().filter(|&k| {
                     let (x, y) = m.grid.center_of(k);

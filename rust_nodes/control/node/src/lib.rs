@@ -107,7 +107,8 @@ impl ControllerNode {
             return (zero, None);
         }
         let map = &self.map;
-        let cost_at = |x: f64, y: f64| map.spec.and_then(|g| g.index(x, y)).map(|k| map.cost[k]).filter(|&c| c >= 0);
+        let cell = |x: f64, y: f64| map.spec.and_then(|g| g.index(x, y));
+        let cost_at = |x: f64, y: f64| cell(x, y).map(|k| map.cost[k]).filter(|&c| c >= 0);
         let mut c = self.pursuit.command(pose, v, cost_at(pose[0], pose[1]).map(|c| c as f64));
         if c.done {
             self.done = true;
@@ -118,9 +119,7 @@ impl ControllerNode {
         }
         // snow rising on the path ahead (or the path blocked beyond the guard's reach): slow
         let guard = self.params.pursuit.guard_cost;
-        let caution_at = |x: f64, y: f64| {
-            map.spec.and_then(|g| g.index(x, y)).is_some_and(|k| map.semantic[k] == semantic::RISING || (guard > 0 && map.cost[k] >= guard))
-        };
+        let caution_at = |x: f64, y: f64| cell(x, y).is_some_and(|k| map.semantic[k] == semantic::RISING || (guard > 0 && map.cost[k] >= guard));
         if self.pursuit.caution_ahead(caution_at).is_some() {
             self.caution_until = now + self.params.pursuit.caution_hold_s.max(0.0);
         }
