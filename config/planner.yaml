@@ -14,6 +14,10 @@
 #                              retries look for a way) if 1 m or more is left ahead; 0: stop at once
 #   planner.sample_margin_m    RRT* samples within the box round start and goal grown by this,
 #                              doubled for each retry that found nothing; 0: the whole costmap
+#   planner.plan_clearance_m   a new path keeps this much more clearance than the footprint's (it is
+#                              planned with cells this close to a collision cell colliding too,
+#                              then, where that finds nothing, on the map as it is); a path is
+#                              blocked only by the map as it is (0: off)
 #   planner.planner            rrtstar or informed (InformedRRTstar)
 #   planner.seed               OMPL's random seed (set once per process)
 #   planner.step_m             spacing of the path's poses
@@ -50,6 +54,7 @@ planner:
   retry_time_max_s: 8.0
   blocked_keep_m: 3.0
   sample_margin_m: 10.0
+  plan_clearance_m: 0.4
   simplify_time_s: 0.05
   planner: rrtstar
   seed: 1

@@ -49,6 +49,17 @@ pub struct PlannerConfig {
     /// over the whole 220 m map found a way 4 and 1 times in 10, within 10 m 10 and 9 in 10;
     /// 0.15 s re-plans 0 and 4 in 20 (docs/planning.md, "Eleventh session").
     pub sample_margin_m: f64,
+    /// A new path keeps this much clearance (m) beyond the footprint's: it is planned on the map
+    /// with every cell within this of a collision cell (cost max_cost or more; centre to centre)
+    /// a collision too, and judged blocked on the map as it is. Where that finds no path, it is
+    /// planned on the map as it is (a gap too narrow for the clearance, a start or goal beside a
+    /// drift: their footprints are left as the map has them), in as much time again. A drift's
+    /// or powder's edge flickers by a cell between updates (noise about the lethal height): on
+    /// the short course's seed 14 at 8271763, 40 of its 49 paths were blocked by such cells,
+    /// 99 -> 100 and back within 0.5-3 s, 0.8-1.2 m from the path, and the route flipped between
+    /// the gaps either side of a drift for 200 s. 0.4: the eight cells round each (at 0.25 m).
+    /// 0: off (as before).
+    pub plan_clearance_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
     pub planner: String,
@@ -137,6 +148,7 @@ impl Default for PlannerConfig {
             retry_time_max_s: 8.0,
             blocked_keep_m: 3.0,
             sample_margin_m: 10.0,
+            plan_clearance_m: 0.4,
             simplify_time_s: 0.05,
             planner: "rrtstar".into(),
             seed: 1,
@@ -317,7 +329,6 @@ fn disc_cells(grid: &GridSpec, cx: f64, cy: f64, r: f64) -> impl Iterator<Item =
     (-n..=n).flat_map(move |iy| (-n..=n).map(move |ix| (cx + ix as f64 * grid.resolution, cy + iy as f64 * grid.resolution))).filter(move |&(x, y)| (x - cx).hypot(y - cy) <= r).filter_map(move |(x, y)| grid.index(x, y).map(|k| (k, x, y)))
 }
 
-/// Plan on a costmap with the config's planner (the start's footprint cleared first).
 /// The part of `map` within the box round `a` and `b` grown by `margin` (m): its grid and cells;
 /// None if the box misses the map (plan on the whole map then).
 pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> Option<(GridSpec, Vec<i8>)> {
@@ -338,6 +349,8 @@ pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> Option<(GridSpec,
     Some((grid, d))
 }
 
+/// Plan on a costmap with the config's planner (the start's footprint cleared first), with the
+/// clearance (`plan_clearance_m`) where that finds a path, else without.
 pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
     plan_within(map, start, goal, time_s, cfg.sample_margin_m, cfg)
 }
@@ -367,6 +380,66 @@ pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin
         Some((grid, d)) => &Costmap { grid: *grid, data: d },
         None => map,
     };
+    // with the clearance first; as the map is where that finds nothing
+    let mut tried_ms = 0.0;
+    if let Some(wide) = with_clearance(map, start, goal, cfg) {
+        match plan_on(&Costmap { grid: map.grid, data: &wide }, start, goal, time_s, cfg) {
+            Ok(mut p) if p.exact => {
+                p.clearance_m = cfg.plan_clearance_m;
+                return Ok(p);
+            }
+            Ok(p) => tried_ms = p.solve_ms,
+            Err(_) => {}
+        }
+    }
+    let mut r = plan_on(map, start, goal, time_s, cfg);
+    if let Ok(p) = &mut r {
+        p.solve_ms += tried_ms;
+    }
+    r
+}
+
+/// The costmap for a plan with the clearance (`plan_clearance_m`): `map` with every cell within
+/// that distance (cell centre to cell centre) of a collision cell (cost max_cost or more) one
+/// too, except the cells under the footprints at `start` and `goal` (`footprint_cells`), kept as
+/// `map` has them. None where the clearance is off or changes no cell.
+pub fn with_clearance(map: &Costmap, start: Pose2, goal: Pose2, cfg: &PlannerConfig) -> Option<Vec<i8>> {
+    let (r, g) = (cfg.plan_clearance_m, map.grid);
+    if !(r > 0.0) || map.data.len() != g.len() {
+        return None;
+    }
+    let n = (r / g.resolution).floor() as i64;
+    let offsets: Vec<(i64, i64)> = (-n..=n).flat_map(|j| (-n..=n).map(move |i| (i, j))).filter(|&(i, j)| (i, j) != (0, 0) && (i as f64).hypot(j as f64) * g.resolution <= r).collect();
+    if offsets.is_empty() {
+        return None;
+    }
+    let (w, h) = (g.width as i64, g.height as i64);
+    let mut out = map.data.to_vec();
+    let mut changed = false;
+    for (k, &v) in map.data.iter().enumerate() {
+        if v < cfg.max_cost {
+            continue;
+        }
+        let (x, y) = ((k % g.width) as i64, (k / g.width) as i64);
+        for &(i, j) in &offsets {
+            let (xx, yy) = (x + i, y + j);
+            if xx >= 0 && yy >= 0 && xx < w && yy < h {
+                let kk = (yy * w + xx) as usize;
+                if out[kk] < cfg.max_cost {
+                    out[kk] = cfg.max_cost;
+                    changed = true;
+                }
+            }
+        }
+    }
+    for k in footprint_cells(&g, start, &cfg.circles_x_m).into_iter().chain(footprint_cells(&g, goal, &cfg.circles_x_m)) {
+        out[k] = map.data[k];
+    }
+    changed.then_some(out)
+}
+
+/// One RRT* run on `map` as it is (start and goal checked by the caller).
+fn plan_on(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
     let circles: Vec<[f64; 2]> = cfg.circles_x_m.iter().map(|&x| [x, 0.0]).collect();
     ompl::plan(&ompl::PlanRequest {
         data: map.data,
@@ -613,6 +686,94 @@ pub(crate) mod tests {
         assert!(second.exact);
         assert!(first_blocked(&second.poses, 0, &map, &cfg).is_none(), "the new path collides");
         assert!(second.poses.iter().all(|p| (p[0] - 30.0).hypot(p[1] - 21.0) > 2.5 + 0.6 - 0.2), "the new path goes through the drift");
+    }
+
+    /// `straight_road` (60 x 20 m) with a drift on the road at (30, 10): lethal within `r`,
+    /// inscribed within r + 0.8 (the costmap's inflation).
+    fn drift_on_road(r: f64) -> (GridSpec, Vec<i8>) {
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+        let mut d = tests::straight_road(&g);
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            let dd = (x - 30.0).hypot(y - 10.0);
+            if dd < r {
+                d[k] = LETHAL;
+            } else if dd < r + 0.8 {
+                d[k] = INSCRIBED;
+            }
+        }
+        (g, d)
+    }
+
+    #[test]
+    fn the_clearance_marks_the_cells_next_to_collision_cells_but_not_under_start_and_goal() {
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 80, height: 40 };
+        let mut d = vec![40i8; g.len()];
+        let wall = g.index(10.1, 5.1).unwrap();
+        d[wall] = LETHAL;
+        let (start, goal) = ([2.0, 2.0, 0.0], [18.0, 2.0, 0.0]);
+        let cfg = PlannerConfig::default();
+        let w = with_clearance(&Costmap { grid: g, data: &d }, start, goal, &cfg).expect("a lethal cell: cells made collisions");
+        let marked: Vec<usize> = (0..g.len()).filter(|&k| w[k] >= INSCRIBED && k != wall).collect();
+        // 0.4 m at 0.25 m: the eight cells round it
+        assert_eq!(marked.len(), 8, "{marked:?}");
+        assert!(marked.iter().all(|&k| g.window(wall, 1).any(|n| n == k)));
+        assert_eq!(w[wall], LETHAL);
+        // a collision cell under the start's footprint: the cells round it stay as they were there
+        d[g.index(2.1, 2.1).unwrap()] = LETHAL;
+        let w = with_clearance(&Costmap { grid: g, data: &d }, start, goal, &cfg).unwrap();
+        for k in footprint_cells(&g, start, &cfg.circles_x_m) {
+            assert_eq!(w[k], d[k], "cell {k} under the start");
+        }
+        assert!(with_clearance(&Costmap { grid: g, data: &d }, start, goal, &PlannerConfig { plan_clearance_m: 0.0, ..cfg.clone() }).is_none(), "off");
+        assert!(with_clearance(&Costmap { grid: g, data: &vec![40i8; g.len()] }, start, goal, &cfg).is_none(), "nothing to keep clear of");
+    }
+
+    #[test]
+    fn a_path_planned_with_the_clearance_stays_clear_when_the_drift_grows() {
+        let _serial = tests::one_planner_at_a_time();
+        let cfg = PlannerConfig::default();
+        let (g, d) = drift_on_road(2.0);
+        let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
+        let p = plan(&Costmap { grid: g, data: &d }, start, goal, 2.0, &cfg).unwrap();
+        assert!(p.exact);
+        assert_eq!(p.clearance_m, 0.4, "room for the clearance round the drift");
+        // the drift 0.2 m wider (its edge a cell on at 0.25 m, wherever it is): still clear
+        let (_, grown) = drift_on_road(2.2);
+        assert_eq!(first_blocked(&p.poses, 0, &Costmap { grid: g, data: &grown }, &cfg), None, "the path was blocked by the drift grown 0.2 m");
+        let nearest = p.poses.iter().flat_map(|&q| footprint_centres(q, &cfg.circles_x_m).collect::<Vec<_>>()).map(|(x, y)| (x - 30.0).hypot(y - 10.0)).fold(f64::MAX, f64::min);
+        assert!(nearest > 2.8 + 0.2, "a circle centre {nearest:.2} m from the drift's centre");
+    }
+
+    #[test]
+    fn a_gap_too_narrow_for_the_clearance_is_planned_without_it() {
+        let _serial = tests::one_planner_at_a_time();
+        let cfg = PlannerConfig::default();
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+        // a wall across the map at x 29-31, open 2.1 m about y = 10: inscribed but for the two
+        // rows of cells about the centre line (for the clearance, none)
+        let mut d = tests::straight_road(&g);
+        let lethal = |x: f64, y: f64| (x - 30.0).abs() <= 1.0 && (y - 10.0).abs() > 1.05;
+        let cells: Vec<(f64, f64)> = (0..g.len()).map(|k| g.center_of(k)).filter(|&(x, y)| lethal(x, y)).collect();
+        for k in 0..g.len() {
+            let (x, y) = g.center_of(k);
+            if lethal(x, y) {
+                d[k] = LETHAL;
+            } else if (x - 30.0).abs() < 2.0 && cells.iter().any(|&(a, b)| (a - x).hypot(b - y) <= 0.8) {
+                d[k] = INSCRIBED;
+            }
+        }
+        let map = Costmap { grid: g, data: &d };
+        // near the gap: the straight way through it is RRT*'s first try at the goal (from the
+        // road's ends, 2 s found it in some processes' random streams, not in others)
+        let (start, goal) = ([22.0, 10.0, 0.0], [38.0, 10.0, 0.0]);
+        let wide = with_clearance(&map, start, goal, &cfg).unwrap();
+        let across = |data: &[i8]| (0..g.height).filter(|&j| data[j * g.width + g.index(30.0, 0.1).unwrap()] < INSCRIBED).count();
+        assert_eq!((across(&d), across(&wide)), (2, 0), "free cells across the gap, without and with the clearance");
+        let p = plan(&map, start, goal, 2.0, &cfg).unwrap();
+        assert!(p.exact, "the gap is wide enough for the footprint");
+        assert_eq!(p.clearance_m, 0.0);
+        assert_eq!(first_blocked(&p.poses, 0, &map, &cfg), None);
     }
 
     #[test]
@@ -1356,11 +1517,12 @@ mod planner_tests {
         assert!(p0.set_goal(&Costmap { grid: g, data: &d0 }, start, goal).result.unwrap().exact);
         let old = p0.path.clone();
         // the UGV a third of the way, the drift (1 m round) 4.5 m further on along the path and
-        // 0.7 m to its left: room to pass it on the right
+        // 0.85 m to its left: room to pass it on the right, with the clearance (at 0.7 m a
+        // moving UGV found no such way in 2 s now and then, and backed up)
         let at = old.len() / 3;
         let ahead = (at..old.len()).find(|&i| path_length(&old[at..=i]) >= 4.5).unwrap();
         let (s, c) = old[ahead][2].sin_cos();
-        let centre = [old[ahead][0] - s * 0.7, old[ahead][1] + c * 0.7, 0.0];
+        let centre = [old[ahead][0] - s * 0.85, old[ahead][1] + c * 0.85, 0.0];
         let mut d = d0.clone();
         let changed = tests::lethal_disc(&g, &mut d, centre, 1.0);
         let map = Costmap { grid: g, data: &d };
@@ -1465,7 +1627,9 @@ mod planner_tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() });
+        // the path found always taken (the rule that keeps the current one unless the new one is
+        // cheaper has its own test): a 1 s RRT* along the whole road found one 2 % dearer now and then
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, rising_keep_margin: -1.0, ..Default::default() });
         assert!((0..3).any(|_| p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
         let old = p.path.clone();
         // raise the cells round a path pose `ahead_m` along it to `cost` (not lethal)
@@ -1501,7 +1665,7 @@ mod planner_tests {
         assert_eq!(p.rising_ahead(&map).map(|i| i > 0), Some(true));
         let o = p.on_map_change(&map, &ch, start).expect("snow rose on the path: re-plan");
         assert_eq!(o.trigger, Trigger::Rising);
-        assert!(o.result.unwrap().exact);
+        assert!(o.result.as_ref().map_or_else(|e| panic!("{e}"), |r| r.exact));
         // the new path is judged against the map it was planned on: the same map again is no
         // reason to re-plan (whether or not the new path still crosses the raised snow)
         assert!(p.rising_ahead(&map).is_none());

@@ -103,6 +103,9 @@ pub struct PlanResult {
     pub cost: f64,
     pub exact: bool,
     pub validity_checks: u64,
+    /// The clearance beyond the footprint's it was planned with (m; `plan_clearance_m`, or 0:
+    /// none, the map as it is).
+    pub clearance_m: f64,
 }
 
 pub fn plan(r: &PlanRequest) -> Result<PlanResult, String> {
@@ -158,5 +161,6 @@ pub fn plan(r: &PlanRequest) -> Result<PlanResult, String> {
         cost: stats[2],
         exact: stats[3] > 0.5,
         validity_checks: stats[4] as u64,
+        clearance_m: 0.0,
     })
 }

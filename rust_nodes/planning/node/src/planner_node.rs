@@ -41,7 +41,7 @@ fn main() {
                 Ok(r) if r.exact => {
                     let _ = p2.send(n.path());
                     let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
-                    ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms)", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms);
+                    ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms){}", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
                 }
                 Err(e) if out.trigger == snow_plan::Trigger::Rising => {
                     ros_info!("planner: snow rose on the path; {e}: the current one kept");
@@ -80,7 +80,7 @@ fn main() {
                 let _ = p3.send(n.path());
                 match out.result {
                     Ok(r) if r.exact => {
-                        ros_info!("planner: the UGV is {off:.1} m off its path: new path {:.1} m from it ({:.0} ms)", r.length_m, r.solve_ms);
+                        ros_info!("planner: the UGV is {off:.1} m off its path: new path {:.1} m from it ({:.0} ms){}", r.length_m, r.solve_ms, narrow(&r, &n));
                     }
                     _ => {
                         ros_warn!("planner: the UGV is {off:.1} m off its path and no new path was found; retrying every second");
@@ -114,7 +114,7 @@ fn main() {
                 Ok(out) => match out.result {
                     Ok(r) if r.exact => {
                         let _ = pub_.send(n.path());
-                        ros_info!("planner: goal ({:.1}, {:.1}): path {:.1} m, cost {:.1}, {:.0} ms", g.pose.position.x, g.pose.position.y, r.length_m, r.cost, r.solve_ms);
+                        ros_info!("planner: goal ({:.1}, {:.1}): path {:.1} m, cost {:.1}, {:.0} ms{}", g.pose.position.x, g.pose.position.y, r.length_m, r.cost, r.solve_ms, narrow(&r, &n));
                     }
                     Ok(_) => {
                     ros_warn!("planner: no path to ({:.1}, {:.1}) in {} s", g.pose.position.x, g.pose.position.y, n.params.planner.planning_time_s);
@@ -149,7 +149,7 @@ fn main() {
                 match n.retry_finish(planner) {
                     RetryTaken::Taken => {
                         let _ = path_pub.send(n.path());
-                        ros_info!("planner: retry: new path {:.1} m ({:.0} ms)", r.length_m, r.solve_ms);
+                        ros_info!("planner: retry: new path {:.1} m ({:.0} ms){}", r.length_m, r.solve_ms, narrow(&r, &n));
                     }
                     RetryTaken::BlockedMeanwhile => {
                         ros_info!("planner: retry: the path found ({:.1} m) was blocked by a map update meanwhile; again at once", r.length_m);
@@ -168,5 +168,14 @@ fn main() {
                 ros_warn_throttle!(10.0, "planner: retry: no path from ({:.1}, {:.1}) in {} s; the UGV stands, retrying every second, next for {t} s", from[0], from[1], t_used);
             }
         }
+    }
+}
+
+/// A note for a path's log line where it was planned without the clearance (none found with it).
+fn narrow(r: &snow_plan::ompl::PlanResult, n: &PlannerNode) -> &'static str {
+    if n.params.planner.plan_clearance_m > 0.0 && r.clearance_m <= 0.0 {
+        ", without the clearance (none found with it)"
+    } else {
+        ""
     }
 }
