@@ -55,10 +55,11 @@ pub struct PlannerConfig {
     /// planned on the map as it is (a gap too narrow for the clearance, a start or goal beside a
     /// drift: their footprints are left as the map has them), in as much time again. A drift's
     /// or powder's edge flickers by a cell between updates (noise about the lethal height): on
-    /// the short course's seed 14 at 8271763, 40 of its 49 paths were blocked by such cells,
-    /// 99 -> 100 and back within 0.5-3 s, 0.8-1.2 m from the path, and the route flipped between
-    /// the gaps either side of a drift for 200 s. 0.4: the eight cells round each (at 0.25 m).
-    /// 0: off (as before).
+    /// the short course's seed 14 at 8271763, where the route flipped between the gaps either
+    /// side of a drift for 200 s, 17 of the 34 blocks came with cells 0.8-1.2 m from the path
+    /// turning 99 -> 100 and back within 5 s, and where cells under the path's footprint
+    /// centres turned inscribed, they had cost 44-80 before (0.9-1.1 m from a lethal cell).
+    /// 0.4: the eight cells round each (at 0.25 m). 0: off (as before).
     pub plan_clearance_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
