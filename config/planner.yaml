@@ -12,12 +12,14 @@
 #   planner.blocked_keep_m     the map blocks the path and a re-plan finds nothing: the path is
 #                              kept up to this far before the block (the UGV drives on while
 #                              retries look for a way) if 1 m or more is left ahead; 0: stop at once
+#   planner.repair_beyond_m, repair_margin_m   the map blocks the path this far ahead or more: first
+#                              only the stretch from this margin before the block to this margin
+#                              past it is planned again, the path kept before and after (0: off)
 #   planner.sample_margin_m    RRT* samples within the box round start and goal grown by this,
 #                              doubled for each retry that found nothing; 0: the whole costmap
-#   planner.plan_clearance_m   a new path keeps this much more clearance than the footprint's (it is
-#                              planned with cells this close to a collision cell colliding too,
-#                              then, where that finds nothing, on the map as it is); a path is
-#                              blocked only by the map as it is (0: off)
+#   planner.plan_clearance_m   a new path keeps this much more clearance than the footprint's where
+#                              it can: cells this close to a collision cell cost 98 (max_cost - 1)
+#                              at least for the plan; a path is blocked only by the map as it is (0: off)
 #   planner.planner            rrtstar or informed (InformedRRTstar)
 #   planner.seed               OMPL's random seed (set once per process)
 #   planner.step_m             spacing of the path's poses
@@ -53,6 +55,8 @@ planner:
   replanning_time_s: 0.15
   retry_time_max_s: 8.0
   blocked_keep_m: 3.0
+  repair_beyond_m: 8.0
+  repair_margin_m: 4.0
   sample_margin_m: 10.0
   plan_clearance_m: 0.4
   simplify_time_s: 0.05

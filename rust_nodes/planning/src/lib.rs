@@ -42,6 +42,17 @@ pub struct PlannerConfig {
     /// blocks 10-30 m ahead on a detour through powder among them, for 2-30 s each). 0: off
     /// (the path is dropped and the UGV stops at once).
     pub blocked_keep_m: f64,
+    /// Repair: the map blocks the path this far ahead of the UGV or more (m, along the path):
+    /// first only the stretch round the block is planned again, from the path's pose
+    /// repair_margin_m before the first blocked pose to one repair_margin_m past the blocked
+    /// stretch (the first pose after which the path is clear for repair_margin_m), in the
+    /// re-planning time; the path is kept before and after it. Where that finds no way, or the
+    /// path so mended is still blocked further on, the whole way is re-planned as before. A
+    /// whole re-plan in 0.15 s takes whichever way it finds first: on the short course's seed 14
+    /// at 8271763 the route flipped between the gaps either side of a drift for 200 s, with
+    /// blocks 1-23 m from the UGV, most of them 5 m or more. 0: off.
+    pub repair_beyond_m: f64,
+    pub repair_margin_m: f64,
     /// RRT* samples (and the path stays) within the box round the start and the goal grown by
     /// this (m), doubled for each retry in a row that found nothing; 0: the whole costmap. On
     /// the costmaps of the short course's seed 5 (a mission bag of the eleventh session), from
@@ -49,17 +60,19 @@ pub struct PlannerConfig {
     /// over the whole 220 m map found a way 4 and 1 times in 10, within 10 m 10 and 9 in 10;
     /// 0.15 s re-plans 0 and 4 in 20 (docs/planning.md, "Eleventh session").
     pub sample_margin_m: f64,
-    /// A new path keeps this much clearance (m) beyond the footprint's: it is planned on the map
-    /// with every cell within this of a collision cell (cost max_cost or more; centre to centre)
-    /// a collision too, and judged blocked on the map as it is. Where that finds no path, it is
-    /// planned on the map as it is (a gap too narrow for the clearance, a start or goal beside a
-    /// drift: their footprints are left as the map has them), in as much time again. A drift's
-    /// or powder's edge flickers by a cell between updates (noise about the lethal height): on
-    /// the short course's seed 14 at 8271763, where the route flipped between the gaps either
-    /// side of a drift for 200 s, 17 of the 34 blocks came with cells 0.8-1.2 m from the path
-    /// turning 99 -> 100 and back within 5 s, and where cells under the path's footprint
-    /// centres turned inscribed, they had cost 44-80 before (0.9-1.1 m from a lethal cell).
-    /// 0.4: the eight cells round each (at 0.25 m). 0: off (as before).
+    /// A new path keeps this much clearance (m) beyond the footprint's where it can: it is
+    /// planned on the map with every cell within this of a collision cell (cost max_cost or
+    /// more; centre to centre) costing max_cost - 1 (98) at least, and judged blocked on the map
+    /// as it is. Such cells are dear (10.8 per metre, powder 5), not collisions: a gap too narrow
+    /// for the clearance is still driven through. A drift's or powder's edge flickers by a cell
+    /// between updates (noise about the lethal height): on the short course's seed 14 at
+    /// 8271763, where the route flipped between the gaps either side of a drift for 200 s, 17 of
+    /// the 34 blocks came with cells 0.8-1.2 m from the path turning 99 -> 100 and back within
+    /// 5 s, and where cells under the path's footprint centres turned inscribed, they had cost
+    /// 44-80 before (0.9-1.1 m from a lethal cell). (As collisions, with a plan on the map as it
+    /// is where that found nothing, in as much time again, the short course's seed 12 stood at
+    /// a narrow gap for 200 s: its retries took twice as long and were blocked meanwhile.) 0.4:
+    /// the eight cells round each (at 0.25 m). 0: off (as before).
     pub plan_clearance_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
@@ -148,6 +161,8 @@ impl Default for PlannerConfig {
             replanning_time_s: 0.15,
             retry_time_max_s: 8.0,
             blocked_keep_m: 3.0,
+            repair_beyond_m: 8.0,
+            repair_margin_m: 4.0,
             sample_margin_m: 10.0,
             plan_clearance_m: 0.4,
             simplify_time_s: 0.05,
@@ -350,8 +365,8 @@ pub fn crop(map: &Costmap, a: Pose2, b: Pose2, margin: f64) -> Option<(GridSpec,
     Some((grid, d))
 }
 
-/// Plan on a costmap with the config's planner (the start's footprint cleared first), with the
-/// clearance (`plan_clearance_m`) where that finds a path, else without.
+/// Plan on a costmap with the config's planner (the start's footprint cleared first), the cells
+/// within the clearance (`plan_clearance_m`) of collision cells dear.
 pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {
     plan_within(map, start, goal, time_s, cfg.sample_margin_m, cfg)
 }
@@ -381,29 +396,22 @@ pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin
         Some((grid, d)) => &Costmap { grid: *grid, data: d },
         None => map,
     };
-    // with the clearance first; as the map is where that finds nothing
-    let mut tried_ms = 0.0;
-    if let Some(wide) = with_clearance(map, start, goal, cfg) {
-        match plan_on(&Costmap { grid: map.grid, data: &wide }, start, goal, time_s, cfg) {
-            Ok(mut p) if p.exact => {
-                p.clearance_m = cfg.plan_clearance_m;
-                return Ok(p);
-            }
-            Ok(p) => tried_ms = p.solve_ms,
-            Err(_) => {}
-        }
-    }
-    let mut r = plan_on(map, start, goal, time_s, cfg);
+    // the cells within the clearance dear; whether the path kept out of them
+    let Some(wide) = with_clearance(map, start, goal, cfg) else { return plan_on(map, start, goal, time_s, cfg) };
+    let mut r = plan_on(&Costmap { grid: map.grid, data: &wide }, start, goal, time_s, cfg);
     if let Ok(p) = &mut r {
-        p.solve_ms += tried_ms;
+        let raised = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| wide[k] != map.data[k]);
+        let kept = p.poses.iter().all(|&q| footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| !raised(x, y)));
+        p.clearance_m = if kept { cfg.plan_clearance_m } else { 0.0 };
     }
     r
 }
 
 /// The costmap for a plan with the clearance (`plan_clearance_m`): `map` with every cell within
-/// that distance (cell centre to cell centre) of a collision cell (cost max_cost or more) one
-/// too, except the cells under the footprints at `start` and `goal` (`footprint_cells`), kept as
-/// `map` has them. None where the clearance is off or changes no cell.
+/// that distance (cell centre to cell centre) of a collision cell (cost max_cost or more)
+/// costing max_cost - 1 at least (unknown cells left unknown), except the cells under the
+/// footprints at `start` and `goal` (`footprint_cells`), kept as `map` has them. None where the
+/// clearance is off or changes no cell.
 pub fn with_clearance(map: &Costmap, start: Pose2, goal: Pose2, cfg: &PlannerConfig) -> Option<Vec<i8>> {
     let (r, g) = (cfg.plan_clearance_m, map.grid);
     if !(r > 0.0) || map.data.len() != g.len() {
@@ -414,6 +422,7 @@ pub fn with_clearance(map: &Costmap, start: Pose2, goal: Pose2, cfg: &PlannerCon
     if offsets.is_empty() {
         return None;
     }
+    let dear = cfg.max_cost - 1;
     let (w, h) = (g.width as i64, g.height as i64);
     let mut out = map.data.to_vec();
     let mut changed = false;
@@ -426,8 +435,8 @@ pub fn with_clearance(map: &Costmap, start: Pose2, goal: Pose2, cfg: &PlannerCon
             let (xx, yy) = (x + i, y + j);
             if xx >= 0 && yy >= 0 && xx < w && yy < h {
                 let kk = (yy * w + xx) as usize;
-                if out[kk] < cfg.max_cost {
-                    out[kk] = cfg.max_cost;
+                if out[kk] >= 0 && out[kk] < dear {
+                    out[kk] = dear;
                     changed = true;
                 }
             }
@@ -707,15 +716,15 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn the_clearance_marks_the_cells_next_to_collision_cells_but_not_under_start_and_goal() {
+    fn the_clearance_makes_the_cells_next_to_collision_cells_dear_but_not_under_start_and_goal() {
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 80, height: 40 };
         let mut d = vec![40i8; g.len()];
         let wall = g.index(10.1, 5.1).unwrap();
         d[wall] = LETHAL;
         let (start, goal) = ([2.0, 2.0, 0.0], [18.0, 2.0, 0.0]);
         let cfg = PlannerConfig::default();
-        let w = with_clearance(&Costmap { grid: g, data: &d }, start, goal, &cfg).expect("a lethal cell: cells made collisions");
-        let marked: Vec<usize> = (0..g.len()).filter(|&k| w[k] >= INSCRIBED && k != wall).collect();
+        let w = with_clearance(&Costmap { grid: g, data: &d }, start, goal, &cfg).expect("a lethal cell: cells made dear");
+        let marked: Vec<usize> = (0..g.len()).filter(|&k| w[k] == INSCRIBED - 1).collect();
         // 0.4 m at 0.25 m: the eight cells round it
         assert_eq!(marked.len(), 8, "{marked:?}");
         assert!(marked.iter().all(|&k| g.window(wall, 1).any(|n| n == k)));
@@ -747,12 +756,12 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn a_gap_too_narrow_for_the_clearance_is_planned_without_it() {
+    fn a_gap_too_narrow_for_the_clearance_is_driven_through() {
         let _serial = tests::one_planner_at_a_time();
         let cfg = PlannerConfig::default();
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
         // a wall across the map at x 29-31, open 2.1 m about y = 10: inscribed but for the two
-        // rows of cells about the centre line (for the clearance, none)
+        // rows of cells about the centre line (within the clearance, dear)
         let mut d = tests::straight_road(&g);
         let lethal = |x: f64, y: f64| (x - 30.0).abs() <= 1.0 && (y - 10.0).abs() > 1.05;
         let cells: Vec<(f64, f64)> = (0..g.len()).map(|k| g.center_of(k)).filter(|&(x, y)| lethal(x, y)).collect();
@@ -769,8 +778,8 @@ pub(crate) mod tests {
         // road's ends, 2 s found it in some processes' random streams, not in others)
         let (start, goal) = ([22.0, 10.0, 0.0], [38.0, 10.0, 0.0]);
         let wide = with_clearance(&map, start, goal, &cfg).unwrap();
-        let across = |data: &[i8]| (0..g.height).filter(|&j| data[j * g.width + g.index(30.0, 0.1).unwrap()] < INSCRIBED).count();
-        assert_eq!((across(&d), across(&wide)), (2, 0), "free cells across the gap, without and with the clearance");
+        let across = |data: &[i8]| (0..g.height).filter(|&j| data[j * g.width + g.index(30.0, 0.1).unwrap()] < INSCRIBED - 1).count();
+        assert_eq!((across(&d), across(&wide)), (2, 0), "cheaper cells than 98 across the gap, without and with the clearance");
         let p = plan(&map, start, goal, 2.0, &cfg).unwrap();
         assert!(p.exact, "the gap is wide enough for the footprint");
         assert_eq!(p.clearance_m, 0.0);
@@ -881,6 +890,17 @@ pub struct Planner {
 pub struct PlanOutcome {
     pub trigger: Trigger,
     pub result: Result<ompl::PlanResult, String>,
+    /// A repair (`repair_beyond_m`): only the stretch round a block far ahead was planned again.
+    pub repair: Option<Repair>,
+}
+
+/// What a repair (`Planner::repair`) did: how far ahead the block was, and the length of the old
+/// path's stretch replaced and of the new one (m, along the paths).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Repair {
+    pub block_ahead_m: f64,
+    pub replaced_m: f64,
+    pub length_m: f64,
 }
 
 impl Planner {
@@ -990,7 +1010,7 @@ impl Planner {
                 self.partial = false;
             }
         }
-        PlanOutcome { trigger, result }
+        PlanOutcome { trigger, result, repair: None }
     }
 
     /// The map for a re-plan from `start` with the way ahead closed (`retreat_within_m`): a copy
@@ -1183,7 +1203,7 @@ impl Planner {
             return None;
         }
         if self.first_blocked_ahead(map).is_some() {
-            return Some(self.replan(map, from, Trigger::Blocked));
+            return Some(self.repair(map).unwrap_or_else(|| self.replan(map, from, Trigger::Blocked)));
         }
         if self.rising_ahead(map).is_some() {
             return Some(self.replan(map, from, Trigger::Rising));
@@ -1287,6 +1307,59 @@ impl Planner {
         Some(out)
     }
 
+    /// The path blocked `repair_beyond_m` or more ahead: plan again only the stretch round the
+    /// block, from the pose `repair_margin_m` before its first blocked pose to the pose that far
+    /// past the blocked stretch (after which the path is clear for that far), in the re-planning
+    /// time, and keep the path before and after it. None (nothing changed) where the block is
+    /// nearer, the path is only the clear part of a blocked one, no way round is found, or the
+    /// path mended is still blocked further on.
+    fn repair(&mut self, map: &Costmap) -> Option<PlanOutcome> {
+        let c = &self.cfg;
+        if !(c.repair_beyond_m > 0.0) || self.partial || self.progress >= self.path.len() {
+            return None;
+        }
+        let first = self.first_blocked_ahead(map)?;
+        let p = &self.path;
+        let ahead = path_length(&p[self.progress..=first]);
+        if ahead < c.repair_beyond_m {
+            return None;
+        }
+        let ugv = self.tracked.then_some(self.ugv);
+        let blocked = |i: usize| first_blocked_by(&p[i..=i], 0, map, c, ugv).is_some();
+        // leave the path repair_margin_m before the block (it is repair_beyond_m ahead: past
+        // where a moving UGV can stop, so the path up to there is driven as it is)
+        let leave = (self.progress..first).rev().find(|&i| path_length(&p[i..=first]) >= c.repair_margin_m)?;
+        // back on it where it has been clear for repair_margin_m past the blocked stretch
+        let (mut clear_from, mut back) = (None, None);
+        for i in first + 1..p.len() {
+            if blocked(i) {
+                clear_from = None;
+                continue;
+            }
+            let from = *clear_from.get_or_insert(i);
+            if path_length(&p[from..=i]) >= c.repair_margin_m || i + 1 == p.len() {
+                back = Some(i);
+                break;
+            }
+        }
+        let back = back?;
+        let local = plan_within(map, p[leave], p[back], c.replanning_time_s, c.sample_margin_m, c).ok().filter(|r| r.exact)?;
+        let mut path = p[self.progress..leave].to_vec();
+        path.extend_from_slice(&local.poses);
+        path.extend_from_slice(&p[back + 1..]);
+        if first_blocked_by(&path, 0, map, c, ugv).is_some() {
+            return None;
+        }
+        let repair = Repair { block_ahead_m: ahead, replaced_m: path_length(&p[leave..=back]), length_m: path_length(&local.poses) };
+        let result = ompl::PlanResult { length_m: path_length(&path), cost: path_cost(&path, map, c), poses: path.clone(), ..local };
+        self.path = path;
+        self.note_planned_cost(map);
+        self.progress = 0;
+        self.replans += 1;
+        self.failed_retries = 0;
+        Some(PlanOutcome { trigger: Trigger::Blocked, result: Ok(result), repair: Some(repair) })
+    }
+
     /// The rest of the path is clear on this map.
     pub fn path_clear(&self, map: &Costmap) -> bool {
         self.first_blocked_ahead(map).is_none()
@@ -1347,8 +1420,9 @@ mod planner_tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
-        // the logic under test, not the speed: time enough for the re-plan on this small map
-        let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, ..Default::default() });
+        // the logic under test, not the speed: time enough for the re-plan on this small map;
+        // the whole way re-planned (repairs have their own test)
+        let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 0.0, ..Default::default() });
         let o = p.set_goal(&Costmap { grid: g, data: &d }, start, goal);
         assert!(o.result.unwrap().exact);
         assert!(!p.path.is_empty());
@@ -1573,7 +1647,8 @@ mod planner_tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
-        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() };
+        // the whole way re-planned (a block this far ahead is repaired: its own test)
+        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, repair_beyond_m: 0.0, ..Default::default() };
         let mut p = Planner::new(quick.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
@@ -1678,6 +1753,54 @@ mod planner_tests {
         // suite failed so once, at ea353bc; what is tested here is the re-costing off: three tries)
         assert!((0..3).any(|_| q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
         assert!(q.on_map_change(&map, &ch, start).is_none());
+    }
+
+    #[test]
+    fn a_block_far_ahead_is_planned_round_the_path_kept_before_and_after() {
+        let _serial = tests::one_planner_at_a_time();
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+        let road = tests::straight_road(&g);
+        let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
+        let cfg = PlannerConfig { replanning_time_s: 1.0, ..Default::default() };
+        let planner = |cfg: &PlannerConfig| {
+            let mut p = Planner::new(cfg.clone());
+            assert!(p.set_goal(&Costmap { grid: g, data: &road }, start, goal).result.unwrap().exact);
+            p.track(start);
+            p
+        };
+        // a drift on the road 30 m ahead
+        let mut d = road.clone();
+        let changed = tests::lethal_disc(&g, &mut d, [33.0, 10.0, 0.0], 1.0);
+        let map = Costmap { grid: g, data: &d };
+        let mut p = planner(&cfg);
+        let old = p.path.clone();
+        let first = p.first_blocked_ahead(&map).expect("the drift blocks the path");
+        let o = p.on_map_change(&map, &changed, start).expect("blocked: re-plan");
+        assert_eq!(o.trigger, Trigger::Blocked);
+        let r = o.repair.expect("a block 28 m ahead: repaired");
+        assert!(o.result.unwrap().exact);
+        assert!((r.block_ahead_m - path_length(&old[..=first])).abs() < 1e-9 && r.block_ahead_m > 25.0, "{r:?}");
+        assert!(p.path_clear(&map) && p.replans == 1);
+        // the old path up to 4 m before the block, and from 4 m past it, as it was
+        let same_start = p.path.iter().zip(&old).take_while(|(a, b)| a == b).count();
+        let same_end = p.path.iter().rev().zip(old.iter().rev()).take_while(|(a, b)| a == b).count();
+        assert!(path_length(&old[..same_start]) > r.block_ahead_m - 4.0 - 0.5, "kept {same_start} poses before");
+        let last_blocked = (0..old.len()).rev().find(|&i| !map.pose_clear(old[i], &cfg)).unwrap();
+        assert!(path_length(&old[last_blocked..]) - path_length(&old[old.len() - same_end..]) < 4.0 + 0.5, "kept {same_end} poses after");
+        assert!((r.replaced_m - path_length(&old[same_start - 1..=old.len() - same_end])).abs() < 0.3, "{r:?}");
+        // a block within repair_beyond_m (8 m), or repairs off: the whole way, as before
+        let mut near = road.clone();
+        let changed = tests::lethal_disc(&g, &mut near, [9.0, 10.0, 0.0], 1.0);
+        let o = planner(&cfg).on_map_change(&Costmap { grid: g, data: &near }, &changed, start).expect("blocked: re-plan");
+        assert!(o.repair.is_none() && o.result.unwrap().exact);
+        let changed: Vec<u32> = (0..g.len() as u32).filter(|&k| d[k as usize] != road[k as usize]).collect();
+        let o = planner(&PlannerConfig { repair_beyond_m: 0.0, ..cfg.clone() }).on_map_change(&map, &changed, start).expect("blocked: re-plan");
+        assert!(o.repair.is_none() && o.result.unwrap().exact);
+        // blocked up to the goal (on it): no pose to get back on the path at, the whole way
+        let mut at_goal = road.clone();
+        let changed = tests::lethal_disc(&g, &mut at_goal, [57.0, 10.0, 0.0], 1.0);
+        let o = planner(&cfg).on_map_change(&Costmap { grid: g, data: &at_goal }, &changed, start).expect("blocked: re-plan");
+        assert!(o.repair.is_none());
     }
 
     #[test]

@@ -38,6 +38,11 @@ fn main() {
         let mut n = n2.lock().unwrap();
         match n.on_update(&m) {
             Ok(Some(out)) => match out.result {
+                Ok(r) if r.exact && out.repair.is_some() => {
+                    let _ = p2.send(n.path());
+                    let rp = out.repair.unwrap();
+                    ros_info!("planner: the map blocked the path {:.1} m ahead: the {:.1} m round the block re-planned ({:.1} m) in {:.0} ms after the update (planner {:.0} ms){}", rp.block_ahead_m, rp.replaced_m, rp.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
+                }
                 Ok(r) if r.exact => {
                     let _ = p2.send(n.path());
                     let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
@@ -171,10 +176,10 @@ fn main() {
     }
 }
 
-/// A note for a path's log line where it was planned without the clearance (none found with it).
+/// A note for a path's log line where it goes through the clearance (cells dear for being near a collision cell).
 fn narrow(r: &snow_plan::ompl::PlanResult, n: &PlannerNode) -> &'static str {
     if n.params.planner.plan_clearance_m > 0.0 && r.clearance_m <= 0.0 {
-        ", without the clearance (none found with it)"
+        ", through the clearance"
     } else {
         ""
     }
