@@ -14,7 +14,8 @@
 #                              retries look for a way) if 1 m or more is left ahead; 0: stop at once
 #   planner.repair_beyond_m, repair_margin_m   the map blocks the path this far ahead or more: first
 #                              only the stretch from this margin before the block to this margin
-#                              past it is planned again, the path kept before and after (0: off)
+#                              past it is planned again, the path kept before and after (0: off,
+#                              the default: its repairs looped; rust_nodes/planning/README.md)
 #   planner.sample_margin_m    RRT* samples within the box round start and goal grown by this,
 #                              doubled for each retry that found nothing; 0: the whole costmap
 #   planner.plan_clearance_m   a new path keeps this much more clearance than the footprint's where
@@ -55,7 +56,7 @@ planner:
   replanning_time_s: 0.15
   retry_time_max_s: 8.0
   blocked_keep_m: 3.0
-  repair_beyond_m: 8.0
+  repair_beyond_m: 0.0
   repair_margin_m: 4.0
   sample_margin_m: 10.0
   plan_clearance_m: 0.4

@@ -50,7 +50,10 @@ pub struct PlannerConfig {
     /// path so mended is still blocked further on, the whole way is re-planned as before. A
     /// whole re-plan in 0.15 s takes whichever way it finds first: on the short course's seed 14
     /// at 8271763 the route flipped between the gaps either side of a drift for 200 s, with
-    /// blocks 1-23 m from the UGV, most of them 5 m or more. 0: off.
+    /// blocks 1-23 m from the UGV, most of them 5 m or more. 0: off, the default: at 8 m, in the
+    /// short course's seed 1 (d027c5c) repairs of 10-15 m stretches came back 22-33 m long, and
+    /// repairs of repairs made a 34 m path 78 m with loops; it wants a bound on the stretch
+    /// planned against the one it replaces, and a batch, before it is on.
     pub repair_beyond_m: f64,
     pub repair_margin_m: f64,
     /// RRT* samples (and the path stays) within the box round the start and the goal grown by
@@ -161,7 +164,7 @@ impl Default for PlannerConfig {
             replanning_time_s: 0.15,
             retry_time_max_s: 8.0,
             blocked_keep_m: 3.0,
-            repair_beyond_m: 8.0,
+            repair_beyond_m: 0.0,
             repair_margin_m: 4.0,
             sample_margin_m: 10.0,
             plan_clearance_m: 0.4,
@@ -1761,7 +1764,7 @@ mod planner_tests {
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
         let road = tests::straight_road(&g);
         let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
-        let cfg = PlannerConfig { replanning_time_s: 1.0, ..Default::default() };
+        let cfg = PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 8.0, ..Default::default() };
         let planner = |cfg: &PlannerConfig| {
             let mut p = Planner::new(cfg.clone());
             assert!(p.set_goal(&Costmap { grid: g, data: &road }, start, goal).result.unwrap().exact);
