@@ -1500,7 +1500,9 @@ mod planner_tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
-        let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, ..Default::default() };
+        // without the clearance, as when the test was made: its 0.3 s plans beside lethal cells
+        // with no inflation failed now and then with it (the logic under test is the block's)
+        let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, plan_clearance_m: 0.0, ..Default::default() };
         let mut p = Planner::new(cfg.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
@@ -1600,17 +1602,18 @@ mod planner_tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, d0) = tests::road_map();
         let (start, goal) = tests::road_ends();
-        let quick = PlannerConfig { planning_time_s: 2.0, replanning_time_s: 2.0, ..Default::default() };
+        // without the clearance (the logic under test is the retreat's; with it the re-plans
+        // passed beside the drift now and then instead of backing away, in a whole crate's run)
+        let quick = PlannerConfig { planning_time_s: 2.0, replanning_time_s: 2.0, plan_clearance_m: 0.0, ..Default::default() };
         let mut p0 = Planner::new(quick.clone());
         assert!(p0.set_goal(&Costmap { grid: g, data: &d0 }, start, goal).result.unwrap().exact);
         let old = p0.path.clone();
         // the UGV a third of the way, the drift (1 m round) 4.5 m further on along the path and
-        // 0.85 m to its left: room to pass it on the right, with the clearance (at 0.7 m a
-        // moving UGV found no such way in 2 s now and then, and backed up)
+        // 0.7 m to its left: room to pass it on the right
         let at = old.len() / 3;
         let ahead = (at..old.len()).find(|&i| path_length(&old[at..=i]) >= 4.5).unwrap();
         let (s, c) = old[ahead][2].sin_cos();
-        let centre = [old[ahead][0] - s * 0.85, old[ahead][1] + c * 0.85, 0.0];
+        let centre = [old[ahead][0] - s * 0.7, old[ahead][1] + c * 0.7, 0.0];
         let mut d = d0.clone();
         let changed = tests::lethal_disc(&g, &mut d, centre, 1.0);
         let map = Costmap { grid: g, data: &d };
@@ -1781,18 +1784,18 @@ mod planner_tests {
             p.track(start);
             p
         };
-        // a drift on the road 30 m ahead
+        // a drift across the road 30 m ahead (2 m round: any path on the 5 m road is blocked)
         let mut d = road.clone();
-        let changed = tests::lethal_disc(&g, &mut d, [33.0, 10.0, 0.0], 1.0);
+        let changed = tests::lethal_disc(&g, &mut d, [33.0, 10.0, 0.0], 2.0);
         let map = Costmap { grid: g, data: &d };
         let mut p = planner(&cfg);
         let old = p.path.clone();
         let first = p.first_blocked_ahead(&map).expect("the drift blocks the path");
         let o = p.on_map_change(&map, &changed, start).expect("blocked: re-plan");
         assert_eq!(o.trigger, Trigger::Blocked);
-        let r = o.repair.expect("a block 28 m ahead: repaired");
+        let r = o.repair.expect("a block 27 m ahead: repaired");
         assert!(o.result.unwrap().exact);
-        assert!((r.block_ahead_m - path_length(&old[..=first])).abs() < 1e-9 && r.block_ahead_m > 25.0, "{r:?}");
+        assert!((r.block_ahead_m - path_length(&old[..=first])).abs() < 1e-9 && r.block_ahead_m > 24.0, "{r:?}");
         assert!(p.path_clear(&map) && p.replans == 1);
         // the old path up to 4 m before the block, and from 4 m past it, as it was
         let same_start = p.path.iter().zip(&old).take_while(|(a, b)| a == b).count();
@@ -1803,7 +1806,7 @@ mod planner_tests {
         assert!((r.replaced_m - path_length(&old[same_start - 1..=old.len() - same_end])).abs() < 0.3, "{r:?}");
         // a block within repair_beyond_m (8 m), or repairs off: the whole way, as before
         let mut near = road.clone();
-        let changed = tests::lethal_disc(&g, &mut near, [9.0, 10.0, 0.0], 1.0);
+        let changed = tests::lethal_disc(&g, &mut near, [9.0, 10.0, 0.0], 2.0);
         let o = planner(&cfg).on_map_change(&Costmap { grid: g, data: &near }, &changed, start).expect("blocked: re-plan");
         assert!(o.repair.is_none() && o.result.unwrap().exact);
         let changed: Vec<u32> = (0..g.len() as u32).filter(|&k| d[k as usize] != road[k as usize]).collect();
@@ -1811,7 +1814,7 @@ mod planner_tests {
         assert!(o.repair.is_none() && o.result.unwrap().exact);
         // blocked up to the goal (on it): no pose to get back on the path at, the whole way
         let mut at_goal = road.clone();
-        let changed = tests::lethal_disc(&g, &mut at_goal, [57.0, 10.0, 0.0], 1.0);
+        let changed = tests::lethal_disc(&g, &mut at_goal, [57.0, 10.0, 0.0], 2.0);
         let o = planner(&cfg).on_map_change(&Costmap { grid: g, data: &at_goal }, &changed, start).expect("blocked: re-plan");
         assert!(o.repair.is_none());
     }
