@@ -242,13 +242,20 @@ pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerCo
 /// it, re-planned at once in the re-planning time, dropped when that found nothing, planned
 /// again by the next retry, and so on (the short course's seed 4 stood for minutes).
 pub fn first_blocked_by(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig, ugv: Option<Pose2>) -> Option<usize> {
+    let blocked = blocked_by(map, cfg, ugv);
+    (from..path.len()).find(|&i| blocked(path[i]))
+}
+
+/// `first_blocked_by`'s rule for one pose: blocked on `map`, the cells round the UGV standing at
+/// `ugv` passable (worked out once, for any number of poses).
+fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>) -> impl Fn(Pose2) -> bool + 'a {
     // the very cells `clear_footprint` clears round it (a point's own distance from a circle's
     // centre is not the test: a cleared cell reaches up to a cell's diagonal beyond the radius)
     let under_ugv = ugv.map(|u| footprint_cells(&map.grid, u, &cfg.circles_x_m)).unwrap_or_default();
-    let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| under_ugv.binary_search(&k).is_ok());
-    (from..path.len()).find(|&i| {
-        !footprint_centres(path[i], &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y)))
-    })
+    move |q: Pose2| {
+        let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| under_ugv.binary_search(&k).is_ok());
+        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y)))
+    }
 }
 
 /// The step from pose a to pose b is driven forwards (along a's heading), not backing up.
@@ -1327,6 +1334,18 @@ impl Planner {
     /// nearer, the path is only the clear part of a blocked one, no way round is found, or the
     /// path mended is still blocked further on.
     fn repair(&mut self, map: &Costmap) -> Option<PlanOutcome> {
+        let (result, repair) = self.repaired(map)?;
+        self.path = result.poses.clone();
+        self.note_planned_cost(map);
+        self.progress = 0;
+        self.replans += 1;
+        self.failed_retries = 0;
+        Some(PlanOutcome { trigger: Trigger::Blocked, result: Ok(result), repair: Some(repair) })
+    }
+
+    /// `repair`'s new path (the whole of it, from the progress on) and what it did; the planner
+    /// as it was.
+    fn repaired(&self, map: &Costmap) -> Option<(ompl::PlanResult, Repair)> {
         let c = &self.cfg;
         if !(c.repair_beyond_m > 0.0) || self.partial || self.progress >= self.path.len() {
             return None;
@@ -1337,15 +1356,14 @@ impl Planner {
         if ahead < c.repair_beyond_m {
             return None;
         }
-        let ugv = self.tracked.then_some(self.ugv);
-        let blocked = |i: usize| first_blocked_by(&p[i..=i], 0, map, c, ugv).is_some();
+        let blocked = blocked_by(map, c, self.tracked.then_some(self.ugv));
         // leave the path repair_margin_m before the block (it is repair_beyond_m ahead: past
         // where a moving UGV can stop, so the path up to there is driven as it is)
         let leave = (self.progress..first).rev().find(|&i| path_length(&p[i..=first]) >= c.repair_margin_m)?;
         // back on it where it has been clear for repair_margin_m past the blocked stretch
         let (mut clear_from, mut back) = (None, None);
         for i in first + 1..p.len() {
-            if blocked(i) {
+            if blocked(p[i]) {
                 clear_from = None;
                 continue;
             }
@@ -1360,17 +1378,11 @@ impl Planner {
         let mut path = p[self.progress..leave].to_vec();
         path.extend_from_slice(&local.poses);
         path.extend_from_slice(&p[back + 1..]);
-        if first_blocked_by(&path, 0, map, c, ugv).is_some() {
+        if path.iter().any(|&q| blocked(q)) {
             return None;
         }
         let repair = Repair { block_ahead_m: ahead, replaced_m: path_length(&p[leave..=back]), length_m: path_length(&local.poses) };
-        let result = ompl::PlanResult { length_m: path_length(&path), cost: path_cost(&path, map, c), poses: path.clone(), ..local };
-        self.path = path;
-        self.note_planned_cost(map);
-        self.progress = 0;
-        self.replans += 1;
-        self.failed_retries = 0;
-        Some(PlanOutcome { trigger: Trigger::Blocked, result: Ok(result), repair: Some(repair) })
+        Some((ompl::PlanResult { length_m: path_length(&path), cost: path_cost(&path, map, c), poses: path, ..local }, repair))
     }
 
     /// The rest of the path is clear on this map.
