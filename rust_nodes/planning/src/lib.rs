@@ -407,7 +407,14 @@ pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin
         None => map,
     };
     // the cells within the clearance dear; whether the path kept out of them
-    let Some(wide) = with_clearance(map, start, goal, cfg) else { return plan_on(map, start, goal, time_s, cfg) };
+    let Some(wide) = with_clearance(map, start, goal, cfg) else {
+        // no cell within the clearance of a collision cell (or the clearance off): kept
+        let mut r = plan_on(map, start, goal, time_s, cfg);
+        if let Ok(p) = &mut r {
+            p.clearance_m = cfg.plan_clearance_m.max(0.0);
+        }
+        return r;
+    };
     let mut r = plan_on(&Costmap { grid: map.grid, data: &wide }, start, goal, time_s, cfg);
     if let Ok(p) = &mut r {
         let raised = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| wide[k] != map.data[k]);
@@ -773,6 +780,22 @@ pub(crate) mod tests {
         let share = p.poses.iter().filter(|&&q| kept(q)).count() as f64 / p.poses.len() as f64;
         assert!(share >= 0.8, "{:.0} % of the poses kept the clearance", 100.0 * share);
         assert_eq!(p.clearance_m == 0.4, share == 1.0, "clearance_m says whether the path kept it");
+    }
+
+    #[test]
+    fn a_path_with_nothing_to_keep_clear_of_kept_the_clearance() {
+        let _serial = tests::one_planner_at_a_time();
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+        let road = tests::straight_road(&g);
+        let map = Costmap { grid: g, data: &road };
+        let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
+        let cfg = PlannerConfig::default();
+        let p = plan(&map, start, goal, 0.5, &cfg).unwrap();
+        assert!(p.exact);
+        // planner_node's log said "through the clearance" for such paths
+        assert_eq!(p.clearance_m, 0.4);
+        let off = plan(&map, start, goal, 0.5, &PlannerConfig { plan_clearance_m: 0.0, ..cfg }).unwrap();
+        assert_eq!(off.clearance_m, 0.0);
     }
 
     #[test]

@@ -103,8 +103,9 @@ pub struct PlanResult {
     pub cost: f64,
     pub exact: bool,
     pub validity_checks: u64,
-    /// The clearance beyond the footprint's it was planned with (m; `plan_clearance_m`, or 0:
-    /// none, the map as it is).
+    /// The clearance beyond the footprint's that the path kept (m): `plan_clearance_m` where no
+    /// footprint centre of it lies on a cell the clearance made dear, else 0 (and 0 with the
+    /// clearance off).
     pub clearance_m: f64,
 }
 
