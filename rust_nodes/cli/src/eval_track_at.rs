@@ -29,7 +29,7 @@ use snow_track_node::TrackerParams;
 use std::f64::consts::PI;
 use std::path::Path;
 
-use crate::mission::nearest;
+use crate::mission::{nearest, nearest_sample};
 
 /// Mask pixels this far (m) or more above the ground under the UGV are above its body (the
 /// simulator's UGV is at most 1.0 m high); below `LOW_M` they are the ground.
@@ -102,7 +102,7 @@ pub fn run(o: &TrackAtOpts) -> Result<Value> {
     let mut rows = Vec::new();
     for &t in &o.times {
         // the frame's moment: the camera pose nearest t (published with each frame)
-        let Some(&(tc, pose)) = cams.get(cams.partition_point(|c| c.0 < t).min(cams.len() - 1)).filter(|c| (c.0 - t).abs() < 0.5) else {
+        let Some(&(tc, pose)) = nearest_sample(&cams, t, 0.5) else {
             rows.push(json!({"t": t, "error": "no camera pose within 0.5 s"}));
             continue;
         };

@@ -342,8 +342,13 @@ fn xy_odom(o: &Odometry) -> (f64, [f64; 3]) {
 
 /// The truth sample nearest t (within tol s).
 pub(crate) fn nearest<'a, T>(v: &'a [(f64, T)], t: f64, tol: f64) -> Option<&'a T> {
+    nearest_sample(v, t, tol).map(|(_, x)| x)
+}
+
+/// The sample of `v` (sorted by its stamps) nearest t within tol s, with its stamp.
+pub(crate) fn nearest_sample<T>(v: &[(f64, T)], t: f64, tol: f64) -> Option<&(f64, T)> {
     let i = v.partition_point(|(s, _)| *s < t);
-    [i.saturating_sub(1), i].iter().filter_map(|&k| v.get(k)).filter(|(s, _)| (s - t).abs() <= tol).min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs())).map(|(_, x)| x)
+    [i.saturating_sub(1), i].iter().filter_map(|&k| v.get(k)).filter(|(s, _)| (s - t).abs() <= tol).min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
 }
 
 fn stats(v: &[f64]) -> Value {
@@ -834,6 +839,18 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_nearest_sample_is_the_nearer_of_the_two_either_side_within_the_tolerance() {
+        let v = [(1.0, 'a'), (2.0, 'b'), (3.0, 'c')];
+        assert_eq!(super::nearest_sample(&v, 1.4, 0.5), Some(&(1.0, 'a')), "the one before, nearer than the first after");
+        assert_eq!(super::nearest_sample(&v, 1.6, 0.5), Some(&(2.0, 'b')));
+        assert_eq!(super::nearest_sample(&v, 0.7, 0.5), Some(&(1.0, 'a')), "before the first");
+        assert_eq!(super::nearest_sample(&v, 3.2, 0.5), Some(&(3.0, 'c')), "after the last");
+        assert_eq!(super::nearest_sample(&v, 3.6, 0.5), None, "beyond the tolerance");
+        assert_eq!(super::nearest_sample::<char>(&[], 1.0, 0.5), None);
+        assert_eq!(super::nearest(&v, 2.1, 0.2), Some(&'b'));
+    }
+
     #[test]
     fn a_batch_keeps_failed_runs_bags_and_those_whose_heading_turned() {
         let run = |ok: bool, yaw: f64| serde_json::json!({"success": ok, "track_yaw_max_deg": yaw});

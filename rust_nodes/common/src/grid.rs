@@ -87,6 +87,26 @@ impl GridSpec {
     pub fn center_of(&self, i: usize) -> (f64, f64) {
         self.center(i % self.width, i / self.width)
     }
+    /// The cells (ix, iy) whose centres lie within `r` (m) of the point (x, y), row by row;
+    /// the point may be off the grid. None where `r` is not positive or the point not finite.
+    pub fn disc(&self, x: f64, y: f64, r: f64) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let ok = r > 0.0 && x.is_finite() && y.is_finite() && self.width > 0 && self.height > 0;
+        // the columns (rows) whose centres may be within r: index range clipped to the grid
+        let span = |v: f64, o: f64, n: usize| {
+            let lo = ((v - r - o) / self.resolution - 0.5).ceil().max(0.0);
+            let hi = ((v + r - o) / self.resolution - 0.5).floor().min(n as f64 - 1.0);
+            if ok && lo <= hi {
+                (lo as usize, hi as usize + 1)
+            } else {
+                (0, 0)
+            }
+        };
+        let ((x0, x1), (y0, y1)) = (span(x, self.origin[0], self.width), span(y, self.origin[1], self.height));
+        (y0..y1).flat_map(move |iy| (x0..x1).map(move |ix| (ix, iy))).filter(move |&(ix, iy)| {
+            let (cx, cy) = self.center(ix, iy);
+            (cx - x).hypot(cy - y) <= r
+        })
+    }
     /// The indices of the cells within `n` cells of cell `i` (the (2n + 1)^2 square round it,
     /// clipped to the grid), `i` among them, row by row.
     pub fn window(&self, i: usize, n: usize) -> impl Iterator<Item = usize> {
@@ -99,6 +119,20 @@ impl GridSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[test]
+    fn a_disc_holds_the_cells_whose_centres_are_within_its_radius() {
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 1.0, width: 6, height: 5 };
+        // brute force over the grid, the point on and off it and between centres
+        for &(x, y, r) in &[(2.5, 2.5, 1.0), (2.5, 2.5, 1.5), (2.0, 2.0, 0.8), (0.1, 4.9, 2.0), (-1.0, 2.5, 1.6), (7.0, 7.0, 1.0), (3.3, 1.2, 0.3), (3.0, 2.5, 10.0)] {
+            let want: Vec<(usize, usize)> = (0..5).flat_map(|iy| (0..6).map(move |ix| (ix, iy))).filter(|&(ix, iy)| (ix as f64 + 0.5 - x).hypot(iy as f64 + 0.5 - y) <= r).collect();
+            assert_eq!(g.disc(x, y, r).collect::<Vec<_>>(), want, "({x}, {y}) r {r}");
+        }
+        assert_eq!(g.disc(2.5, 2.5, 1.0).count(), 5, "a centre and its four neighbours");
+        assert_eq!(g.disc(2.5, 2.5, 0.0).count(), 0);
+        assert_eq!(g.disc(f64::NAN, 2.5, 1.0).count(), 0);
+        assert_eq!(g.disc(2.5, 2.5, f64::NAN).count(), 0);
+        assert_eq!(g.disc(2.5, f64::INFINITY, 1.0).count(), 0);
+    }
     #[test]
     fn a_window_is_clipped_to_the_grid() {
         let g = GridSpec { origin: [0.0, 0.0], resolution: 1.0, width: 5, height: 4 };
