@@ -16,6 +16,9 @@
 #                              only the stretch from this margin before the block to this margin
 #                              past it is planned again, the path kept before and after (0: off,
 #                              the default: its repairs looped; rust_nodes/planning/README.md)
+#   planner.repair_max_ratio, repair_max_extra_m   a repair's way round is dropped (the whole way
+#                              re-planned) if longer than ratio x the stretch it replaces + extra (m)
+#   planner.repair_max_in_a_row  repairs at most with no whole plan between; then the whole way
 #   planner.sample_margin_m    RRT* samples within the box round start and goal grown by this,
 #                              doubled for each retry that found nothing; 0: the whole costmap
 #   planner.plan_clearance_m   a new path keeps this much more clearance than the footprint's where
@@ -58,6 +61,9 @@ planner:
   blocked_keep_m: 3.0
   repair_beyond_m: 0.0
   repair_margin_m: 4.0
+  repair_max_ratio: 1.5
+  repair_max_extra_m: 4.0
+  repair_max_in_a_row: 2
   sample_margin_m: 10.0
   plan_clearance_m: 0.4
   simplify_time_s: 0.05

@@ -56,6 +56,18 @@ pub struct PlannerConfig {
     /// planned against the one it replaces, and a batch, before it is on.
     pub repair_beyond_m: f64,
     pub repair_margin_m: f64,
+    /// A repair's new stretch may be at most repair_max_ratio x the length of the stretch it
+    /// replaces + repair_max_extra_m (m); a longer one is dropped and the whole way re-planned
+    /// (a 0.15 s RRT* round a block came back two or three times as long, and with loops, in
+    /// the short course's seed 1 at d027c5c). Round a 2 m drift across a 5 m road, the 13.3 m
+    /// stretch's shortest way round with the 3 m turning radius and the clearance is about 15 m,
+    /// and 1 s of RRT* found 16.8-22.9 m in five runs (the repair's test): 1.5 x + 4 m lets those
+    /// by (24 m) and drops a way round twice as long.
+    pub repair_max_ratio: f64,
+    pub repair_max_extra_m: f64,
+    /// Repairs in a row (no whole plan between) at most; the next block re-plans the whole way
+    /// (each repair may lengthen the path: repairs of repairs made a 34 m path 78 m).
+    pub repair_max_in_a_row: u32,
     /// RRT* samples (and the path stays) within the box round the start and the goal grown by
     /// this (m), doubled for each retry in a row that found nothing; 0: the whole costmap. On
     /// the costmaps of the short course's seed 5 (a mission bag of the eleventh session), from
@@ -166,6 +178,9 @@ impl Default for PlannerConfig {
             blocked_keep_m: 3.0,
             repair_beyond_m: 0.0,
             repair_margin_m: 4.0,
+            repair_max_ratio: 1.5,
+            repair_max_extra_m: 4.0,
+            repair_max_in_a_row: 2,
             sample_margin_m: 10.0,
             plan_clearance_m: 0.4,
             simplify_time_s: 0.05,
@@ -692,7 +707,7 @@ pub(crate) mod tests {
         let (g, mut d) = road_map();
         let cfg = PlannerConfig::default();
         let (start, goal) = road_ends();
-        let first = plan(&Costmap { grid: g, data: &d }, start, goal, 1.0, &cfg).unwrap();
+        let open = d.clone();
         // a drift (lethal, inflated) across the middle of the road's width at x = 30, leaving the
         // road's lower edge and the off-road below it free
         let mut blocked = 0;
@@ -708,7 +723,11 @@ pub(crate) mod tests {
         }
         assert!(blocked > 0);
         let map = Costmap { grid: g, data: &d };
-        assert!(first_blocked(&first.poses, 0, &map, &cfg).is_some(), "the drift should block the first path");
+        // the first path, planned before the drift, through it: RRT*'s 1 s on this 60 m winding
+        // road may end short of the goal (in the crate's run, after the other tests' plans had
+        // drawn from OMPL's one random stream, it did), or pass below the drift: up to 3 tries
+        let first = (0..3).map(|_| plan(&Costmap { grid: g, data: &open }, start, goal, 1.0, &cfg).unwrap()).find(|f| f.exact && first_blocked(&f.poses, 0, &map, &cfg).is_some());
+        assert!(first.is_some(), "in 3 tries no first path through where the drift comes");
         let second = plan(&map, start, goal, cfg.replanning_time_s.max(0.5), &cfg).unwrap();
         assert!(second.exact);
         assert!(first_blocked(&second.poses, 0, &map, &cfg).is_none(), "the new path collides");
@@ -790,11 +809,13 @@ pub(crate) mod tests {
         let map = Costmap { grid: g, data: &road };
         let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
         let cfg = PlannerConfig::default();
-        let p = plan(&map, start, goal, 0.5, &cfg).unwrap();
+        // 2 s: in 0.5 s RRT* may find no way along the 54 m road (in the crate's run, after the
+        // other tests' plans had drawn from OMPL's one random stream, it found none)
+        let p = plan(&map, start, goal, 2.0, &cfg).unwrap();
         assert!(p.exact);
         // planner_node's log said "through the clearance" for such paths
         assert_eq!(p.clearance_m, 0.4);
-        let off = plan(&map, start, goal, 0.5, &PlannerConfig { plan_clearance_m: 0.0, ..cfg }).unwrap();
+        let off = plan(&map, start, goal, 2.0, &PlannerConfig { plan_clearance_m: 0.0, ..cfg }).unwrap();
         assert_eq!(off.clearance_m, 0.0);
     }
 
@@ -927,6 +948,8 @@ pub struct Planner {
     /// The path is the clear part of a blocked one (`blocked_keep_m`), not a way to the goal:
     /// retries go on as without a path.
     pub partial: bool,
+    /// Repairs since the last whole plan (`repair_max_in_a_row`).
+    pub repairs_in_a_row: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -1038,6 +1061,7 @@ impl Planner {
                 self.goal_planned = true;
                 self.failed_retries = 0;
                 self.partial = false;
+                self.repairs_in_a_row = 0;
                 if trigger != Trigger::NewGoal {
                     self.replans += 1;
                 }
@@ -1354,8 +1378,10 @@ impl Planner {
     /// block, from the pose `repair_margin_m` before its first blocked pose to the pose that far
     /// past the blocked stretch (after which the path is clear for that far), in the re-planning
     /// time, and keep the path before and after it. None (nothing changed) where the block is
-    /// nearer, the path is only the clear part of a blocked one, no way round is found, or the
-    /// path mended is still blocked further on.
+    /// nearer, the path is only the clear part of a blocked one, no way round is found, the way
+    /// found is longer than `repair_max_ratio` x the stretch + `repair_max_extra_m`, the path
+    /// mended is still blocked further on, or `repair_max_in_a_row` repairs came since the last
+    /// whole plan.
     fn repair(&mut self, map: &Costmap) -> Option<PlanOutcome> {
         let (result, repair) = self.repaired(map)?;
         self.path = result.poses.clone();
@@ -1363,6 +1389,7 @@ impl Planner {
         self.progress = 0;
         self.replans += 1;
         self.failed_retries = 0;
+        self.repairs_in_a_row += 1;
         Some(PlanOutcome { trigger: Trigger::Blocked, result: Ok(result), repair: Some(repair) })
     }
 
@@ -1370,7 +1397,7 @@ impl Planner {
     /// as it was.
     fn repaired(&self, map: &Costmap) -> Option<(ompl::PlanResult, Repair)> {
         let c = &self.cfg;
-        if !(c.repair_beyond_m > 0.0) || self.partial || self.progress >= self.path.len() {
+        if !(c.repair_beyond_m > 0.0) || self.partial || self.progress >= self.path.len() || self.repairs_in_a_row >= c.repair_max_in_a_row {
             return None;
         }
         let first = self.first_blocked_ahead(map)?;
@@ -1398,13 +1425,17 @@ impl Planner {
         }
         let back = back?;
         let local = plan_within(map, p[leave], p[back], c.replanning_time_s, c.sample_margin_m, c).ok().filter(|r| r.exact)?;
+        let (replaced_m, length_m) = (path_length(&p[leave..=back]), path_length(&local.poses));
+        if !(length_m <= c.repair_max_ratio * replaced_m + c.repair_max_extra_m) {
+            return None;
+        }
         let mut path = p[self.progress..leave].to_vec();
         path.extend_from_slice(&local.poses);
         path.extend_from_slice(&p[back + 1..]);
         if path.iter().any(|&q| blocked(q)) {
             return None;
         }
-        let repair = Repair { block_ahead_m: ahead, replaced_m: path_length(&p[leave..=back]), length_m: path_length(&local.poses) };
+        let repair = Repair { block_ahead_m: ahead, replaced_m, length_m };
         Some((ompl::PlanResult { length_m: path_length(&path), cost: path_cost(&path, map, c), poses: path, ..local }, repair))
     }
 
@@ -1581,8 +1612,10 @@ mod planner_tests {
         assert!(p.retry(&map, old[near]).unwrap().result.unwrap().exact);
         assert!(!p.partial && !p.needs_path());
         // off: the blocked path is dropped at once
-        let mut q = Planner::new(PlannerConfig { blocked_keep_m: 0.0, ..cfg });
-        assert!(q.set_goal(&Costmap { grid: g, data: &open }, start, goal).result.unwrap().exact);
+        // (its first plan given 1 s: in 0.3 s, in the crate's run, RRT* found none now and then)
+        let mut q = Planner::new(PlannerConfig { blocked_keep_m: 0.0, planning_time_s: 1.0, ..cfg });
+        let r = q.set_goal(&Costmap { grid: g, data: &open }, start, goal).result;
+        assert!(r.as_ref().is_ok_and(|r| r.exact), "{:?}", r.map(|r| (r.length_m, r.solve_ms, r.poses.last().copied())));
         let map = Costmap { grid: g, data: &d };
         q.on_map_change(&map, &changed, start);
         assert!(q.path.is_empty() && !q.partial);
@@ -1812,7 +1845,9 @@ mod planner_tests {
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
         let road = tests::straight_road(&g);
         let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
-        let cfg = PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 8.0, ..Default::default() };
+        // the length bound loose here (what RRT* finds in 1 s round the drift below came back
+        // 16.8-22.9 m for the 13.3 m stretch in five runs); it is checked at the end
+        let cfg = PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 8.0, repair_max_ratio: 3.0, ..Default::default() };
         let planner = |cfg: &PlannerConfig| {
             let mut p = Planner::new(cfg.clone());
             assert!(p.set_goal(&Costmap { grid: g, data: &road }, start, goal).result.unwrap().exact);
@@ -1839,6 +1874,22 @@ mod planner_tests {
         let last_blocked = (0..old.len()).rev().find(|&i| !map.pose_clear(old[i], &cfg)).unwrap();
         assert!(path_length(&old[last_blocked..]) - path_length(&old[old.len() - same_end..]) < 4.0 + 0.5, "kept {same_end} poses after");
         assert!((r.replaced_m - path_length(&old[same_start - 1..=old.len() - same_end])).abs() < 0.3, "{r:?}");
+        assert!(r.length_m <= cfg.repair_max_ratio * r.replaced_m + cfg.repair_max_extra_m, "{r:?}");
+        assert_eq!(p.repairs_in_a_row, 1);
+        // a second drift further on, with one repair in a row at most: the whole way
+        let mut d2 = d.clone();
+        let changed2 = tests::lethal_disc(&g, &mut d2, [47.0, 10.0, 0.0], 2.0);
+        let mut p2 = p.clone();
+        p2.cfg.repair_max_in_a_row = 1;
+        let o = p2.on_map_change(&Costmap { grid: g, data: &d2 }, &changed2, start).expect("blocked again: re-plan");
+        assert!(o.repair.is_none() && o.result.unwrap().exact && p2.repairs_in_a_row == 0, "{:?}", o.repair);
+        // and with two, a second repair
+        let o = p.on_map_change(&Costmap { grid: g, data: &d2 }, &changed2, start).expect("blocked again: re-plan");
+        assert!(o.repair.is_some() && p.repairs_in_a_row == 2, "{:?}", o.result.map(|r| r.length_m));
+        // a way round longer than repair_max_ratio x the stretch + repair_max_extra_m (here: any
+        // longer than the straight stretch it replaces): the whole way re-planned
+        let o = planner(&PlannerConfig { repair_max_ratio: 1.0, repair_max_extra_m: 0.0, ..cfg.clone() }).on_map_change(&map, &changed, start).expect("blocked: re-plan");
+        assert!(o.repair.is_none() && o.result.unwrap().exact, "a detour round the drift is longer than the road's straight stretch");
         // a block within repair_beyond_m (8 m), or repairs off: the whole way, as before
         let mut near = road.clone();
         let changed = tests::lethal_disc(&g, &mut near, [9.0, 10.0, 0.0], 2.0);

@@ -38,15 +38,14 @@ fn main() {
         let mut n = n2.lock().unwrap();
         match n.on_update(&m) {
             Ok(Some(out)) => match out.result {
-                Ok(r) if r.exact && out.repair.is_some() => {
-                    let _ = p2.send(n.path());
-                    let rp = out.repair.unwrap();
-                    ros_info!("planner: the map blocked the path {:.1} m ahead: the {:.1} m round the block re-planned ({:.1} m) in {:.0} ms after the update (planner {:.0} ms){}", rp.block_ahead_m, rp.replaced_m, rp.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
-                }
                 Ok(r) if r.exact => {
                     let _ = p2.send(n.path());
-                    let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
-                    ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms){}", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
+                    if let Some(rp) = out.repair {
+                        ros_info!("planner: the map blocked the path {:.1} m ahead: the {:.1} m round the block re-planned ({:.1} m) in {:.0} ms after the update (planner {:.0} ms){}", rp.block_ahead_m, rp.replaced_m, rp.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
+                    } else {
+                        let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
+                        ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms){}", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
+                    }
                 }
                 Err(e) if out.trigger == snow_plan::Trigger::Rising => {
                     ros_info!("planner: snow rose on the path; {e}: the current one kept");
