@@ -20,18 +20,20 @@
 #                        cells over a +-window_m window; above_m / above_weight: cells higher than the
 #                        fit lose weight; road_weight: road cells count this much more as ground
 #   cost                 costmap: road / off_road base cost, raised snow ramps from raise_start_m to
-#                        lethal at lethal_height_m; snow risen rise_lethal_m above its reference height
-#                        over the ground (and half its neighbours by half that) is lethal at once, for
-#                        rise_hold_s (a drift forming; 0: off); the reference follows the height with
-#                        rise_follow_s; only cells within rise_range_m of the point under the camera
-#                        are watched (see CostConfig::rise_lethal_m); round risen cells (where
-#                        rise_zone_cells of them lie within 1 m) the rise_zone_m about them is
-#                        lethal too while they are held (the drift to come; not within 1.6 m of the
-#                        tracked UGV; 0: off; see CostConfig::rise_zone_m); snow risen rise_caution_m
-#                        (less than rise_lethal_m; 0: off) is semantic 50 "rising" for rise_hold_s,
-#                        its cost unchanged (the controller slows down for it; needs the rise rule on);
-#                        costmap_2d inflation (inscribed radius 99, then
-#                        98 exp(-cost_scaling_factor (d - inscribed)) out to inflation_radius_m)
+#                        lethal at lethal_height_m, and stays lethal until lethal_hysteresis_m below
+#                        it (0: off; drift flanks hovering round the height flickered); snow risen
+#                        rise_lethal_m above its reference height over the ground (and half its
+#                        neighbours by half that) is lethal at once, for rise_hold_s (a drift
+#                        forming; 0: off); the reference follows the height with rise_follow_s; only
+#                        cells within rise_range_m of the point under the camera are watched (see
+#                        CostConfig::rise_lethal_m); round risen cells (where rise_zone_cells of
+#                        them lie within 1 m) the rise_zone_m about them is lethal too while they
+#                        are held (the drift to come; not within 1.6 m of the tracked UGV; 0: off;
+#                        see CostConfig::rise_zone_m); snow risen rise_caution_m (less than
+#                        rise_lethal_m; 0: off) is semantic 50 "rising" for rise_hold_s, its cost
+#                        unchanged (the controller slows down for it; needs the rise rule on);
+#                        costmap_2d inflation (inscribed radius 99, then 98 exp(-cost_scaling_factor
+#                        (d - inscribed)) out to inflation_radius_m)
 # explore (explorer_node; explore_lite's scheme):
 #   area                 [xmin, ymin, xmax, ymax] to explore (odom, m); frontiers outside do not count
 #   min_frontier_size    smaller clusters (cells) are ignored
@@ -83,6 +85,7 @@ mapper:
     off_road: 40
     raise_start_m: 0.15
     lethal_height_m: 0.45
+    lethal_hysteresis_m: 0.1
     rise_lethal_m: 0.15
     rise_follow_s: 4.0
     rise_hold_s: 2.0

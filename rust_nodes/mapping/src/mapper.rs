@@ -28,6 +28,13 @@ pub struct CostConfig {
     pub raise_start_m: f64,
     /// ...rising to lethal at this height (m): the UGV gets stuck at 0.5 m of snow.
     pub lethal_height_m: f64,
+    /// A cell lethal by its height stays so until its height above the ground falls this far
+    /// (m) below lethal_height_m. The flanks of drifts, seen from a moving camera with the
+    /// EKF's pose error, hover round the height: their edges moved a cell out and back every
+    /// second or two, and the inscribed band 0.8 m out with them (short course seed 14 at
+    /// 23d730d: 43 000 cells went 99 -> 100 in 170 s, a gap's paths blocked by each update while
+    /// the UGV stood by it). 0: off.
+    pub lethal_hysteresis_m: f64,
     /// Snow whose height above the ground model has risen this much (m) over the cell's
     /// reference is lethal at once, whatever its height: a drift forming is on its way to
     /// blocking the UGV (the simulated one is stuck at 0.5 m, and by the height rule alone the
@@ -93,6 +100,7 @@ impl Default for CostConfig {
             off_road: 40,
             raise_start_m: 0.15,
             lethal_height_m: 0.45,
+            lethal_hysteresis_m: 0.1,
             rise_lethal_m: 0.15,
             rise_follow_s: 4.0,
             rise_hold_s: 2.0,
@@ -234,6 +242,8 @@ pub struct Mapper {
     pub zone_until: Vec<f32>,
     /// Until when (s) the cell is marked rising (`CostConfig::rise_caution_m`; NaN: never).
     pub caution_until: Vec<f32>,
+    /// The cell is lethal by its height (`CostConfig::lethal_hysteresis_m`).
+    pub lethal_held: Vec<bool>,
     /// The latest frame's stamp (s), and the stamp at the last grid update (what the rise
     /// rule's reference follows over).
     pub now: f64,
@@ -277,6 +287,7 @@ impl Mapper {
             rise_until: vec![f32::NAN; n],
             zone_until: vec![f32::NAN; n],
             caution_until: vec![f32::NAN; n],
+            lethal_held: vec![false; n],
             now: f64::NAN,
             rise_updated: f64::NAN,
             nadir: [f64::NAN; 2],
@@ -413,40 +424,29 @@ impl Mapper {
     /// Forget the observed cells within `r` of (x, y) that `forget` says (given the map and the
     /// cell's index).
     fn forget_where(&mut self, x: f64, y: f64, r: f64, forget: impl Fn(&Mapper, usize) -> bool) -> usize {
-        if !(r > 0.0) || !x.is_finite() || !y.is_finite() {
-            return 0;
-        }
         let g = self.grid;
-        let n = (r / g.resolution).ceil() as i64 + 1;
-        let Some((cx, cy)) = g.cell(x, y) else { return 0 };
         let mut rect = self.dirty;
         let mut forgotten = 0;
-        for iy in (cy as i64 - n).max(0)..=(cy as i64 + n).min(g.height as i64 - 1) {
-            for ix in (cx as i64 - n).max(0)..=(cx as i64 + n).min(g.width as i64 - 1) {
-                let (ix, iy) = (ix as usize, iy as usize);
-                let (px, py) = g.center(ix, iy);
-                if (px - x).hypot(py - y) > r {
-                    continue;
-                }
-                let k = iy * g.width + ix;
-                if self.hits[k] < self.cfg.min_hits || self.elevation[k].is_nan() {
-                    continue;
-                }
-                if !forget(self, k) {
-                    continue;
-                }
-                self.elevation[k] = f32::NAN;
-                self.hits[k] = 0;
-                self.road_log_odds[k] = 0.0;
-                self.last_seen[k] = f32::NAN;
-                self.rise_ref[k] = f32::NAN;
-                self.rise_n[k] = 0;
-                self.rise_until[k] = f32::NAN;
-                self.zone_until[k] = f32::NAN;
-                self.caution_until[k] = f32::NAN;
-                forgotten += 1;
-                rect = Some(Rect::cover(rect, ix, iy));
+        for (ix, iy) in g.disc(x, y, r) {
+            let k = iy * g.width + ix;
+            if self.hits[k] < self.cfg.min_hits || self.elevation[k].is_nan() {
+                continue;
             }
+            if !forget(self, k) {
+                continue;
+            }
+            self.elevation[k] = f32::NAN;
+            self.hits[k] = 0;
+            self.road_log_odds[k] = 0.0;
+            self.last_seen[k] = f32::NAN;
+            self.rise_ref[k] = f32::NAN;
+            self.rise_n[k] = 0;
+            self.rise_until[k] = f32::NAN;
+            self.zone_until[k] = f32::NAN;
+            self.caution_until[k] = f32::NAN;
+            self.lethal_held[k] = false;
+            forgotten += 1;
+            rect = Some(Rect::cover(rect, ix, iy));
         }
         self.dirty = rect;
         forgotten
@@ -629,6 +629,7 @@ impl Mapper {
                     continue;
                 }
                 let g = self.ground[k];
+                self.lethal_held[k] = self.lethal_by_height(k, g.is_finite().then_some(g as f64));
                 let (s, b) = self.classify(k, g.is_finite().then_some(g as f64));
                 sem[oy * ow + ox] = s;
                 base[oy * ow + ox] = b;
@@ -660,6 +661,20 @@ impl Mapper {
         (self.hits[k] >= self.cfg.min_hits && g.is_finite()).then(|| (self.elevation[k] - g) as f64)
     }
 
+    /// Whether cell k is lethal by its height over the ground `gnd` now: at lethal_height_m or
+    /// above, or held so (`lethal_held`) and not lethal_hysteresis_m below it.
+    fn lethal_by_height(&self, k: usize, gnd: Option<f64>) -> bool {
+        let cc = &self.cfg.cost;
+        if self.hits[k] < self.cfg.min_hits {
+            return false;
+        }
+        let Some(g) = gnd else { return false };
+        let hag = self.elevation[k] as f64 - g;
+        hag >= cc.lethal_height_m || (self.lethal_held[k] && hag > cc.lethal_height_m - cc.lethal_hysteresis_m.max(0.0))
+    }
+
+    /// The cell's semantic class and base cost; lethal by its height as `lethal_held` says
+    /// (`lethal_by_height`, brought up to date with each grid update).
     fn classify(&self, k: usize, gnd: Option<f64>) -> (i8, i8) {
         let c = &self.cfg;
         if self.hits[k] < c.min_hits {
@@ -685,7 +700,7 @@ impl Mapper {
             return (s, cost::LETHAL);
         }
         let s = if cc.rise_caution_m > 0.0 && self.caution_until[k] as f64 > self.now && (s == semantic::ROAD || s == semantic::GROUND) { semantic::RISING } else { s };
-        let b = if hag >= cc.lethal_height_m {
+        let b = if self.lethal_held[k] {
             cost::LETHAL
         } else if hag > cc.raise_start_m {
             let t = (hag - cc.raise_start_m) / (cc.lethal_height_m - cc.raise_start_m);
@@ -704,7 +719,6 @@ impl Mapper {
         let (now, res, w) = (self.now, self.cfg.grid_resolution, self.grid.width);
         let held = |k: usize| self.rise_until[k] as f64 > now;
         let near = (1.0 / res).round() as usize;
-        let reach = (c.rise_zone_m / res).ceil() as i64;
         let mut seeds = Vec::new();
         for iy in fine.y0..fine.y1 {
             for ix in fine.x0..fine.x1 {
@@ -731,13 +745,10 @@ impl Mapper {
             let (sx, sy) = self.grid.center(ix, iy);
             // not within RISE_ZONE_UGV_M of the tracked UGV
             let r = self.excluded.iter().fold(c.rise_zone_m, |r, &(ex, ey, _)| r.min((sx - ex).hypot(sy - ey) - RISE_ZONE_UGV_M));
-            for yy in (iy as i64 - reach).max(outer.y0 as i64)..=(iy as i64 + reach).min(outer.y1 as i64 - 1) {
-                for xx in (ix as i64 - reach).max(outer.x0 as i64)..=(ix as i64 + reach).min(outer.x1 as i64 - 1) {
-                    let (x, y) = self.grid.center(xx as usize, yy as usize);
-                    let k = yy as usize * w + xx as usize;
-                    if (x - sx).hypot(y - sy) <= r && !(self.zone_until[k] >= until) {
-                        self.zone_until[k] = until;
-                    }
+            for (xx, yy) in self.grid.disc(sx, sy, r).filter(|&(xx, yy)| xx >= outer.x0 && xx < outer.x1 && yy >= outer.y0 && yy < outer.y1) {
+                let k = yy * w + xx;
+                if !(self.zone_until[k] >= until) {
+                    self.zone_until[k] = until;
                 }
             }
         }
@@ -986,6 +997,50 @@ mod tests {
         let off = run(0.0, 0.0);
         let (_, c) = at(&off, 5.0, 4.0);
         assert!(c > 40 && c < cost::INSCRIBED, "by height alone: {c}");
+    }
+
+    #[test]
+    fn a_cell_lethal_by_its_height_stays_so_until_it_is_clearly_lower() {
+        // a mound whose top stands at 0.5 m (lethal: 0.45), then 0.4 m (within the hysteresis,
+        // 0.1 m, of lethal), then 0.25 m; the rise rule off (it would make the first rise lethal)
+        let pose = nadir_camera(0.0, 0.0, 25.0);
+        let run = |hyst: f64, heights: &[f64]| {
+            let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: 0.0, lethal_hysteresis_m: hyst, ..Default::default() }, ..small() }).unwrap();
+            let k = m.grid.index(5.0, 4.0).unwrap();
+            let mut t = 0.0;
+            let mut seen = Vec::new();
+            for &h in heights {
+                let d = synthetic_depth(&cam(), 25.0, Some((5.0, 4.0, 2.5, h)), &pose);
+                for _ in 0..20 {
+                    m.integrate(&d, None, &cam(), &pose, t, &[]).unwrap();
+                    t += 0.2;
+                }
+                m.update_products();
+                seen.push((m.cost[k], m.height_above_ground(k).unwrap()));
+            }
+            seen
+        };
+        let held = run(0.1, &[0.5, 0.4, 0.25]);
+        assert_eq!(held[0].0, cost::LETHAL, "{held:?}");
+        assert!((held[1].1 - 0.4).abs() < 0.04, "the top came down to 0.4 m: {held:?}");
+        assert_eq!(held[1].0, cost::LETHAL, "0.4 m, within the hysteresis: still lethal {held:?}");
+        assert!(held[2].0 > 40 && held[2].0 < cost::INSCRIBED, "0.25 m: free again, costly by its height {held:?}");
+        // without it, 0.4 m is costly but passable; and 0.4 m that never was lethal is not
+        let off = run(0.0, &[0.5, 0.4]);
+        assert!(off[0].0 == cost::LETHAL && off[1].0 > 40 && off[1].0 < cost::INSCRIBED, "{off:?}");
+        let never = run(0.1, &[0.4]);
+        assert!(never[0].0 > 40 && never[0].0 < cost::INSCRIBED, "{never:?}");
+        // forgetting the cell drops what it held
+        let mut m = Mapper::new(MapperConfig { cost: CostConfig { rise_lethal_m: 0.0, ..Default::default() }, ..small() }).unwrap();
+        let d = synthetic_depth(&cam(), 25.0, Some((5.0, 4.0, 2.5, 0.5)), &pose);
+        for i in 0..20 {
+            m.integrate(&d, None, &cam(), &pose, i as f64 * 0.2, &[]).unwrap();
+        }
+        m.update_products();
+        let k = m.grid.index(5.0, 4.0).unwrap();
+        assert!(m.lethal_held[k]);
+        assert!(m.forget_raised(5.0, 4.0, 0.5) > 0);
+        assert!(!m.lethal_held[k]);
     }
 
     #[test]
