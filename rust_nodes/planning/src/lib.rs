@@ -1570,7 +1570,7 @@ mod planner_tests {
         // with no inflation failed now and then with it (the logic under test is the block's)
         let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, plan_clearance_m: 0.0, ..Default::default() };
         let mut p = Planner::new(cfg.clone());
-        assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
+        assert!((0..3).any(|_| p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.is_ok_and(|r| r.exact)), "no first path in 3 tries");
         let old = p.path.clone();
         drive_to(&mut p, &old, old.len() / 4);
         let at = p.progress;
@@ -1612,10 +1612,11 @@ mod planner_tests {
         assert!(p.retry(&map, old[near]).unwrap().result.unwrap().exact);
         assert!(!p.partial && !p.needs_path());
         // off: the blocked path is dropped at once
-        // (its first plan given 1 s: in 0.3 s, in the crate's run, RRT* found none now and then)
+        // (its first plan given 1 s and 3 tries: on this winding 60 m road RRT* finds no way in
+        // 0.3 s, or even 1 s, now and then; in the crate's run, after the other tests' plans had
+        // drawn from OMPL's one random stream, a 1 s plan here found nothing)
         let mut q = Planner::new(PlannerConfig { blocked_keep_m: 0.0, planning_time_s: 1.0, ..cfg });
-        let r = q.set_goal(&Costmap { grid: g, data: &open }, start, goal).result;
-        assert!(r.as_ref().is_ok_and(|r| r.exact), "{:?}", r.map(|r| (r.length_m, r.solve_ms, r.poses.last().copied())));
+        assert!((0..3).any(|_| q.set_goal(&Costmap { grid: g, data: &open }, start, goal).result.is_ok_and(|r| r.exact)), "no first path in 3 tries");
         let map = Costmap { grid: g, data: &d };
         q.on_map_change(&map, &changed, start);
         assert!(q.path.is_empty() && !q.partial);
