@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod eval_drive;
 mod eval_ekf;
+mod eval_flicker;
 mod eval_forming;
 mod eval_heading;
 mod eval_map;
@@ -468,6 +469,21 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// How much a recorded mission's costmap flickered: the cells of /map/updates whose cost
+    /// crossed lethal (100) or the inscribed bar (99) either way, a map update and a cell
+    /// (a cell's first value in the updates is where it starts).
+    Flicker {
+        #[arg(long)]
+        bag: PathBuf,
+        /// Count the updates stamped from (sim s)...
+        #[arg(long, default_value_t = f64::NEG_INFINITY)]
+        from: f64,
+        /// ...to.
+        #[arg(long, default_value_t = f64::INFINITY)]
+        to: f64,
+        #[arg(long)]
+        json: bool,
+    },
     /// The tracker's view at moments of a recorded mission, rendered again (mission bags hold no
     /// camera frames): the world from --seed and --sim-config, the drifts, camera and UGV as the
     /// bag's /sim/ topics had them; the detector and depth pose (tracker_node's library) against
@@ -865,6 +881,18 @@ fn main() -> Result<()> {
             } else {
                 let f = |k: &str| r[k].as_f64().map_or("-".into(), |v| format!("{v:.1}"));
                 println!("found a way {} of {} times in {} s (margin {} m); median length {} m ({} m backing up), cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("reverse_m_median"), f("cost_median"));
+            }
+        }
+        Cmd::Eval(EvalCmd::Flicker { bag, from, to, json }) => {
+            let r = eval_flicker::run(&bag, from, to)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                let f = |k: &str| r[k].as_f64().map_or("-".into(), |v| format!("{v:.0}"));
+                println!(
+                    "{} map updates ({} malformed dropped): lethal crossed {} times in {} cells ({} an update, at most {} in one cell); the inscribed bar {} times in {} cells ({} an update, at most {})",
+                    r["updates"], r["bad_updates"], r["lethal_crossings"], r["lethal_cells"], f("lethal_crossings_per_update"), r["lethal_max_per_cell"], r["inscribed_crossings"], r["inscribed_cells"], f("inscribed_crossings_per_update"), r["inscribed_max_per_cell"]
+                );
             }
         }
         Cmd::Eval(EvalCmd::TrackAt { bag, seed, sim_config, at, from, to, step, tracker_config, out, mask_pixels, json }) => {
