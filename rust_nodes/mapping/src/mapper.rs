@@ -629,8 +629,9 @@ impl Mapper {
                     continue;
                 }
                 let g = self.ground[k];
-                self.lethal_held[k] = self.lethal_by_height(k, g.is_finite().then_some(g as f64));
-                let (s, b) = self.classify(k, g.is_finite().then_some(g as f64));
+                let gnd = g.is_finite().then_some(g as f64);
+                self.lethal_held[k] = self.lethal_by_height(k, gnd);
+                let (s, b) = self.classify(k, gnd);
                 sem[oy * ow + ox] = s;
                 base[oy * ow + ox] = b;
             }
