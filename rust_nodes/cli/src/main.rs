@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 
 mod eval_drive;
 mod eval_ekf;
+mod eval_cross_track;
 mod eval_flicker;
 mod eval_forming;
 mod eval_heading;
@@ -484,6 +485,21 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+    /// The cross-track error of a recorded mission, split: the UGV (truth) to the global path in
+    /// force (the report's cross-track) and to the local trajectory in force (what pure pursuit
+    /// follows). A small second beside a large first: the band left the global path.
+    CrossTrack {
+        #[arg(long)]
+        bag: PathBuf,
+        /// From (bag time, s)...
+        #[arg(long, default_value_t = f64::NEG_INFINITY)]
+        from: f64,
+        /// ...to.
+        #[arg(long, default_value_t = f64::INFINITY)]
+        to: f64,
+        #[arg(long)]
+        json: bool,
+    },
     /// The tracker's view at moments of a recorded mission, rendered again (mission bags hold no
     /// camera frames): the world from --seed and --sim-config, the drifts, camera and UGV as the
     /// bag's /sim/ topics had them; the detector and depth pose (tracker_node's library) against
@@ -892,6 +908,18 @@ fn main() -> Result<()> {
                 println!(
                     "{} map updates ({} malformed dropped): lethal crossed {} times in {} cells ({} an update, at most {} in one cell); the inscribed bar {} times in {} cells ({} an update, at most {})",
                     r["updates"], r["bad_updates"], r["lethal_crossings"], r["lethal_cells"], f("lethal_crossings_per_update"), r["lethal_max_per_cell"], r["inscribed_crossings"], r["inscribed_cells"], f("inscribed_crossings_per_update"), r["inscribed_max_per_cell"]
+                );
+            }
+        }
+        Cmd::Eval(EvalCmd::CrossTrack { bag, from, to, json }) => {
+            let r = eval_cross_track::run(&bag, from, to)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&r)?);
+            } else {
+                let f = |v: &serde_json::Value| v.as_f64().map_or("-".into(), |x| format!("{x:.3}"));
+                println!(
+                    "cross-track to the global path RMS {} m, max {} m ({} samples, {} global paths); to the local trajectory in force RMS {} m, max {} m ({} samples)",
+                    f(&r["global"]["rms_m"]), f(&r["global"]["max_m"]), r["global"]["n"], r["global_paths"], f(&r["local"]["rms_m"]), f(&r["local"]["max_m"]), r["local"]["n"]
                 );
             }
         }

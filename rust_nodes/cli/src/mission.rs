@@ -359,6 +359,57 @@ fn stats(v: &[f64]) -> Value {
     json!({"n": v.len(), "rms_m": rms, "max_m": v.iter().copied().fold(0.0, f64::max)})
 }
 
+/// A path topic's messages with their bag times (s); an undecodable path is an empty one.
+pub(crate) fn timed_paths(msgs: &[BagMessage], topic: &str) -> Vec<(f64, Vec<[f64; 3]>)> {
+    msgs.iter()
+        .filter(|m| m.topic == topic)
+        .filter_map(|m| m.decode::<PathMsg>().ok().map(|p| (m.time_ns as f64 * 1e-9, path_poses(&p).unwrap_or_default())))
+        .collect()
+}
+
+/// A local trajectory older than this (s) is not the one in force (teb_node publishes at 5 Hz,
+/// pure pursuit stops on inputs 0.5 s old).
+pub(crate) const LOCAL_IN_FORCE_S: f64 = 1.0;
+
+/// The cross-track error while the UGV drives (after the first plan, until "done", moving
+/// faster than 0.05 m/s), each sample (truth time, metres): `global` to the global path in
+/// force (the report's cross-track), `local` to the local trajectory in force (what pure
+/// pursuit follows: the band, or the global path's piece near cusps; the controller's and the
+/// tracker's share of the cross-track, the rest being the band's own departure from the path).
+pub(crate) struct CrossTrackSplit {
+    pub global: Vec<(f64, f64)>,
+    pub local: Vec<(f64, f64)>,
+}
+
+/// The path of `paths` (in bag order) in force at t: the last at or before it.
+fn in_force(paths: &[(f64, Vec<[f64; 3]>)], t: f64) -> Option<&(f64, Vec<[f64; 3]>)> {
+    paths.iter().rev().find(|(pt, _)| *pt <= t)
+}
+
+pub(crate) fn cross_track_split(ugv_truth: &[(f64, [f64; 3])], paths: &[(f64, Vec<[f64; 3]>)], locals: &[(f64, Vec<[f64; 3]>)], drive_start: Option<f64>, done: Option<f64>) -> CrossTrackSplit {
+    let mut out = CrossTrackSplit { global: Vec::new(), local: Vec::new() };
+    let Some(ds) = drive_start else { return out };
+    for w in ugv_truth.windows(2) {
+        let (t, p) = (w[1].0, w[1].1);
+        if t < ds || done.is_some_and(|d| t > d) {
+            continue;
+        }
+        let moving = (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1]) / (w[1].0 - w[0].0).max(1e-3) > 0.05;
+        let Some((_, path)) = in_force(paths, t) else { continue };
+        if path.is_empty() || !moving {
+            continue;
+        }
+        let q = [p[0], p[1], 0.0];
+        out.global.push((t, snow_control::cross_track(path, &q)));
+        if let Some((lt, local)) = in_force(locals, t) {
+            if !local.is_empty() && t - lt <= LOCAL_IN_FORCE_S {
+                out.local.push((t, snow_control::cross_track(local, &q)));
+            }
+        }
+    }
+    out
+}
+
 /// The mission's figures from its bag (ground truth from /sim/: evaluation only).
 pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let topics = [
@@ -390,33 +441,16 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let success = final_dist <= GOAL_TOLERANCE_M && !collided && !stuck_end;
     let path_len: f64 = ugv_truth.windows(2).map(|w| (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1])).sum();
     // global paths over time
-    let paths: Vec<(f64, Vec<[f64; 3]>)> = msgs
-        .iter()
-        .filter(|m| m.topic == "/ugv/global_path")
-        .filter_map(|m| m.decode::<PathMsg>().ok().map(|p| (m.time_ns as f64 * 1e-9, path_poses(&p).unwrap_or_default())))
-        .collect();
+    let paths = timed_paths(&msgs, "/ugv/global_path");
     let plans: Vec<&(f64, Vec<[f64; 3]>)> = paths.iter().filter(|(_, p)| !p.is_empty()).collect();
     let replans = plans.len().saturating_sub(1);
     let escort = phase_t("escort");
     let drive_start = plans.first().map(|p| p.0);
-    // cross-track error: the UGV (truth) to the global path in force, while driving
-    let mut xt = Vec::new();
-    let mut xt_series = Vec::new();
-    for w in ugv_truth.windows(2) {
-        let (t, p) = (w[1].0, w[1].1);
-        let Some(ds) = drive_start else { break };
-        if t < ds || done.is_some_and(|d| t > d) {
-            continue;
-        }
-        let moving = (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1]) / (w[1].0 - w[0].0).max(1e-3) > 0.05;
-        let Some((_, path)) = paths.iter().rev().find(|(pt, _)| *pt <= t) else { continue };
-        if path.is_empty() || !moving {
-            continue;
-        }
-        let e = snow_control::cross_track(path, &[p[0], p[1], 0.0]);
-        xt.push(e);
-        xt_series.push((t, e));
-    }
+    let locals = timed_paths(&msgs, "/ugv/local_trajectory");
+    let xts = cross_track_split(&ugv_truth, &paths, &locals, drive_start, done);
+    let xt: Vec<f64> = xts.global.iter().map(|x| x.1).collect();
+    let xt_local: Vec<f64> = xts.local.iter().map(|x| x.1).collect();
+    let xt_series = xts.global;
     // EKF and tracker against the truth
     let uav_truth: Vec<(f64, [f64; 3])> = decode_all::<Odometry>(&msgs, "/sim/uav/odometry").iter().map(xy_odom).collect();
     let mut ekf = Vec::new();
@@ -513,6 +547,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
     let formed = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.on_road && e.state >= 2).count());
     let (xt_stats, ekf_stats, track_stats) = (stats(&xt), stats(&ekf), stats(&track));
+    let xt_local_stats = stats(&xt_local);
     let yaw_stats = stats(&track_yaw);
     let r = json!({
         "bag": bag.display().to_string(),
@@ -530,6 +565,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "path_length_m": path_len,
         "planned_length_m": plans.first().map(|(_, p)| snow_plan::path_length(p)),
         "cross_track": xt_stats, "cross_track_rms_m": xt_stats["rms_m"], "cross_track_max_m": xt_stats["max_m"],
+        "cross_track_local": xt_local_stats, "cross_track_local_rms_m": xt_local_stats["rms_m"], "cross_track_local_max_m": xt_local_stats["max_m"],
         "ekf": ekf_stats, "ekf_rms_m": ekf_stats["rms_m"], "ekf_max_m": ekf_stats["max_m"],
         "track": track_stats, "track_rms_m": track_stats["rms_m"], "track_max_m": track_stats["max_m"],
         "track_yaw_rms_deg": yaw_stats["rms_m"], "track_yaw_max_deg": yaw_stats["max_m"],
@@ -580,6 +616,7 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
         ("sim_time_s", "mission time (s, sim)", 1), ("explore_s", "exploring before the UGV left (s)", 1), ("drive_time_s", "UGV driving time (s)", 1),
         ("path_length_m", "UGV path length (m, truth)", 1), ("planned_length_m", "first planned path (m)", 1),
         ("cross_track_rms_m", "cross-track error RMS (m)", 3), ("cross_track_max_m", "cross-track error max (m)", 3),
+        ("cross_track_local_rms_m", "cross-track to the local trajectory RMS (m)", 3), ("cross_track_local_max_m", "cross-track to the local trajectory max (m)", 3),
         ("ekf_rms_m", "EKF position error RMS (m)", 3), ("ekf_max_m", "EKF position error max (m)", 3),
         ("track_rms_m", "UGV tracking error RMS (m)", 3), ("track_max_m", "UGV tracking error max (m)", 3),
         ("track_yaw_rms_deg", "UGV tracked heading error RMS (deg)", 1), ("track_yaw_max_deg", "UGV tracked heading error max (deg)", 1),
@@ -812,6 +849,7 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         "n_runs": runs.len(),
         "success_rate": ok as f64 / n,
         "cross_track_rms_m": pooled("cross_track"), "cross_track_max_m": worst("cross_track"),
+        "cross_track_local_rms_m": pooled("cross_track_local"), "cross_track_local_max_m": worst("cross_track_local"),
         "ekf_rms_m": pooled("ekf"), "ekf_max_m": worst("ekf"),
         "track_rms_m": pooled("track"), "track_max_m": worst("track"),
         "replans": runs.iter().filter_map(|r| r["replans"].as_f64()).sum::<f64>() / n,
@@ -821,9 +859,9 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
     std::fs::create_dir_all(&base.out)?;
     std::fs::write(base.out.join("batch.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = format!(
-        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m; EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | replans |\n|---|---|---|---|---|---|---|---|---|\n",
+        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m (to the local trajectory RMS {} m); EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | replans |\n|---|---|---|---|---|---|---|---|---|\n",
         r["seeds"].as_str().unwrap_or(""), r["success_rate"].as_f64().unwrap_or(0.0), runs.len(), f(&r["cross_track_rms_m"], 3), f(&r["cross_track_max_m"], 3),
-        f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0)
+        f(&r["cross_track_local_rms_m"], 3), f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0)
     );
     for x in &runs {
         md.push_str(&format!(

@@ -57,6 +57,9 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
     // run that checked this test (the 36 runs at 10a7238: 0.69 / 2.69 at most)
     assert!(num(&r, "cross_track_rms_m") < 0.8, "cross-track RMS {}", r["cross_track_rms_m"]);
     assert!(num(&r, "cross_track_max_m") < 3.5, "cross-track max {}", r["cross_track_max_m"]);
+    // the controller follows what it is given: the UGV to the local trajectory in force was
+    // 0.085-0.251 m RMS in the 40 short-course runs at 88f0841 and 9ba4a43 (seed 3: 0.123, 0.157)
+    assert!(num(&r, "cross_track_local_rms_m") < 0.5, "cross-track to the local trajectory RMS {}", r["cross_track_local_rms_m"]);
     let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
     assert_eq!(phases[..3], ["explore", "return", "escort"], "the UAV explored, came back and escorted");
     assert!(num(&r, "path_length_m") > 5.0, "the UGV drove off towards the goal");
