@@ -113,6 +113,64 @@ impl CpuSampler {
     }
 }
 
+/// The nodes that read a topic, from the master's getSystemState (XML-RPC over HTTP, as
+/// `rostopic info` asks it): (topic, subscriber node names).
+fn master_subscriptions(master: &str) -> Result<Vec<(String, Vec<String>)>> {
+    let host = master.trim_start_matches("http://").trim_end_matches('/');
+    let body = "<?xml version=\"1.0\"?><methodCall><methodName>getSystemState</methodName><params><param><value><string>/snow_nav_mission</string></value></param></params></methodCall>";
+    let mut c = std::net::TcpStream::connect(host).with_context(|| format!("the master at {master}"))?;
+    c.set_read_timeout(Some(Duration::from_secs(5)))?;
+    write!(c, "POST /RPC2 HTTP/1.0\r\nHost: {host}\r\nContent-Type: text/xml\r\nContent-Length: {}\r\n\r\n{body}", body.len())?;
+    let mut resp = String::new();
+    std::io::Read::read_to_string(&mut c, &mut resp)?;
+    let xml = resp.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+    anyhow::ensure!(xml.contains("<methodResponse>"), "the master's answer is not an XML-RPC response");
+    Ok(subscribers_of_system_state(xml))
+}
+
+/// The subscribers part of getSystemState's answer [code, status, [publishers, subscribers,
+/// services]], each a list of [topic, [node, ...]]: (topic, nodes).
+fn subscribers_of_system_state(xml: &str) -> Vec<(String, Vec<String>)> {
+    let unescape = |t: &str| t.replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
+    let (mut depth, mut section, mut out) = (0usize, None::<usize>, Vec::<(String, Vec<String>)>::new());
+    let mut rest = xml;
+    while let Some(i) = rest.find('<') {
+        rest = &rest[i..];
+        if let Some(r) = rest.strip_prefix("<array>") {
+            depth += 1;
+            if depth == 3 {
+                section = Some(section.map_or(0, |k| k + 1));
+            }
+            if depth == 4 && section == Some(1) {
+                out.push((String::new(), Vec::new()));
+            }
+            rest = r;
+        } else if let Some(r) = rest.strip_prefix("</array>") {
+            depth = depth.saturating_sub(1);
+            rest = r;
+        } else if let Some(r) = rest.strip_prefix("<string>") {
+            let end = r.find("</string>").unwrap_or(r.len());
+            let text = unescape(&r[..end]);
+            if section == Some(1) {
+                if let Some(e) = out.last_mut() {
+                    match depth {
+                        4 => e.0 = text,
+                        5 => e.1.push(text),
+                        _ => {}
+                    }
+                }
+            }
+            rest = &r[end..];
+        } else {
+            rest = &rest[1..];
+        }
+    }
+    out
+}
+
+/// The node that records the mission's bag (sim.launch's rosbag record): it may read /sim/.
+const RECORDER_NODE: &str = "/record_sim";
+
 fn last_phase(log: &Path) -> Option<String> {
     let f = std::fs::File::open(log).ok()?;
     let mut last = None;
@@ -240,12 +298,32 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let mut kills = o.kills.clone();
     let mut killed = Vec::new();
     let mut last_print = Instant::now() - Duration::from_secs(60);
+    // who reads the ground truth (/sim/...): asked of the master every 20 s from 20 s in
+    let (mut sim_readers, mut sim_recorded, mut sim_checks, mut next_check) = (std::collections::BTreeSet::<String>::new(), std::collections::BTreeSet::<String>::new(), 0u32, 20.0);
     let status = loop {
         if let Some(s) = launch.try_wait()? {
             break Some(s);
         }
         cpu.sample();
         let el = start.elapsed().as_secs_f64();
+        if el >= next_check {
+            next_check = el + 20.0;
+            match master_subscriptions(&master) {
+                Ok(subs) => {
+                    sim_checks += 1;
+                    for (topic, nodes) in subs.iter().filter(|(t, _)| t.starts_with("/sim/")) {
+                        for n in nodes {
+                            if n == RECORDER_NODE {
+                                sim_recorded.insert(topic.clone());
+                            } else {
+                                sim_readers.insert(format!("{n} ({topic})"));
+                            }
+                        }
+                    }
+                }
+                Err(e) => eprintln!("[mission] seed {}: could not ask the master who subscribes: {e:#}", o.seed),
+            }
+        }
         kills.retain(|(name, at)| {
             if el < *at {
                 return true;
@@ -298,6 +376,10 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     r["weather"] = json!(o.weather);
     r["link_outages"] = json!(o.link_outages);
     r["killed"] = json!(killed);
+    // nodes of the stack subscribed to ground truth (none may be; the recorder is left out)
+    r["sim_topic_readers"] = json!(sim_readers);
+    r["sim_subscription_checks"] = json!(sim_checks);
+    r["sim_topics_recorded"] = json!(sim_recorded.len());
     // nodes that died on their own (not killed by the run's --kill faults): the mission fails,
     // loudly, whatever became of the UGV (a node dead at the start left runs "out of time")
     let said = [o.out.join("roslaunch.log"), o.out.join("roslaunch.err")].iter().map(|p| std::fs::read_to_string(p).unwrap_or_default()).collect::<Vec<_>>().join("\n");
@@ -877,6 +959,24 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_subscribers_are_read_from_the_masters_system_state() {
+        // the shape of rosmaster's answer (Python's xmlrpc: one element a line)
+        let xml = "<?xml version='1.0'?>\n<methodResponse>\n<params>\n<param>\n<value><array><data>\n<value><int>1</int></value>\n<value><string>current system state</string></value>\n<value><array><data>\n\
+            <value><array><data>\n<value><array><data>\n<value><string>/sim/ugv/odometry</string></value>\n<value><array><data>\n<value><string>/snow_sim</string></value>\n</data></array></value>\n</data></array></value>\n</data></array></value>\n\
+            <value><array><data>\n<value><array><data>\n<value><string>/sim/ugv/odometry</string></value>\n<value><array><data>\n<value><string>/record_sim</string></value>\n<value><string>/a&amp;b</string></value>\n</data></array></value>\n</data></array></value>\n\
+            <value><array><data>\n<value><string>/ugv/odometry</string></value>\n<value><array><data>\n<value><string>/teb</string></value>\n</data></array></value>\n</data></array></value>\n</data></array></value>\n\
+            <value><array><data>\n<value><array><data>\n<value><string>/teb/get_loggers</string></value>\n<value><array><data>\n<value><string>/teb</string></value>\n</data></array></value>\n</data></array></value>\n</data></array></value>\n\
+            </data></array></value>\n</data></array></value>\n</param>\n</params>\n</methodResponse>\n";
+        let subs = super::subscribers_of_system_state(xml);
+        assert_eq!(
+            subs,
+            vec![("/sim/ugv/odometry".to_string(), vec!["/record_sim".to_string(), "/a&b".to_string()]), ("/ugv/odometry".to_string(), vec!["/teb".to_string()])],
+            "the publishers and services lists are not subscribers"
+        );
+        assert!(super::subscribers_of_system_state("<methodResponse></methodResponse>").is_empty());
+    }
+
     #[test]
     fn the_nearest_sample_is_the_nearer_of_the_two_either_side_within_the_tolerance() {
         let v = [(1.0, 'a'), (2.0, 'b'), (3.0, 'c')];

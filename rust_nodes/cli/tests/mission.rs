@@ -64,6 +64,10 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
     assert_eq!(phases[..3], ["explore", "return", "escort"], "the UAV explored, came back and escorted");
     assert!(num(&r, "path_length_m") > 5.0, "the UGV drove off towards the goal");
     assert_eq!(r["collided"], false);
+    // no node of the stack subscribed to ground truth; the master was asked (the recorder's
+    // subscriptions to /sim/ topics show that its answer was read)
+    assert_eq!(r["sim_topic_readers"], serde_json::json!([]), "nodes reading /sim/ topics");
+    assert!(num(&r, "sim_subscription_checks") >= 1.0 && num(&r, "sim_topics_recorded") >= 3.0, "checks {}, /sim/ topics recorded {}", r["sim_subscription_checks"], r["sim_topics_recorded"]);
     assert!(num(&r, "ekf_rms_m") < 0.6, "EKF RMS {}", r["ekf_rms_m"]);
     assert!(num(&r, "track_rms_m") < 0.6, "track RMS {}", r["track_rms_m"]);
     assert!(num(&r, "seg_road_iou") > 0.6, "U-Net IoU {}", r["seg_road_iou"]);
