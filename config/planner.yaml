@@ -35,6 +35,9 @@
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
 #   planner.at_goal_m            the tracked UGV this close to the goal: nothing re-plans (mission_node's
 #                              goal_tolerance_m; 0: off)
+#   planner.near_goal_unknown_m  a goal this close to the start: the unknown cells within this (+ a cell)
+#                              of the start are passable, as the footprint's (the mapper's
+#                              ugv_exclusion_radius_m, the disc it leaves out round the UGV; 0: off)
 #   planner.retreat_within_m     a block (or rise) this close ahead of a re-plan's start, the way the
 #                              UGV goes: the new path may not begin that way (0: off)
 #   planner.rising_replan_cost, rising_horizon_m   re-costing: the cost under the path within the
@@ -79,6 +82,7 @@ planner:
   replan_latency_s: 0.3
   offpath_replan_m: 2.0
   at_goal_m: 1.0
+  near_goal_unknown_m: 1.6
   retreat_within_m: 4.0
   rising_replan_cost: 25
   rising_horizon_m: 20.0

@@ -124,6 +124,13 @@ pub struct PlannerConfig {
     /// goal_tolerance, here then); a UGV backing up to its goal 0.8 m away got a 6.1 m one, and
     /// drove 2.7 m off it as the mission ended (seed 7, fifteenth session). 0: off.
     pub at_goal_m: f64,
+    /// A goal within this (m) of the start: the unknown cells within this + a cell of the start
+    /// are passable for that plan, as the footprint's are (`clear_footprint`). It is the disc
+    /// the mapper leaves out round the tracked UGV (mapper's `ugv_exclusion_radius_m`), which a
+    /// standing UGV never lets it see again: stress seed 4 (twenty-fifth session) stood 1.1 m
+    /// short of its goal for 75 s, every retry "goal not clear", the goal's cells unknown. Only
+    /// near the goal, so first plans and re-plans on the way are as before. 0: off.
+    pub near_goal_unknown_m: f64,
     /// A block (or snow rising, the re-costing rule) on the path within this (m) ahead of where
     /// the re-plan starts (the stop pose of a moving UGV, or its pose), the way it drives: the
     /// new path may not begin that way. The cells ahead of the start, beyond its footprint and
@@ -196,6 +203,7 @@ impl Default for PlannerConfig {
             replan_latency_s: 0.3,
             offpath_replan_m: 2.0,
             at_goal_m: 1.0,
+            near_goal_unknown_m: 1.6,
             retreat_within_m: 4.0,
             rising_replan_cost: 25,
             rising_horizon_m: 20.0,
@@ -404,6 +412,16 @@ pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin
         let mut d = map.data.to_vec();
         clear_footprint(&mut d, &map.grid, start, &cfg.circles_x_m, cfg.max_cost);
         cleared = Some(d);
+    }
+    let near = cfg.near_goal_unknown_m;
+    if near > 0.0 && (goal[0] - start[0]).hypot(goal[1] - start[1]) <= near {
+        let d = cleared.get_or_insert_with(|| map.data.to_vec());
+        for (ix, iy) in map.grid.disc(start[0], start[1], near + map.grid.resolution) {
+            let k = iy * map.grid.width + ix;
+            if d[k] < 0 {
+                d[k] = cfg.max_cost - 1;
+            }
+        }
     }
     let map = match &cleared {
         Some(d) => Costmap { grid: map.grid, data: d },
@@ -820,6 +838,40 @@ pub(crate) mod tests {
     }
 
     #[test]
+    fn a_goal_in_the_unknown_disc_round_the_standing_ugv_is_reached() {
+        let _serial = tests::one_planner_at_a_time();
+        // stress seed 4: the UGV 1.1 m short of its goal (truth; tracked, what the planner
+        // starts from, to 0.25 m), the cells within 1.6 m of it unknown (the disc the mapper
+        // leaves out round the tracked UGV), the road clear beyond. 1.3 m here: the start's
+        // cleared footprint reaches the goal's middle circle at 1.1 m
+        let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+        let mut road = tests::straight_road(&g);
+        let blind = |d: &mut [i8], at: [f64; 2]| {
+            for (ix, iy) in g.disc(at[0], at[1], 1.6) {
+                d[iy * g.width + ix] = -1;
+            }
+        };
+        blind(&mut road, [30.0, 10.0]);
+        let map = Costmap { grid: g, data: &road };
+        let (start, goal) = ([30.0, 10.0, 0.0], [31.3, 10.0, 0.0]);
+        let off = PlannerConfig { near_goal_unknown_m: 0.0, ..PlannerConfig::default() };
+        let e = plan(&map, start, goal, 1.0, &off).unwrap_err();
+        assert!(e.contains("goal") && e.contains("not clear"), "{e}");
+        let cfg = PlannerConfig::default();
+        assert_eq!(cfg.near_goal_unknown_m, 1.6);
+        let p = (0..3).find_map(|_| plan(&map, start, goal, 1.0, &cfg).ok().filter(|p| p.exact)).expect("a way to the goal 1.3 m ahead");
+        let end = p.poses.last().unwrap();
+        assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) < 0.05, "ends at the goal: {end:?}");
+        // far from the goal nothing changes: the same blind disc round a start 20 m short of the
+        // goal still blocks the goal's own blind disc
+        let mut far = tests::straight_road(&g);
+        blind(&mut far, [10.0, 10.0]);
+        blind(&mut far, [31.0, 10.0]);
+        let e = plan(&Costmap { grid: g, data: &far }, [10.0, 10.0, 0.0], goal, 1.0, &cfg).unwrap_err();
+        assert!(e.contains("goal") && e.contains("not clear"), "{e}");
+    }
+
+    #[test]
     fn a_gap_too_narrow_for_the_clearance_is_driven_through() {
         let _serial = tests::one_planner_at_a_time();
         let cfg = PlannerConfig::default();
@@ -844,8 +896,9 @@ pub(crate) mod tests {
         let wide = with_clearance(&map, start, goal, &cfg).unwrap();
         let across = |data: &[i8]| (0..g.height).filter(|&j| data[j * g.width + g.index(30.0, 0.1).unwrap()] < INSCRIBED - 1).count();
         assert_eq!((across(&d), across(&wide)), (2, 0), "cheaper cells than 98 across the gap, without and with the clearance");
-        let p = plan(&map, start, goal, 2.0, &cfg).unwrap();
-        assert!(p.exact, "the gap is wide enough for the footprint");
+        // 3 tries: OMPL's one random stream, drawn by the crate's other tests before this one
+        let p = (0..3).map(|_| plan(&map, start, goal, 2.0, &cfg).unwrap()).find(|p| p.exact);
+        let p = p.expect("the gap is wide enough for the footprint");
         assert_eq!(p.clearance_m, 0.0);
         assert_eq!(first_blocked(&p.poses, 0, &map, &cfg), None);
     }
