@@ -21,7 +21,7 @@ fn rms_max(v: &[(f64, f64)]) -> Value {
     json!({"n": v.len(), "rms_m": rms, "max_m": v.iter().map(|x| x.1).fold(0.0, f64::max)})
 }
 
-/// The split over [from, to] (s, bag time), as JSON.
+/// The split over the UGV truth samples stamped within [from, to] (sim s), as JSON.
 pub fn run(bag: &Path, from: f64, to: f64) -> Result<Value> {
     let topics = ["/sim/ugv/odometry", "/ugv/global_path", "/ugv/local_trajectory", "/mission/state"];
     let msgs = read_messages(bag, Some(&topics))?;

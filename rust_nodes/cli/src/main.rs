@@ -473,33 +473,11 @@ enum EvalCmd {
     /// How much a recorded mission's costmap flickered: the cells of /map/updates whose cost
     /// crossed lethal (100) or the inscribed bar (99) either way, a map update and a cell
     /// (a cell's first value in the updates is where it starts).
-    Flicker {
-        #[arg(long)]
-        bag: PathBuf,
-        /// Count the updates stamped from (sim s)...
-        #[arg(long, default_value_t = f64::NEG_INFINITY)]
-        from: f64,
-        /// ...to.
-        #[arg(long, default_value_t = f64::INFINITY)]
-        to: f64,
-        #[arg(long)]
-        json: bool,
-    },
+    Flicker(BagWindowArgs),
     /// The cross-track error of a recorded mission, split: the UGV (truth) to the global path in
     /// force (the report's cross-track) and to the local trajectory in force (what pure pursuit
     /// follows). A small second beside a large first: the band left the global path.
-    CrossTrack {
-        #[arg(long)]
-        bag: PathBuf,
-        /// From (bag time, s)...
-        #[arg(long, default_value_t = f64::NEG_INFINITY)]
-        from: f64,
-        /// ...to.
-        #[arg(long, default_value_t = f64::INFINITY)]
-        to: f64,
-        #[arg(long)]
-        json: bool,
-    },
+    CrossTrack(BagWindowArgs),
     /// The tracker's view at moments of a recorded mission, rendered again (mission bags hold no
     /// camera frames): the world from --seed and --sim-config, the drifts, camera and UGV as the
     /// bag's /sim/ topics had them; the detector and depth pose (tracker_node's library) against
@@ -584,6 +562,21 @@ enum EvalCmd {
         #[arg(long)]
         json: bool,
     },
+}
+
+/// A recorded mission's bag and a window of it.
+#[derive(Args)]
+struct BagWindowArgs {
+    #[arg(long)]
+    bag: PathBuf,
+    /// From (sim s: the messages' stamps)...
+    #[arg(long, default_value_t = f64::NEG_INFINITY)]
+    from: f64,
+    /// ...to.
+    #[arg(long, default_value_t = f64::INFINITY)]
+    to: f64,
+    #[arg(long)]
+    json: bool,
 }
 
 /// A model benchmark's options: which model, threads, how many frames.
@@ -899,7 +892,7 @@ fn main() -> Result<()> {
                 println!("found a way {} of {} times in {} s (margin {} m); median length {} m ({} m backing up), cost {}", r["found"], r["tries"], time, r["sample_margin_m"], f("length_m_median"), f("reverse_m_median"), f("cost_median"));
             }
         }
-        Cmd::Eval(EvalCmd::Flicker { bag, from, to, json }) => {
+        Cmd::Eval(EvalCmd::Flicker(BagWindowArgs { bag, from, to, json })) => {
             let r = eval_flicker::run(&bag, from, to)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
@@ -911,7 +904,7 @@ fn main() -> Result<()> {
                 );
             }
         }
-        Cmd::Eval(EvalCmd::CrossTrack { bag, from, to, json }) => {
+        Cmd::Eval(EvalCmd::CrossTrack(BagWindowArgs { bag, from, to, json })) => {
             let r = eval_cross_track::run(&bag, from, to)?;
             if json {
                 println!("{}", serde_json::to_string_pretty(&r)?);
