@@ -265,19 +265,35 @@ pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerCo
 /// it, re-planned at once in the re-planning time, dropped when that found nothing, planned
 /// again by the next retry, and so on (the short course's seed 4 stood for minutes).
 pub fn first_blocked_by(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig, ugv: Option<Pose2>) -> Option<usize> {
-    let blocked = blocked_by(map, cfg, ugv);
+    let blocked = blocked_by(map, cfg, ugv, path.last().copied());
     (from..path.len()).find(|&i| blocked(path[i]))
 }
 
 /// `first_blocked_by`'s rule for one pose: blocked on `map`, the cells round the UGV standing at
-/// `ugv` passable (worked out once, for any number of poses).
-fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>) -> impl Fn(Pose2) -> bool + 'a {
+/// `ugv` passable, and with the path's `goal` within `near_goal_unknown_m` of it the unknown
+/// cells of that disc too, as `plan_within` takes them (worked out once, for any number of
+/// poses).
+fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>, goal: Option<Pose2>) -> impl Fn(Pose2) -> bool + 'a {
     // the very cells `clear_footprint` clears round it (a point's own distance from a circle's
     // centre is not the test: a cleared cell reaches up to a cell's diagonal beyond the radius)
     let under_ugv = ugv.map(|u| footprint_cells(&map.grid, u, &cfg.circles_x_m)).unwrap_or_default();
+    let near = cfg.near_goal_unknown_m;
+    let blind = match (ugv, goal) {
+        (Some(u), Some(g)) if near > 0.0 && (g[0] - u[0]).hypot(g[1] - u[1]) <= near => Some(u),
+        _ => None,
+    };
     move |q: Pose2| {
         let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| under_ugv.binary_search(&k).is_ok());
-        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y)))
+        // plan_within's disc: the cells whose centres are within near + a cell of the UGV
+        let in_blind = |x: f64, y: f64| {
+            blind.is_some_and(|u| {
+                map.grid.index(x, y).is_some_and(|k| {
+                    let (cx, cy) = map.grid.center_of(k);
+                    (cx - u[0]).hypot(cy - u[1]) <= near + map.grid.resolution
+                })
+            })
+        };
+        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y) || (v < 0 && in_blind(x, y))))
     }
 }
 
@@ -862,6 +878,10 @@ pub(crate) mod tests {
         let p = (0..3).find_map(|_| plan(&map, start, goal, 1.0, &cfg).ok().filter(|p| p.exact)).expect("a way to the goal 1.3 m ahead");
         let end = p.poses.last().unwrap();
         assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) < 0.05, "ends at the goal: {end:?}");
+        // and the rule that judges a path blocked (planner_node, on each map update) takes the
+        // same cells as passable: the way is not dropped as blocked by its own blind cells
+        assert_eq!(first_blocked_by(&p.poses, 0, &map, &cfg, Some(start)), None);
+        assert!(first_blocked_by(&p.poses, 0, &map, &off, Some(start)).is_some(), "without the rule the way crosses unknown cells");
         // far from the goal nothing changes: the same blind disc round a start 20 m short of the
         // goal still blocks the goal's own blind disc
         let mut far = tests::straight_road(&g);
@@ -1459,7 +1479,7 @@ impl Planner {
         if ahead < c.repair_beyond_m {
             return None;
         }
-        let blocked = blocked_by(map, c, self.tracked.then_some(self.ugv));
+        let blocked = blocked_by(map, c, self.tracked.then_some(self.ugv), p.last().copied());
         // leave the path repair_margin_m before the block (it is repair_beyond_m ahead: past
         // where a moving UGV can stop, so the path up to there is driven as it is)
         let leave = (self.progress..first).rev().find(|&i| path_length(&p[i..=first]) >= c.repair_margin_m)?;
