@@ -5,7 +5,7 @@
 //! where both are large, the controller or the tracker's pose put the UGV off what it followed.
 //! Evaluation only: reads /sim/ugv/odometry.
 
-use crate::mission::{cross_track_split, timed_paths};
+use crate::mission::{cross_track_split, decode_all, stats, timed_paths, xy_odom};
 use anyhow::{Context, Result};
 use serde_json::{json, Value};
 use snow_msgs::bag::read_messages;
@@ -13,38 +13,25 @@ use snow_msgs::msg::nav_msgs::Odometry;
 use snow_msgs::msg::std_msgs::String as RosString;
 use std::path::Path;
 
-fn rms_max(v: &[(f64, f64)]) -> Value {
-    if v.is_empty() {
-        return json!({"n": 0, "rms_m": null, "max_m": null});
-    }
-    let rms = (v.iter().map(|x| x.1 * x.1).sum::<f64>() / v.len() as f64).sqrt();
-    json!({"n": v.len(), "rms_m": rms, "max_m": v.iter().map(|x| x.1).fold(0.0, f64::max)})
-}
-
 /// The split over the UGV truth samples stamped within [from, to] (sim s), as JSON.
 pub fn run(bag: &Path, from: f64, to: f64) -> Result<Value> {
     let topics = ["/sim/ugv/odometry", "/ugv/global_path", "/ugv/local_trajectory", "/mission/state"];
     let msgs = read_messages(bag, Some(&topics))?;
-    let truth: Vec<(f64, [f64; 3])> = msgs
-        .iter()
-        .filter(|m| m.topic == "/sim/ugv/odometry")
-        .filter_map(|m| m.decode::<Odometry>().ok())
-        .map(|o| (o.header.stamp.seconds(), [o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z]))
-        .collect();
+    let truth: Vec<(f64, [f64; 3])> = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry").iter().map(xy_odom).collect();
     anyhow::ensure!(!truth.is_empty(), "{}: no /sim/ugv/odometry in the bag", bag.display());
     let paths = timed_paths(&msgs, "/ugv/global_path");
     let drive_start = paths.iter().find(|(_, p)| !p.is_empty()).map(|p| p.0).context("no global path in the bag")?;
     let locals = timed_paths(&msgs, "/ugv/local_trajectory");
     let done = msgs.iter().filter(|m| m.topic == "/mission/state").find(|m| m.decode::<RosString>().is_ok_and(|s| s.data == "done")).map(|m| m.time_ns as f64 * 1e-9);
     let s = cross_track_split(&truth, &paths, &locals, Some(drive_start), done);
-    let within = |v: Vec<(f64, f64)>| -> Vec<(f64, f64)> { v.into_iter().filter(|(t, _)| *t >= from && *t <= to).collect() };
-    let (global, local) = (within(s.global), within(s.local));
+    let within = |v: &[(f64, f64)]| -> Vec<f64> { v.iter().filter(|(t, _)| *t >= from && *t <= to).map(|x| x.1).collect() };
+    let (global, local) = (stats(&within(&s.global)), stats(&within(&s.local)));
     Ok(json!({
         "bag": bag.display().to_string(),
-        "global": rms_max(&global),
-        "local": rms_max(&local),
-        "cross_track_rms_m": rms_max(&global)["rms_m"],
-        "cross_track_local_rms_m": rms_max(&local)["rms_m"],
+        "cross_track_rms_m": global["rms_m"],
+        "cross_track_local_rms_m": local["rms_m"],
+        "global": global,
+        "local": local,
         "global_paths": paths.iter().filter(|(_, p)| !p.is_empty()).count(),
         "local_trajectories": locals.len(),
     }))

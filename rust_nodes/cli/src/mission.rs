@@ -413,11 +413,11 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     Ok(r)
 }
 
-fn decode_all<T: snow_msgs::Message>(msgs: &[BagMessage], topic: &str) -> Vec<T> {
+pub(crate) fn decode_all<T: snow_msgs::Message>(msgs: &[BagMessage], topic: &str) -> Vec<T> {
     msgs.iter().filter(|m| m.topic == topic).filter_map(|m| m.decode::<T>().ok()).collect()
 }
 
-fn xy_odom(o: &Odometry) -> (f64, [f64; 3]) {
+pub(crate) fn xy_odom(o: &Odometry) -> (f64, [f64; 3]) {
     let p = &o.pose.pose.position;
     (o.header.stamp.seconds(), [p.x, p.y, p.z])
 }
@@ -433,7 +433,7 @@ pub(crate) fn nearest_sample<T>(v: &[(f64, T)], t: f64, tol: f64) -> Option<&(f6
     [i.saturating_sub(1), i].iter().filter_map(|&k| v.get(k)).filter(|(s, _)| (s - t).abs() <= tol).min_by(|a, b| (a.0 - t).abs().total_cmp(&(b.0 - t).abs()))
 }
 
-fn stats(v: &[f64]) -> Value {
+pub(crate) fn stats(v: &[f64]) -> Value {
     if v.is_empty() {
         return json!({"n": 0, "rms_m": null, "max_m": null});
     }
