@@ -277,24 +277,27 @@ fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>, 
     // the very cells `clear_footprint` clears round it (a point's own distance from a circle's
     // centre is not the test: a cleared cell reaches up to a cell's diagonal beyond the radius)
     let under_ugv = ugv.map(|u| footprint_cells(&map.grid, u, &cfg.circles_x_m)).unwrap_or_default();
-    let near = cfg.near_goal_unknown_m;
-    let blind = match (ugv, goal) {
-        (Some(u), Some(g)) if near > 0.0 && (g[0] - u[0]).hypot(g[1] - u[1]) <= near => Some(u),
-        _ => None,
-    };
+    let blind = ugv.zip(goal).and_then(|(u, g)| blind_disc_radius(cfg, &map.grid, u, g).map(|r| (u, r)));
     move |q: Pose2| {
         let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| under_ugv.binary_search(&k).is_ok());
-        // plan_within's disc: the cells whose centres are within near + a cell of the UGV
+        // plan_within's disc (GridSpec::disc): the cells whose centres are within r of the UGV
         let in_blind = |x: f64, y: f64| {
-            blind.is_some_and(|u| {
+            blind.is_some_and(|(u, r)| {
                 map.grid.index(x, y).is_some_and(|k| {
                     let (cx, cy) = map.grid.center_of(k);
-                    (cx - u[0]).hypot(cy - u[1]) <= near + map.grid.resolution
+                    (cx - u[0]).hypot(cy - u[1]) <= r
                 })
             })
         };
         !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y) || (v < 0 && in_blind(x, y))))
     }
+}
+
+/// With the goal within `near_goal_unknown_m` of the UGV (or a plan's start): the radius of the
+/// disc round it whose unknown cells are passable (that + a cell); None otherwise or when off.
+fn blind_disc_radius(cfg: &PlannerConfig, grid: &GridSpec, ugv: Pose2, goal: Pose2) -> Option<f64> {
+    let near = cfg.near_goal_unknown_m;
+    (near > 0.0 && (goal[0] - ugv[0]).hypot(goal[1] - ugv[1]) <= near).then(|| near + grid.resolution)
 }
 
 /// The step from pose a to pose b is driven forwards (along a's heading), not backing up.
@@ -429,10 +432,9 @@ pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin
         clear_footprint(&mut d, &map.grid, start, &cfg.circles_x_m, cfg.max_cost);
         cleared = Some(d);
     }
-    let near = cfg.near_goal_unknown_m;
-    if near > 0.0 && (goal[0] - start[0]).hypot(goal[1] - start[1]) <= near {
+    if let Some(r) = blind_disc_radius(cfg, &map.grid, start, goal) {
         let d = cleared.get_or_insert_with(|| map.data.to_vec());
-        for (ix, iy) in map.grid.disc(start[0], start[1], near + map.grid.resolution) {
+        for (ix, iy) in map.grid.disc(start[0], start[1], r) {
             let k = iy * map.grid.width + ix;
             if d[k] < 0 {
                 d[k] = cfg.max_cost - 1;
