@@ -31,33 +31,44 @@ from unet import UNet, normalise  # noqa: E402
 
 
 class FallingSnow(A.ImageOnlyTransform):
-    """Our snow model, as the simulator's weather: falling flakes (bright, slightly blurred
-    dots and streaks), a whiteout haze toward white, and over-exposure with clipping."""
+    """Our snow model, in image space as a camera sees weather: a whiteout haze toward the
+    bright fog level and an exposure gain, both on linear radiance (sRGB decoded, so a gain of
+    1.25 brightens a mid-tone by about 10 % and clips only the brightest snow, as the camera
+    does); then sensor noise, which haze does not lower, so the road's contrast against the
+    noise falls; then falling flakes (bright discs and short wind streaks)."""
 
-    def __init__(self, p=0.5):
+    def __init__(self, p=0.5, max_flakes_per_kpx=6.0, max_haze=0.4, gain=(0.8, 1.25), max_noise=5.0):
         super().__init__(p=p)
+        self.max_flakes_per_kpx, self.max_haze, self.gain, self.max_noise = max_flakes_per_kpx, max_haze, gain, max_noise
 
     def apply(self, img, **params):
         rng = np.random.default_rng(params["seed"])
         h, w = img.shape[:2]
-        x = img.astype(np.float32)
+        lin = (img.astype(np.float32) / 255.0) ** 2.2
+        fog = min(float(np.percentile(lin, 98)) * rng.uniform(0.95, 1.1), 1.0)
+        haze = rng.uniform(0.0, self.max_haze)
+        lin = lin * (1 - haze) + fog * haze
+        lin = lin * rng.uniform(*self.gain)
+        x = 255.0 * np.clip(lin, 0, 1) ** (1 / 2.2)
+        x = x + rng.normal(0.0, rng.uniform(0.0, self.max_noise), (h, w, 1)).astype(np.float32)
         flakes = np.zeros((h, w), np.float32)
-        for _ in range(int(rng.uniform(0, 0.01) * h * w)):
-            cx, cy = int(rng.uniform(0, w)), int(rng.uniform(0, h))
-            r = max(1, int(rng.exponential(0.8)))
-            cv2.circle(flakes, (cx, cy), r, float(rng.uniform(0.4, 1.0)), -1)
+        wind = rng.uniform(0, 2 * np.pi)
+        dx, dy = np.cos(wind), np.sin(wind)
+        for _ in range(int(rng.uniform(0, self.max_flakes_per_kpx) * h * w / 1000)):
+            cx, cy = rng.uniform(0, w), rng.uniform(0, h)
+            size, streak = 0.6 + 2.2 * rng.uniform() ** 2, 4.0 * rng.uniform()
+            cv2.line(flakes, (int(cx), int(cy)), (int(cx + dx * streak), int(cy + dy * streak)),
+                     float(rng.uniform(0.45, 0.95)), max(1, int(round(size))))
         flakes = cv2.GaussianBlur(flakes, (3, 3), 0)
-        x = x * (1 - flakes[..., None]) + 255.0 * flakes[..., None]
-        haze = rng.uniform(0.0, 0.45)
-        x = x * (1 - haze) + 245.0 * haze
-        gain = rng.uniform(0.8, 1.6)
-        return np.clip(x * gain, 0, 255).astype(np.uint8)
+        bright = rng.uniform(225.0, 255.0)
+        x = x * (1 - flakes[..., None]) + bright * flakes[..., None]
+        return np.clip(np.round(x), 0, 255).astype(np.uint8)
 
     def get_params_dependent_on_data(self, params, data):
         return {"seed": int(self.random_generator.integers(0, 2**31 - 1))}
 
     def get_transform_init_args_names(self):
-        return ()
+        return ("max_flakes_per_kpx", "max_haze", "gain", "max_noise")
 
 
 def augmentation(seed):

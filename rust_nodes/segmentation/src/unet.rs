@@ -13,8 +13,8 @@ pub fn default_model() -> PathBuf {
 }
 
 /// The shipped model's road probability threshold, chosen on the monitoring set (seeds
-/// 20000..20011, never the test seeds) as the one of 0.1, 0.15, ..., 0.5 with the best road IoU.
-pub const DEFAULT_MODEL_THRESHOLD: f64 = 0.15;
+/// 20000..20011, never the test seeds) as the one of 0.15, 0.25, 0.35, 0.5, 0.65 with the best road IoU.
+pub const DEFAULT_MODEL_THRESHOLD: f64 = 0.35;
 
 pub struct UNet {
     session: Session,

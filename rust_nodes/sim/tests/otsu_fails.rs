@@ -36,5 +36,5 @@ fn otsu_road_iou_below_0_6_on_default_held_out_set() {
 }
 
 /// The shipped model's held-out figures (docs/segmentation.md), less a small margin.
-const UNET_MIN_IOU: f64 = 0.69;
-const UNET_MIN_ACCURACY: f64 = 0.95;
+const UNET_MIN_IOU: f64 = 0.815;
+const UNET_MIN_ACCURACY: f64 = 0.97;

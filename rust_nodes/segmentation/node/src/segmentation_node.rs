@@ -7,7 +7,7 @@
 //! Parameters (defaults in config/segmentation.yaml):
 //!   ~model      path of the ONNX model (default: models/road_unet.onnx of this checkout)
 //!   ~threads    ONNX Runtime intra-op threads (2)
-//!   ~threshold  road probability threshold (0.15, chosen for the shipped model)
+//!   ~threshold  road probability threshold (0.35, chosen for the shipped model)
 //!   ~overlay    publish the debug overlay (false)
 use rosrust::{ros_err_throttle, ros_info, ros_info_throttle};
 use snow_common::latest::Latest;
