@@ -2,7 +2,7 @@
 # Reproduces the shipped road U-Net (models/road_unet.onnx): installs the training stack
 # (Debian's python3-torch, Albumentations and matplotlib in .venv, numpy<2), exports the training
 # and validation sets from the simulator, trains, and writes the model, its run record and loss
-# curve. Offline job; not part of the test suite. On the 2-core machine width 8 takes ~25 min.
+# curve. Offline job; not part of the test suite. On the 2-core machine width 8 takes 25-45 min (26 and 42 min in two runs).
 #
 #   scripts/train_seg.sh [--width 8] [--epochs 100] [--out models/road_unet]
 set -euo pipefail
