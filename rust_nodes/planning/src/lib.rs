@@ -276,20 +276,16 @@ pub fn first_blocked_by(path: &[Pose2], from: usize, map: &Costmap, cfg: &Planne
 fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>, goal: Option<Pose2>) -> impl Fn(Pose2) -> bool + 'a {
     // the very cells `clear_footprint` clears round it (a point's own distance from a circle's
     // centre is not the test: a cleared cell reaches up to a cell's diagonal beyond the radius)
-    let under_ugv = ugv.map(|u| footprint_cells(&map.grid, u, &cfg.circles_x_m)).unwrap_or_default();
-    let blind = ugv.zip(goal).and_then(|(u, g)| blind_disc_radius(cfg, &map.grid, u, g).map(|r| (u, r)));
+    let mut passable = ugv.map(|u| footprint_cells(&map.grid, u, &cfg.circles_x_m)).unwrap_or_default();
+    // and the unknown cells of plan_within's disc (GridSpec::disc, the same cells it clears)
+    if let Some((u, r)) = ugv.zip(goal).and_then(|(u, g)| blind_disc_radius(cfg, &map.grid, u, g).map(|r| (u, r))) {
+        passable.extend(map.grid.disc(u[0], u[1], r).map(|(ix, iy)| iy * map.grid.width + ix).filter(|&k| map.data[k] < 0));
+        passable.sort_unstable();
+        passable.dedup();
+    }
     move |q: Pose2| {
-        let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| under_ugv.binary_search(&k).is_ok());
-        // plan_within's disc (GridSpec::disc): the cells whose centres are within r of the UGV
-        let in_blind = |x: f64, y: f64| {
-            blind.is_some_and(|(u, r)| {
-                map.grid.index(x, y).is_some_and(|k| {
-                    let (cx, cy) = map.grid.center_of(k);
-                    (cx - u[0]).hypot(cy - u[1]) <= r
-                })
-            })
-        };
-        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y) || (v < 0 && in_blind(x, y))))
+        let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| passable.binary_search(&k).is_ok());
+        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y)))
     }
 }
 
