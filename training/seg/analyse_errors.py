@@ -19,6 +19,7 @@ import numpy as np
 import onnxruntime as ort
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from train_unet import load  # noqa: E402
 from unet import normalise  # noqa: E402
 
 
@@ -34,15 +35,14 @@ def main():
     so.intra_op_num_threads = a.threads
     sess = ort.InferenceSession(a.model, so, providers=["CPUExecutionProvider"])
     logit_threshold = np.log(a.threshold / (1 - a.threshold))
-    images = sorted(glob.glob(os.path.join(a.folder, "images", "*.png")))
-    if not images:
-        sys.exit(f"no images in {a.folder}/images")
-    rows, names = [], []
-    for f in images:
-        bgr = cv2.imread(f)
-        grey = cv2.cvtColor(bgr, cv2.COLOR_BGR2GRAY).astype(np.float32)
-        truth = cv2.imread(f.replace(os.sep + "images" + os.sep, os.sep + "masks" + os.sep), cv2.IMREAD_GRAYSCALE) >= 128
-        pred = sess.run(None, {"image": normalise(cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB))[None]})[0][0, 0] > logit_threshold
+    # load() reads the frames in the order of this glob (it exits if there are none)
+    data = load(a.folder)
+    names = [os.path.basename(f)[:-4] for f in sorted(glob.glob(os.path.join(a.folder, "images", "*.png")))]
+    rows = []
+    for rgb, mask in data:
+        grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
+        truth = mask > 0
+        pred = sess.run(None, {"image": normalise(rgb)[None]})[0][0, 0] > logit_threshold
         tp, fp, fn = (pred & truth).sum(), (pred & ~truth).sum(), (~pred & truth).sum()
         contrast = np.inf
         if truth.any():
@@ -50,7 +50,6 @@ def main():
             if ring.any():
                 contrast = float(np.median(grey[ring]) - np.median(grey[truth]))
         rows.append((tp, fp, fn, contrast, float((grey >= 254).mean()), truth.mean()))
-        names.append(os.path.basename(f)[:-4])
     r = np.array(rows, dtype=float)
     errors = (r[:, 1] + r[:, 2]).sum()
 
