@@ -284,8 +284,8 @@ fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>, 
         passable.dedup();
     }
     move |q: Pose2| {
-        let near_ugv = |x: f64, y: f64| map.grid.index(x, y).is_some_and(|k| passable.binary_search(&k).is_ok());
-        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.at(x, y).is_some_and(|v| cell_clear(v, cfg) || near_ugv(x, y)))
+        // each circle's cell, looked up once: clear, or one of the passable cells
+        !footprint_centres(q, &cfg.circles_x_m).all(|(x, y)| map.grid.index(x, y).is_some_and(|k| cell_clear(map.data[k], cfg) || passable.binary_search(&k).is_ok()))
     }
 }
 
