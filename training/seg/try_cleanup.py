@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
-"""Would cleaning the thresholded mask help? Scores a road model on an exported dataset with the
-plain threshold and with a few clean-ups after it (road blobs under N px dropped, holes under N px
+"""Would cleaning the thresholded mask help? Scores a road model (or the mean probability of
+several: an ensemble) on an exported dataset with the plain threshold and with a few clean-ups after it (road blobs under N px dropped, holes under N px
 filled, a median filter, the probability blurred before the threshold). Offline check only; the
 node does not clean its masks. Choose on the monitoring export, never on the test seeds.
 
     .venv/bin/python training/seg/try_cleanup.py models/road_unet.onnx data/seg_val --threshold 0.35
+    .venv/bin/python training/seg/try_cleanup.py models/road_unet.onnx other.onnx --data data/seg_val
 
 Prints pooled road IoU and pixel accuracy for each variant.
 """
@@ -31,18 +32,22 @@ def drop_small(mask, min_px):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("model")
-    ap.add_argument("folder", help="a `snow_nav sim export` folder (images/, masks/)")
+    ap.add_argument("models", nargs="+", help="one model, or several (their probabilities averaged), then the folder")
+    ap.add_argument("--data", help="a `snow_nav sim export` folder (images/, masks/); default: the last positional")
     ap.add_argument("--threshold", type=float, default=0.35, help="road probability threshold")
     ap.add_argument("--threads", type=int, default=1)
     a = ap.parse_args()
     so = ort.SessionOptions()
     so.intra_op_num_threads = a.threads
-    sess = ort.InferenceSession(a.model, so, providers=["CPUExecutionProvider"])
+    models, folder = (a.models, a.data) if a.data else (a.models[:-1], a.models[-1])
+    if not models:
+        ap.error("give a model and a folder")
+    sessions = [ort.InferenceSession(m, so, providers=["CPUExecutionProvider"]) for m in models]
     frames = []
-    for rgb, mask in load(a.folder):
-        logit = sess.run(None, {"image": normalise(rgb)[None]})[0][0, 0]
-        frames.append((1.0 / (1.0 + np.exp(-logit)), mask > 0))
+    for rgb, mask in load(folder):
+        x = normalise(rgb)[None]
+        prob = np.mean([1.0 / (1.0 + np.exp(-s.run(None, {"image": x})[0][0, 0])) for s in sessions], axis=0)
+        frames.append((prob, mask > 0))
     t = a.threshold
     variants = [("threshold only", lambda p: p > t)]
     for px in (50, 200, 800, 2000):
@@ -51,7 +56,7 @@ def main():
     for k in (3, 5, 7):
         variants.append((f"{k}x{k} median of the mask", lambda p, k=k: cv2.medianBlur((p > t).astype(np.uint8) * 255, k) > 127))
         variants.append((f"probability blurred {k}x{k}", lambda p, k=k: cv2.GaussianBlur(p.astype(np.float32), (k, k), 0) > t))
-    print(f"{len(frames)} frames, threshold {t}")
+    print(f"{len(frames)} frames, {len(models)} model(s), threshold {t}")
     for name, f in variants:
         tp = fp = fn = n = 0
         for p, truth in frames:
