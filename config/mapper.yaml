@@ -68,7 +68,7 @@ mapper:
   grid_resolution: 0.25
   elevation_alpha_min: 0.15
   road_log_odds_hit: 0.4
-  road_log_odds_miss: 0.25
+  road_log_odds_miss: 0.4
   road_log_odds_clamp: 3.0
   min_hits: 2
   drift_height_m: 0.3

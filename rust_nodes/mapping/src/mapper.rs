@@ -139,8 +139,9 @@ pub struct MapperConfig {
     /// Elevation is a running mean of the hits, never weighting a new hit less than this
     /// (so a drift forming under the map shows within a few frames).
     pub elevation_alpha_min: f64,
-    /// Road evidence per hit (log-odds) from the mask: + for road, - for not road (smaller:
-    /// the U-Net misses road more often than it invents it), and the clamp.
+    /// Road evidence per hit (log-odds) from the mask: + for road, - for not road (the same
+    /// size: with the road model of 2026-12-21 it gave the better map, docs/mapping.md), and
+    /// the clamp.
     pub road_log_odds_hit: f64,
     pub road_log_odds_miss: f64,
     pub road_log_odds_clamp: f64,
@@ -166,7 +167,7 @@ impl Default for MapperConfig {
             grid_resolution: 0.25,
             elevation_alpha_min: 0.15,
             road_log_odds_hit: 0.4,
-            road_log_odds_miss: 0.25,
+            road_log_odds_miss: 0.4,
             road_log_odds_clamp: 3.0,
             min_hits: 2,
             drift_height_m: 0.3,
