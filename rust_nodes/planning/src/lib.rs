@@ -621,6 +621,10 @@ pub(crate) mod tests {
         (on_road(3.0), on_road(57.0))
     }
 
+    /// Three plans, since the result depends on the random stream: OMPL is seeded once per
+    /// process, so what a plan gets depends on which tests planned before it (alone: 100 % on
+    /// the road; once in a full suite run 88 %, a 60.7 m path against 58.6 m). A straight line
+    /// from start to goal is 24 % on the road.
     #[test]
     fn plans_are_clear_within_the_turning_radius_and_keep_to_the_road() {
         let _serial = tests::one_planner_at_a_time();
@@ -628,15 +632,22 @@ pub(crate) mod tests {
         let map = Costmap { grid: g, data: &d };
         let cfg = PlannerConfig::default();
         let (start, goal) = road_ends();
-        let r = plan(&map, start, goal, 1.0, &cfg).unwrap();
-        assert!(r.exact, "no path in 1 s");
-        assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none(), "the path collides");
-        assert!(max_curvature(&r.poses) <= 1.0 / cfg.turning_radius_m * 1.05, "curvature {}", max_curvature(&r.poses));
-        let end = r.poses.last().unwrap();
-        assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) < 0.3);
-        let on_road = r.poses.iter().filter(|p| map.at(p[0], p[1]) == Some(1)).count() as f64 / r.poses.len() as f64;
-        eprintln!("path {:.1} m, {} poses, {:.0} % on the road, {:.0} ms, {} validity checks", r.length_m, r.poses.len(), on_road * 100.0, r.solve_ms, r.validity_checks);
-        assert!(on_road > 0.9, "only {:.0} % of the path on the road", on_road * 100.0);
+        let (mut poses, mut road) = (0, 0);
+        for _ in 0..3 {
+            let r = plan(&map, start, goal, 1.0, &cfg).unwrap();
+            assert!(r.exact, "no path in 1 s");
+            assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none(), "the path collides");
+            assert!(max_curvature(&r.poses) <= 1.0 / cfg.turning_radius_m * 1.05, "curvature {}", max_curvature(&r.poses));
+            let end = r.poses.last().unwrap();
+            assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) < 0.3);
+            let on = r.poses.iter().filter(|p| map.at(p[0], p[1]) == Some(1)).count();
+            let share = on as f64 / r.poses.len() as f64;
+            eprintln!("path {:.1} m, {} poses, {:.0} % on the road, {:.0} ms, {} validity checks", r.length_m, r.poses.len(), share * 100.0, r.solve_ms, r.validity_checks);
+            assert!(share > 0.8, "only {:.0} % of a path on the road", share * 100.0);
+            (poses, road) = (poses + r.poses.len(), road + on);
+        }
+        let share = road as f64 / poses as f64;
+        assert!(share > 0.9, "only {:.0} % of the three paths on the road", share * 100.0);
     }
 
     /// The cells taken as passable round the tracked UGV (`first_blocked_by`) are the cells
@@ -727,10 +738,12 @@ pub(crate) mod tests {
             back += reverse_length(&r.poses);
             assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none());
         }
-        // (without the change: 47 m of 1231 m in 8 plans, 199 m of 3077 m in 24)
+        // (without the change: 47 m of 1231 m in 8 plans, 199 m of 3077 m in 24, 3.8-6.5 %; with
+        // it 1.0-11.1 m of 1230-1540 m run alone and 14.0 m of 1258 m, 1.1 %, once in a full
+        // suite run, where other tests' plans come first from OMPL's one random stream)
         eprintln!("{found} of 10 plans: {total:.1} m, {back:.1} m of it backing up");
         assert!(found >= 4, "only {found} of 10 plans of the long road found a way in 0.5 s");
-        assert!(back < 0.01 * total, "{back:.1} m of {total:.1} m backing up");
+        assert!(back < 0.02 * total, "{back:.1} m of {total:.1} m backing up");
     }
 
     #[test]
