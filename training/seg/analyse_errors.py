@@ -16,11 +16,10 @@ import sys
 
 import cv2
 import numpy as np
-import onnxruntime as ort
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from train_unet import load  # noqa: E402
-from unet import normalise  # noqa: E402
+from unet import OnnxRoad  # noqa: E402
 
 
 def main():
@@ -31,9 +30,7 @@ def main():
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--worst", type=int, default=10, help="how many of the worst frames to list")
     a = ap.parse_args()
-    so = ort.SessionOptions()
-    so.intra_op_num_threads = a.threads
-    sess = ort.InferenceSession(a.model, so, providers=["CPUExecutionProvider"])
+    model = OnnxRoad(a.model, a.threads)
     logit_threshold = np.log(a.threshold / (1 - a.threshold))
     # load() reads the frames in the order of this glob (it exits if there are none)
     data = load(a.folder)
@@ -42,7 +39,7 @@ def main():
     for rgb, mask in data:
         grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
         truth = mask > 0
-        pred = sess.run(None, {"image": normalise(rgb)[None]})[0][0, 0] > logit_threshold
+        pred = model.logits(rgb) > logit_threshold
         tp, fp, fn = (pred & truth).sum(), (pred & ~truth).sum(), (~pred & truth).sum()
         contrast = np.inf
         if truth.any():

@@ -5,7 +5,7 @@ filled, a median filter, the probability blurred before the threshold). Offline 
 node does not clean its masks. Choose on the monitoring export, never on the test seeds.
 
     .venv/bin/python training/seg/try_cleanup.py models/road_unet.onnx data/seg_val --threshold 0.35
-    .venv/bin/python training/seg/try_cleanup.py models/road_unet.onnx other.onnx --data data/seg_val
+    .venv/bin/python training/seg/try_cleanup.py models/road_unet.onnx other.onnx data/seg_val
 
 Prints pooled road IoU and pixel accuracy for each variant.
 """
@@ -15,11 +15,10 @@ import sys
 
 import cv2
 import numpy as np
-import onnxruntime as ort
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from train_unet import load  # noqa: E402
-from unet import normalise  # noqa: E402
+from unet import OnnxRoad  # noqa: E402
 
 
 def drop_small(mask, min_px):
@@ -32,21 +31,15 @@ def drop_small(mask, min_px):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("models", nargs="+", help="one model, or several (their probabilities averaged), then the folder")
-    ap.add_argument("--data", help="a `snow_nav sim export` folder (images/, masks/); default: the last positional")
+    ap.add_argument("models", nargs="+", help="one model, or several (their probabilities averaged)")
+    ap.add_argument("folder", help="a `snow_nav sim export` folder (images/, masks/)")
     ap.add_argument("--threshold", type=float, default=0.35, help="road probability threshold")
     ap.add_argument("--threads", type=int, default=1)
     a = ap.parse_args()
-    so = ort.SessionOptions()
-    so.intra_op_num_threads = a.threads
-    models, folder = (a.models, a.data) if a.data else (a.models[:-1], a.models[-1])
-    if not models:
-        ap.error("give a model and a folder")
-    sessions = [ort.InferenceSession(m, so, providers=["CPUExecutionProvider"]) for m in models]
+    models = [OnnxRoad(m, a.threads) for m in a.models]
     frames = []
-    for rgb, mask in load(folder):
-        x = normalise(rgb)[None]
-        prob = np.mean([1.0 / (1.0 + np.exp(-s.run(None, {"image": x})[0][0, 0])) for s in sessions], axis=0)
+    for rgb, mask in load(a.folder):
+        prob = np.mean([1.0 / (1.0 + np.exp(-m.logits(rgb))) for m in models], axis=0)
         frames.append((prob, mask > 0))
     t = a.threshold
     variants = [("threshold only", lambda p: p > t)]

@@ -47,3 +47,19 @@ def normalise(rgb_u8):
     std = x.reshape(-1, 3).std(axis=0)
     x = (x - mean) / np.maximum(std, 1e-3)
     return np.ascontiguousarray(x.transpose(2, 0, 1))
+
+
+class OnnxRoad:
+    """An exported road model run by ONNX Runtime on the CPU, as the offline checks use it
+    (the node runs the same graph from Rust). `logits(rgb)`: HxW road logits of an HxWx3 uint8
+    RGB frame, normalised as above."""
+
+    def __init__(self, path, threads=2):
+        import onnxruntime as ort  # only the offline checks need it, not training
+
+        so = ort.SessionOptions()
+        so.intra_op_num_threads = threads
+        self.session = ort.InferenceSession(path, so, providers=["CPUExecutionProvider"])
+
+    def logits(self, rgb_u8):
+        return self.session.run(None, {"image": normalise(rgb_u8)[None]})[0][0, 0]
