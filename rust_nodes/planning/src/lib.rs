@@ -376,21 +376,15 @@ pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_
     changed
 }
 
-/// The cells under the footprint at a pose that `clear_footprint` clears: those within
-/// START_CLEARANCE_M + a cell of its circles' centres (sorted, each once).
+/// The cells under the footprint at a pose that `clear_footprint` clears: those
+/// whose centres lie within START_CLEARANCE_M + a cell of its circles' centres (`GridSpec::disc`;
+/// sorted, each once).
 pub fn footprint_cells(grid: &GridSpec, pose: Pose2, circles_x_m: &[f64]) -> Vec<usize> {
     let r = START_CLEARANCE_M + grid.resolution;
-    let mut cells: Vec<usize> = footprint_centres(pose, circles_x_m).flat_map(|(cx, cy)| disc_cells(grid, cx, cy, r).map(|(k, _, _)| k)).collect();
+    let mut cells: Vec<usize> = footprint_centres(pose, circles_x_m).flat_map(|(cx, cy)| grid.disc(cx, cy, r).map(|(ix, iy)| iy * grid.width + ix)).collect();
     cells.sort_unstable();
     cells.dedup();
     cells
-}
-
-/// The cells (index, and the point at the grid's step from the centre that falls in it) within
-/// `r` (m) of (cx, cy), stepping from the centre at the grid's resolution.
-fn disc_cells(grid: &GridSpec, cx: f64, cy: f64, r: f64) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
-    let n = (r / grid.resolution).ceil() as i64;
-    (-n..=n).flat_map(move |iy| (-n..=n).map(move |ix| (cx + ix as f64 * grid.resolution, cy + iy as f64 * grid.resolution))).filter(move |&(x, y)| (x - cx).hypot(y - cy) <= r).filter_map(move |(x, y)| grid.index(x, y).map(|k| (k, x, y)))
 }
 
 /// The part of `map` within the box round `a` and `b` grown by `margin` (m): its grid and cells;
@@ -1189,9 +1183,10 @@ impl Planner {
         let mut data = map.data.to_vec();
         clear_footprint(&mut data, &g, start, &c.circles_x_m, c.max_cost);
         let front = c.circles_x_m.iter().map(|&x| way * x).fold(0.0, f64::max) + g.resolution;
-        for (k, x, y) in disc_cells(&g, start[0], start[1], c.retreat_within_m + 2.0) {
+        for (ix, iy) in g.disc(start[0], start[1], c.retreat_within_m + 2.0) {
+            let (x, y) = g.center(ix, iy);
             if along(x, y) > front {
-                data[k] = LETHAL;
+                data[iy * g.width + ix] = LETHAL;
             }
         }
         Some(data)
