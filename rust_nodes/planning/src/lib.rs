@@ -952,18 +952,30 @@ pub(crate) mod tests {
     }
 }
 
+/// How near a cusp (m) the UGV must be for its speed alone to say it has turned back there
+/// (`advance`). The tracked speed is noisy: at a crawl its sign flips (the tracker gave +-0.5
+/// m/s to a UGV braking to a cusp at 0.2 m/s, mission seed 3 under load), and without this
+/// limit the progress jumped past cusps 0.7-2.8 m ahead, onto the way back, while the UGV still
+/// drove there: teb_node then sent the next piece, the controller turned round, the planner saw
+/// the UGV off its path, and the UGV rocked to and fro (19-46 changes of direction in a run
+/// instead of 0-2). The controller turns at a cusp within its cusp_tolerance (0.1 m) or once it
+/// has passed it, where the nearest pose is the cusp's already.
+pub const TURN_BACK_REACH_M: f64 = 0.5;
+
 /// Progress along a path: the index of the pose nearest `ugv` among the next 40 from `from`
 /// (never moving back), and not past the next cusp while the UGV still moves the way it was
 /// going (`speed`: m/s along its heading, negative reversing): at a cusp the path comes back
 /// along itself, and the way back is as near as the way there, so the progress waits at the
-/// cusp until the UGV has reached it or has turned back (it may turn short of it).
+/// cusp until the UGV has reached it (the cusp is the nearest pose) or has turned back within
+/// `TURN_BACK_REACH_M` of it.
 pub fn advance(path: &[Pose2], from: usize, ugv: Pose2, speed: f64) -> usize {
     let mut end = (from + 40).min(path.len());
     if from < path.len() {
         if let Some(&c) = cusps(&path[from..end]).first() {
             let c = from + c;
             let forward_after = drives_forward(&path[c], &path[c + 1]);
-            let turned_back = speed.abs() > 0.05 && (speed > 0.0) == forward_after;
+            let near = (path[c][0] - ugv[0]).hypot(path[c][1] - ugv[1]) <= TURN_BACK_REACH_M;
+            let turned_back = near && speed.abs() > 0.05 && (speed > 0.0) == forward_after;
             if !turned_back {
                 end = c + 1;
             }
@@ -1406,7 +1418,7 @@ impl Planner {
         let forward_after = drives_forward(&p[cusp], &p[cusp + 1]);
         let to_cusp = (p[cusp][0] - ugv[0]).hypot(p[cusp][1] - ugv[1]);
         let turned_back = self.progress >= cusp && v.abs() > 0.02 && (v > 0.0) == forward_after;
-        if to_cusp > 0.2 && !(turned_back && to_cusp < 0.5) {
+        if to_cusp > 0.2 && !(turned_back && to_cusp < TURN_BACK_REACH_M) {
             return None;
         }
         self.cusp_checked = Some(p[cusp]);
@@ -1565,12 +1577,16 @@ mod planner_tests {
         assert_eq!(at, 20);
         let back = advance(&path, 20, [3.0, 0.2, 0.0], -0.5);
         assert!(back > 20 && (path[back][0] - 3.0).abs() < 0.3, "{back}");
-        // turned back 1 m short of the cusp (backing up): the progress follows it onto the way back
-        let short = advance(&path, 12, [3.5, 0.2, 0.0], -0.5);
-        assert!(short > 20 && (path[short][0] - 3.5).abs() < 0.3, "{short}");
+        // turned back 0.4 m short of the cusp (backing up): the progress follows it onto the way back
+        let short = advance(&path, 12, [4.6, 0.05, 0.0], -0.5);
+        assert!(short > 20 && (path[short][0] - 4.6).abs() < 0.3, "{short}");
         // standing or still going forward short of it: it waits
-        assert!(advance(&path, 12, [3.5, 0.2, 0.0], 0.0) <= 20);
-        assert!(advance(&path, 12, [3.5, 0.2, 0.0], 0.8) <= 20);
+        assert!(advance(&path, 12, [4.6, 0.05, 0.0], 0.0) <= 20);
+        assert!(advance(&path, 12, [4.6, 0.05, 0.0], 0.8) <= 20);
+        // "backing up" 1.5 m short of it (the tracked speed's sign at a crawl is noise): it
+        // waits, on the way there
+        let far = advance(&path, 12, [3.5, 0.2, 0.0], -0.5);
+        assert!(far <= 20 && (path[far][0] - 3.5).abs() < 0.3, "{far}");
     }
 
     #[test]

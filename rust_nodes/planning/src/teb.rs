@@ -476,10 +476,22 @@ fn band_solve(a: &mut [f64], b: &[f64], n: usize, bw: usize) -> Option<Vec<f64>>
     Some(x)
 }
 
+/// The band starts at the UGV and goes on from the first pose of the path at least this far
+/// ahead of it along its heading (m), found within `BAND_JOIN_WITHIN_M` of the path. The rest of
+/// the path starts at the pose nearest the UGV, and with the UGV beside the path, its heading
+/// turned away (or the tracked pose jumping, 0.25 m RMS from the air), the next poses can lie
+/// behind it: a band from the UGV back to them began with a step backwards (up to 1.2 m),
+/// which the controller drove as a piece of its own, backing up at a crawl on a path that
+/// only goes forward, and again at the next band (mission seed 3 under load: 16 changes of
+/// direction in 10 s on a forward path).
+pub const BAND_FIRST_AHEAD_M: f64 = 0.1;
+pub const BAND_JOIN_WITHIN_M: f64 = 2.0;
+
 /// The band the UGV follows next: from its pose over the next `window_m` of the rest of the
-/// global path, up to the path's next cusp (the band is optimised for one direction). None near
-/// a cusp or the goal (less than 2 m left) or when the path backs up first: then the global
-/// path's piece itself is followed.
+/// global path, up to the path's next cusp (the band is optimised for one direction), joining
+/// the path at its first pose ahead of the UGV (`BAND_FIRST_AHEAD_M`). None near a cusp or the
+/// goal (less than 2 m left), when the path backs up first, or when none of its poses within
+/// `BAND_JOIN_WITHIN_M` is ahead of the UGV: then the global path's piece itself is followed.
 pub fn local_band(rest: &[Pose2], pose: Pose2, window_m: f64, cfg: &TebConfig) -> Option<Band> {
     if rest.len() < 2 {
         return None;
@@ -488,9 +500,19 @@ pub fn local_band(rest: &[Pose2], pose: Pose2, window_m: f64, cfg: &TebConfig) -
         return None;
     }
     let cusp = crate::cusps(rest).first().copied().unwrap_or(rest.len() - 1);
+    let (s, c) = pose[2].sin_cos();
+    let ahead = |p: &Pose2| (p[0] - pose[0]) * c + (p[1] - pose[1]) * s;
+    let mut along = 0.0;
+    let first = (1..=cusp).find(|&i| {
+        along += (rest[i][0] - rest[i - 1][0]).hypot(rest[i][1] - rest[i - 1][1]);
+        along > BAND_JOIN_WITHIN_M || ahead(&rest[i]) >= BAND_FIRST_AHEAD_M
+    })?;
+    if along > BAND_JOIN_WITHIN_M {
+        return None;
+    }
     let mut win = vec![pose];
     let mut acc = 0.0;
-    for w in rest[..=cusp].windows(2) {
+    for w in rest[first - 1..=cusp].windows(2) {
         acc += (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]);
         win.push(w[1]);
         if acc >= window_m {
@@ -588,6 +610,30 @@ mod tests {
         assert!(dmin >= cfg.dt_min * 0.9 && dmax <= cfg.dt_max);
         assert_eq!(band.poses[0], [0.0, 0.0, 0.0], "start fixed");
         assert_eq!(*band.poses.last().unwrap(), [15.0, 0.0, 0.0], "goal fixed");
+    }
+
+    #[test]
+    fn the_band_joins_the_path_ahead_of_the_ugv() {
+        let cfg = TebConfig::default();
+        let path: Vec<Pose2> = (0..=60).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
+        let ahead = |pose: Pose2, q: Pose2| (q[0] - pose[0]) * pose[2].cos() + (q[1] - pose[1]) * pose[2].sin();
+        // the rest of the path from its pose nearest the UGV (x = 1)
+        let rest = &path[4..];
+        // on the path: the band goes on forward
+        let b = local_band(rest, [1.05, 0.0, 0.0], 12.0, &cfg).unwrap();
+        assert!(ahead(b.poses[0], b.poses[1]) > 0.0 && b.poses[1][0] > 1.05, "{:?}", &b.poses[..2]);
+        // 1 m beside the path, its heading turned 45 deg away from it: the path's next poses
+        // are behind the UGV (a band to them would start backwards); it joins the path at the
+        // first pose at least 0.1 m ahead, at x = 2.25, and starts forward
+        let pose = [1.0, 1.0, 45f64.to_radians()];
+        assert!(ahead(pose, rest[1]) < 0.0 && ahead(pose, rest[4]) < BAND_FIRST_AHEAD_M && ahead(pose, rest[5]) >= BAND_FIRST_AHEAD_M);
+        let b = local_band(rest, pose, 12.0, &cfg).unwrap();
+        assert_eq!(b.poses[0], pose, "the band starts at the UGV");
+        assert!(ahead(pose, b.poses[1]) > 0.0, "the band starts forward: {:?}", &b.poses[..3]);
+        assert!(b.poses[1..].iter().all(|&p| ahead(pose, p) > 0.0), "no pose of the band behind the UGV: {:?}", &b.poses[..4]);
+        // facing away from the path: no pose within 2 m of it is ahead; no band (the path's
+        // piece is followed)
+        assert!(local_band(rest, [1.0, 1.0, 150f64.to_radians()], 12.0, &cfg).is_none());
     }
 
     #[test]
