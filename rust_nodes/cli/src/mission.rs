@@ -5,7 +5,7 @@ use anyhow::{bail, Context, Result};
 use serde_json::{json, Value};
 use snow_msgs::bag::{read_messages, BagMessage};
 use snow_msgs::grid::{path_poses, GridMirror};
-use snow_msgs::msg::geometry_msgs::PoseStamped;
+use snow_msgs::msg::geometry_msgs::{PoseStamped, Twist};
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path as PathMsg};
 use snow_msgs::msg::sensor_msgs::Image;
 use snow_msgs::msg::snow_nav_msgs::{DriftArray, LinkStats, MapUpdate, UgvStatus};
@@ -492,6 +492,25 @@ pub(crate) fn cross_track_split(ugv_truth: &[(f64, [f64; 3])], paths: &[(f64, Ve
     out
 }
 
+/// How often the commanded direction changed (forward to backing up or back), over
+/// (time s, linear m/s) commands: a speed within 0.02 m/s of zero (a stop) does not count as
+/// either. A Reeds-Shepp path's cusps account for a few; dozens are the UGV rocking to and fro
+/// (thirtieth session: 19-46 in 6 of 19 runs of seed 3 under load).
+pub(crate) fn direction_changes(cmds: &[(f64, f64)]) -> usize {
+    let mut last = 0i8;
+    let mut n = 0;
+    for &(_, v) in cmds {
+        let s = if v > 0.02 { 1 } else if v < -0.02 { -1 } else { 0 };
+        if s != 0 {
+            if last != 0 && s != last {
+                n += 1;
+            }
+            last = s;
+        }
+    }
+    n
+}
+
 /// The mission's figures from its bag (ground truth from /sim/: evaluation only).
 pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let topics = [
@@ -625,7 +644,8 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             u += 0.5;
         }
     }
-    let cmds: Vec<f64> = msgs.iter().filter(|m| m.topic == "/ugv/cmd_vel").map(|m| m.time_ns as f64 * 1e-9).collect();
+    let cmds: Vec<(f64, f64)> = msgs.iter().filter(|m| m.topic == "/ugv/cmd_vel").filter_map(|m| m.decode::<Twist>().ok().map(|c| (m.time_ns as f64 * 1e-9, c.linear.x))).collect();
+    let driving: Vec<(f64, f64)> = cmds.iter().copied().filter(|(t, _)| drive_start.is_some_and(|d| *t >= d) && done.is_none_or(|d| *t <= d)).collect();
     let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
     let formed = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.on_road && e.state >= 2).count());
     let (xt_stats, ekf_stats, track_stats) = (stats(&xt), stats(&ekf), stats(&track));
@@ -656,6 +676,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "drifts_formed_on_road": formed,
         "link": link_json,
         "cmd_vel_msgs": cmds.len(),
+        "direction_changes": direction_changes(&driving),
         "link_down_samples": down_samples,
         "speed_while_link_down_max": down_speed,
         "speed_while_untracked_max": lost_speed,
@@ -702,7 +723,7 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
         ("ekf_rms_m", "EKF position error RMS (m)", 3), ("ekf_max_m", "EKF position error max (m)", 3),
         ("track_rms_m", "UGV tracking error RMS (m)", 3), ("track_max_m", "UGV tracking error max (m)", 3),
         ("track_yaw_rms_deg", "UGV tracked heading error RMS (deg)", 1), ("track_yaw_max_deg", "UGV tracked heading error max (deg)", 1),
-        ("seg_road_iou", "road U-Net IoU on the fly", 3), ("replans", "re-plans", 0), ("drifts_formed_on_road", "drifts formed on the road", 0),
+        ("seg_road_iou", "road U-Net IoU on the fly", 3), ("replans", "re-plans", 0), ("direction_changes", "changes of driving direction", 0), ("drifts_formed_on_road", "drifts formed on the road", 0),
         ("real_time_factor", "sim seconds per wall second", 2),
     ] {
         md.push_str(&format!("| {label} | {} |\n", if r[k].is_u64() { r[k].to_string() } else { f(&r[k], d) }));
@@ -935,21 +956,22 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         "ekf_rms_m": pooled("ekf"), "ekf_max_m": worst("ekf"),
         "track_rms_m": pooled("track"), "track_max_m": worst("track"),
         "replans": runs.iter().filter_map(|r| r["replans"].as_f64()).sum::<f64>() / n,
+        "direction_changes": runs.iter().filter_map(|r| r["direction_changes"].as_f64()).sum::<f64>() / n,
         "cpu_cores": cpu,
         "runs": runs,
     });
     std::fs::create_dir_all(&base.out)?;
     std::fs::write(base.out.join("batch.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = format!(
-        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m (to the local trajectory RMS {} m); EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | replans |\n|---|---|---|---|---|---|---|---|---|\n",
+        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m (to the local trajectory RMS {} m); EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}; changes of driving direction per run {:.1}.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | replans | direction changes |\n|---|---|---|---|---|---|---|---|---|---|\n",
         r["seeds"].as_str().unwrap_or(""), r["success_rate"].as_f64().unwrap_or(0.0), runs.len(), f(&r["cross_track_rms_m"], 3), f(&r["cross_track_max_m"], 3),
-        f(&r["cross_track_local_rms_m"], 3), f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0)
+        f(&r["cross_track_local_rms_m"], 3), f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0), r["direction_changes"].as_f64().unwrap_or(0.0)
     );
     for x in &runs {
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} |\n",
+            "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} | {} |\n",
             x["seed"], x["success"], f(&x["final_distance_m"], 2), f(&x["sim_time_s"], 0), f(&x["cross_track_rms_m"], 3), f(&x["cross_track_max_m"], 3),
-            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), x["replans"]
+            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), x["replans"], x["direction_changes"]
         ));
     }
     std::fs::write(base.out.join("batch.md"), md)?;
@@ -987,6 +1009,16 @@ mod tests {
         assert_eq!(super::nearest_sample(&v, 3.6, 0.5), None, "beyond the tolerance");
         assert_eq!(super::nearest_sample::<char>(&[], 1.0, 0.5), None);
         assert_eq!(super::nearest(&v, 2.1, 0.2), Some(&'b'));
+    }
+
+    #[test]
+    fn direction_changes_count_forward_to_backing_up_and_back_not_stops() {
+        let c = |v: &[f64]| super::direction_changes(&v.iter().enumerate().map(|(i, &x)| (i as f64 * 0.1, x)).collect::<Vec<_>>());
+        assert_eq!(c(&[]), 0);
+        assert_eq!(c(&[0.0, 0.5, 1.5, 1.5, 0.3]), 0, "driving on");
+        assert_eq!(c(&[1.0, 0.0, 0.0, -0.8, -0.8, 0.0, 0.01, 1.0]), 2, "a three-point turn's two cusps, through stops");
+        assert_eq!(c(&[0.15, -0.15, 0.15, -0.15, 0.15]), 4, "rocking");
+        assert_eq!(c(&[0.5, -0.015, 0.5]), 0, "creeping within 0.02 m/s of zero is a stop");
     }
 
     #[test]
