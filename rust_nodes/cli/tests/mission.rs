@@ -58,7 +58,11 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
     assert!(num(&r, "cross_track_rms_m") < 0.8, "cross-track RMS {}", r["cross_track_rms_m"]);
     assert!(num(&r, "cross_track_max_m") < 3.5, "cross-track max {}", r["cross_track_max_m"]);
     // the controller follows what it is given: the UGV to the local trajectory in force was
-    // 0.085-0.251 m RMS in the 40 short-course runs at 88f0841 and 9ba4a43 (seed 3: 0.123, 0.157)
+    // 0.085-0.251 m RMS in the 40 short-course runs at 88f0841 and 9ba4a43 (seed 3: 0.123, 0.157).
+    // CI failed here once, at 0.583 on 8116437, likely the UGV rocking to and fro at cusps and
+    // on bands starting backwards (its bag is dropped; seen in 6 of 19 runs of seed 3 with two
+    // busy loops beside it, mended in 7dda861: 0.112-0.225 in 8 such runs; docs/mission.md,
+    // thirtieth session)
     assert!(num(&r, "cross_track_local_rms_m") < 0.5, "cross-track to the local trajectory RMS {}", r["cross_track_local_rms_m"]);
     let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
     assert_eq!(phases[..3], ["explore", "return", "escort"], "the UAV explored, came back and escorted");
