@@ -76,7 +76,12 @@ impl GridSpec {
     }
     #[inline]
     pub fn index(&self, x: f64, y: f64) -> Option<usize> {
-        self.cell(x, y).map(|(ix, iy)| iy * self.width + ix)
+        self.cell(x, y).map(|(ix, iy)| self.flat(ix, iy))
+    }
+    /// Index of cell (ix, iy) in the row-major data (the inverse of `center_of`'s split).
+    #[inline]
+    pub fn flat(&self, ix: usize, iy: usize) -> usize {
+        iy * self.width + ix
     }
     /// Centre of cell (ix, iy).
     #[inline]
@@ -152,5 +157,8 @@ mod tests {
         let (x, y) = g.center(3, 7);
         assert_eq!(g.cell(x, y), Some((3, 7)));
         assert_eq!(g.center_of(7 * 40 + 3), (x, y));
+        assert_eq!(g.flat(3, 7), 7 * 40 + 3);
+        assert_eq!(g.index(x, y), Some(g.flat(3, 7)));
+        assert_eq!(g.center_of(g.flat(39, 39)), g.center(39, 39));
     }
 }

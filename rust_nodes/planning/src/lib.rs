@@ -279,7 +279,7 @@ fn blocked_by<'a>(map: &'a Costmap, cfg: &'a PlannerConfig, ugv: Option<Pose2>, 
     let mut passable = ugv.map(|u| footprint_cells(&map.grid, u, &cfg.circles_x_m)).unwrap_or_default();
     // and the unknown cells of plan_within's disc (GridSpec::disc, the same cells it clears)
     if let Some((u, r)) = ugv.zip(goal).and_then(|(u, g)| blind_disc_radius(cfg, &map.grid, u, g).map(|r| (u, r))) {
-        passable.extend(map.grid.disc(u[0], u[1], r).map(|(ix, iy)| iy * map.grid.width + ix).filter(|&k| map.data[k] < 0));
+        passable.extend(map.grid.disc(u[0], u[1], r).map(|(ix, iy)| map.grid.flat(ix, iy)).filter(|&k| map.data[k] < 0));
         passable.sort_unstable();
         passable.dedup();
     }
@@ -381,7 +381,7 @@ pub fn clear_footprint(data: &mut [i8], grid: &GridSpec, pose: Pose2, circles_x_
 /// sorted, each once).
 pub fn footprint_cells(grid: &GridSpec, pose: Pose2, circles_x_m: &[f64]) -> Vec<usize> {
     let r = START_CLEARANCE_M + grid.resolution;
-    let mut cells: Vec<usize> = footprint_centres(pose, circles_x_m).flat_map(|(cx, cy)| grid.disc(cx, cy, r).map(|(ix, iy)| iy * grid.width + ix)).collect();
+    let mut cells: Vec<usize> = footprint_centres(pose, circles_x_m).flat_map(|(cx, cy)| grid.disc(cx, cy, r).map(|(ix, iy)| grid.flat(ix, iy))).collect();
     cells.sort_unstable();
     cells.dedup();
     cells
@@ -425,7 +425,7 @@ pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin
     if let Some(r) = blind_disc_radius(cfg, &map.grid, start, goal) {
         let d = cleared.get_or_insert_with(|| map.data.to_vec());
         for (ix, iy) in map.grid.disc(start[0], start[1], r) {
-            let k = iy * map.grid.width + ix;
+            let k = map.grid.flat(ix, iy);
             if d[k] < 0 {
                 d[k] = cfg.max_cost - 1;
             }
@@ -869,7 +869,7 @@ pub(crate) mod tests {
         let mut road = tests::straight_road(&g);
         let blind = |d: &mut [i8], at: [f64; 2]| {
             for (ix, iy) in g.disc(at[0], at[1], 1.6) {
-                d[iy * g.width + ix] = -1;
+                d[g.flat(ix, iy)] = -1;
             }
         };
         blind(&mut road, [30.0, 10.0]);
@@ -1198,7 +1198,7 @@ impl Planner {
         for (ix, iy) in g.disc(start[0], start[1], c.retreat_within_m + 2.0) {
             let (x, y) = g.center(ix, iy);
             if along(x, y) > front {
-                data[iy * g.width + ix] = LETHAL;
+                data[g.flat(ix, iy)] = LETHAL;
             }
         }
         Some(data)
