@@ -5,7 +5,7 @@
 //! where both are large, the controller or the tracker's pose put the UGV off what it followed.
 //! Evaluation only: reads /sim/ugv/odometry.
 
-use crate::mission::{cross_track_split, decode_all, stats, timed_paths, xy_odom};
+use crate::mission::{cross_track_split, decode_all, decode_timed, stats, timed_paths, xy_odom};
 use anyhow::{Context, Result};
 use serde_json::{json, Value};
 use snow_msgs::bag::read_messages;
@@ -22,7 +22,7 @@ pub fn run(bag: &Path, from: f64, to: f64) -> Result<Value> {
     let paths = timed_paths(&msgs, "/ugv/global_path");
     let drive_start = paths.iter().find(|(_, p)| !p.is_empty()).map(|p| p.0).context("no global path in the bag")?;
     let locals = timed_paths(&msgs, "/ugv/local_trajectory");
-    let done = msgs.iter().filter(|m| m.topic == "/mission/state").find(|m| m.decode::<RosString>().is_ok_and(|s| s.data == "done")).map(|m| m.time_ns as f64 * 1e-9);
+    let done = decode_timed::<RosString>(&msgs, "/mission/state").into_iter().find(|(_, s)| s.data == "done").map(|(t, _)| t);
     let s = cross_track_split(&truth, &paths, &locals, Some(drive_start), done);
     let within = |v: &[(f64, f64)]| -> Vec<f64> { v.iter().filter(|(t, _)| *t >= from && *t <= to).map(|x| x.1).collect() };
     let (global, local) = (stats(&within(&s.global)), stats(&within(&s.local)));

@@ -414,7 +414,12 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
 }
 
 pub(crate) fn decode_all<T: snow_msgs::Message>(msgs: &[BagMessage], topic: &str) -> Vec<T> {
-    msgs.iter().filter(|m| m.topic == topic).filter_map(|m| m.decode::<T>().ok()).collect()
+    decode_timed(msgs, topic).into_iter().map(|(_, m)| m).collect()
+}
+
+/// The messages of `topic` that decode, with the time (s) the bag received each.
+pub(crate) fn decode_timed<T: snow_msgs::Message>(msgs: &[BagMessage], topic: &str) -> Vec<(f64, T)> {
+    msgs.iter().filter(|m| m.topic == topic).filter_map(|m| m.decode::<T>().ok().map(|d| (m.time_ns as f64 * 1e-9, d))).collect()
 }
 
 pub(crate) fn xy_odom(o: &Odometry) -> (f64, [f64; 3]) {
@@ -443,10 +448,7 @@ pub(crate) fn stats(v: &[f64]) -> Value {
 
 /// A path topic's messages with their bag times (s); an undecodable path is an empty one.
 pub(crate) fn timed_paths(msgs: &[BagMessage], topic: &str) -> Vec<(f64, Vec<[f64; 3]>)> {
-    msgs.iter()
-        .filter(|m| m.topic == topic)
-        .filter_map(|m| m.decode::<PathMsg>().ok().map(|p| (m.time_ns as f64 * 1e-9, path_poses(&p).unwrap_or_default())))
-        .collect()
+    decode_timed::<PathMsg>(msgs, topic).into_iter().map(|(t, p)| (t, path_poses(&p).unwrap_or_default())).collect()
 }
 
 /// A local trajectory older than this (s) is not the one in force (teb_node publishes at 5 Hz,
@@ -468,12 +470,17 @@ fn in_force(paths: &[(f64, Vec<[f64; 3]>)], t: f64) -> Option<&(f64, Vec<[f64; 3
     paths.iter().rev().find(|(pt, _)| *pt <= t)
 }
 
+/// Whether t (s) falls in the drive: from the first plan (`drive_start`; none, no drive)
+/// until "done" (open-ended where the mission never said it).
+fn in_drive(t: f64, drive_start: Option<f64>, done: Option<f64>) -> bool {
+    drive_start.is_some_and(|d| t >= d) && done.is_none_or(|d| t <= d)
+}
+
 pub(crate) fn cross_track_split(ugv_truth: &[(f64, [f64; 3])], paths: &[(f64, Vec<[f64; 3]>)], locals: &[(f64, Vec<[f64; 3]>)], drive_start: Option<f64>, done: Option<f64>) -> CrossTrackSplit {
     let mut out = CrossTrackSplit { global: Vec::new(), local: Vec::new() };
-    let Some(ds) = drive_start else { return out };
     for w in ugv_truth.windows(2) {
         let (t, p) = (w[1].0, w[1].1);
-        if t < ds || done.is_some_and(|d| t > d) {
+        if !in_drive(t, drive_start, done) {
             continue;
         }
         let moving = (w[1].1[0] - w[0].1[0]).hypot(w[1].1[1] - w[0].1[1]) / (w[1].0 - w[0].0).max(1e-3) > 0.05;
@@ -521,12 +528,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let goal = decode_all::<PoseStamped>(&msgs, "/mission/goal").into_iter().next().context("no /mission/goal in the bag")?;
     let g = [goal.pose.position.x, goal.pose.position.y];
     // phases
-    let mut phases: Vec<(f64, String)> = Vec::new();
-    for m in msgs.iter().filter(|m| m.topic == "/mission/state") {
-        if let Ok(s) = m.decode::<RosString>() {
-            phases.push((m.time_ns as f64 * 1e-9, s.data));
-        }
-    }
+    let phases: Vec<(f64, String)> = decode_timed::<RosString>(&msgs, "/mission/state").into_iter().map(|(t, s)| (t, s.data)).collect();
     let phase_t = |name: &str| phases.iter().find(|(_, p)| p == name).map(|(t, _)| *t);
     let ugv_truth_odom = decode_all::<Odometry>(&msgs, "/sim/ugv/odometry");
     let ugv_tracked = decode_all::<Odometry>(&msgs, "/ugv/odometry");
@@ -629,7 +631,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             }
         }
     }
-    let tracking: Vec<(f64, bool)> = msgs.iter().filter(|m| m.topic == "/ugv/tracking").filter_map(|m| m.decode::<snow_msgs::msg::std_msgs::Bool>().ok().map(|b| (m.time_ns as f64 * 1e-9, b.data))).collect();
+    let tracking: Vec<(f64, bool)> = decode_timed::<snow_msgs::msg::std_msgs::Bool>(&msgs, "/ugv/tracking").into_iter().map(|(t, b)| (t, b.data)).collect();
     let mut lost_speed: Option<f64> = None;
     for (i, (t, ok)) in tracking.iter().enumerate() {
         if *ok {
@@ -644,8 +646,8 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             u += 0.5;
         }
     }
-    let cmds: Vec<(f64, f64)> = msgs.iter().filter(|m| m.topic == "/ugv/cmd_vel").filter_map(|m| m.decode::<Twist>().ok().map(|c| (m.time_ns as f64 * 1e-9, c.linear.x))).collect();
-    let driving: Vec<(f64, f64)> = cmds.iter().copied().filter(|(t, _)| drive_start.is_some_and(|d| *t >= d) && done.is_none_or(|d| *t <= d)).collect();
+    let cmds: Vec<(f64, f64)> = decode_timed::<Twist>(&msgs, "/ugv/cmd_vel").into_iter().map(|(t, c)| (t, c.linear.x)).collect();
+    let driving: Vec<(f64, f64)> = cmds.iter().copied().filter(|&(t, _)| in_drive(t, drive_start, done)).collect();
     let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
     let formed = drifts.as_ref().map_or(0, |d| d.drifts.iter().filter(|e| e.on_road && e.state >= 2).count());
     let (xt_stats, ekf_stats, track_stats) = (stats(&xt), stats(&ekf), stats(&track));
