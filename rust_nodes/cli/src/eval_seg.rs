@@ -146,7 +146,11 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
     let cfg = DatasetConfig { frames_per_seed: 2, ..cfg.clone() };
     let imgs = frames_for_seeds(&seeds, &cfg, &|| {}).map_err(anyhow::Error::msg)?;
     let (mut m, mut e) = (Vec::new(), Vec::new());
+    let mut cpu0 = 0.0;
     for i in 0..(frames + warmup) {
+        if i == warmup {
+            cpu0 = snow_common::cpu::process_cpu_s();
+        }
         let f = &imgs[i as usize % imgs.len()];
         let msg = rgb_to_msg(&f.rgb, snow_msgs::header(Stamp::from_secs(1.0 + i as f64), "uav/camera_optical"));
         let out = filter.process_full(&msg).map_err(|e| anyhow::anyhow!("{e}"))?;
@@ -155,6 +159,7 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
             e.push(out.timing.total_ms);
         }
     }
+    let cpu_ms = (snow_common::cpu::process_cpu_s() - cpu0) * 1e3 / frames.max(1) as f64;
     let (mm, me) = (median(&mut m), median(&mut e));
     Ok(json!({
         "model": model.display().to_string(),
@@ -163,5 +168,8 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
         "frames": frames,
         "ms_per_frame": mm, "ms_per_frame_p90": p90(&mut m),
         "ms_per_frame_e2e": me, "ms_per_frame_e2e_p90": p90(&mut e),
+        // CPU of the whole process (every thread) per frame, mean: what a node's CPU per
+        // frame in a mission is set beside
+        "cpu_ms_per_frame_e2e": cpu_ms,
     }))
 }

@@ -306,7 +306,11 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
     let cam = PinholeCamera::from_k(cfg.camera.width, cfg.camera.height, &imgs[0].meta.k).ok_or_else(|| anyhow::anyhow!("bad K"))?;
     let pc = PoseConfig::default();
     let (mut m, mut e) = (Vec::new(), Vec::new());
+    let mut cpu0 = 0.0;
     for i in 0..(frames + warmup) {
+        if i == warmup {
+            cpu0 = snow_common::cpu::process_cpu_s();
+        }
         let f = &imgs[i as usize % imgs.len()];
         let t0 = Instant::now();
         let (dets, timing) = det.detect_timed(&f.rgb).map_err(anyhow::Error::msg)?;
@@ -318,11 +322,14 @@ pub fn bench(model: &Path, threads: usize, frames: u32, warmup: u32, cfg: &Datas
             e.push(t0.elapsed().as_secs_f64() * 1e3);
         }
     }
+    let cpu_ms = (snow_common::cpu::process_cpu_s() - cpu0) * 1e3 / frames.max(1) as f64;
     let (mm, me) = (median(&mut m), median(&mut e));
     Ok(json!({
         "model": model.display().to_string(), "threads": threads,
         "width": cfg.camera.width, "height": cfg.camera.height, "frames": frames,
         "ms_per_frame_model": mm, "ms_per_frame_model_p90": p90(&mut m),
         "ms_per_frame": me, "ms_per_frame_p90": p90(&mut e),
+        // CPU of the whole process (every thread) per frame, mean
+        "cpu_ms_per_frame": cpu_ms,
     }))
 }

@@ -2,6 +2,7 @@
 //! live in `snow_msgs`, which depends on this crate.
 pub mod camera;
 pub mod config;
+pub mod cpu;
 pub mod frames;
 pub mod grid;
 pub mod geodesy;

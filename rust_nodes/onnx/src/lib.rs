@@ -48,7 +48,10 @@ pub fn environment() -> Result<&'static ort::environment::Environment, String> {
 }
 
 /// Open a model for CPU inference with `threads` intra-op threads and every graph optimisation
-/// (BatchNorm folded into the convolutions and so on).
+/// (BatchNorm folded into the convolutions and so on). The pool's threads block between runs
+/// instead of spinning (ONNX Runtime spins by default, which on a robot's few cores takes CPU
+/// from every other node while a camera node waits for its next frame: docs/benchmarks.md,
+/// "Where the running stack's CPU went").
 pub fn session(model: &Path, threads: usize) -> Result<Session, String> {
     if !model.is_file() {
         return Err(format!("model {} not found", model.display()));
@@ -62,6 +65,10 @@ pub fn session(model: &Path, threads: usize) -> Result<Session, String> {
         .with_intra_threads(threads.max(1))
         .map_err(|e| err(e.into()))?
         .with_inter_threads(1)
+        .map_err(|e| err(e.into()))?
+        .with_intra_op_spinning(false)
+        .map_err(|e| err(e.into()))?
+        .with_inter_op_spinning(false)
         .map_err(|e| err(e.into()))?
         .commit_from_file(model)
         .map_err(err)
