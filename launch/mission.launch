@@ -14,7 +14,8 @@
   <arg name="weather" default="clear"/>
   <arg name="duration" default="400"/>       <!-- s of sim time at most; the mission ends when done -->
   <arg name="rate" default="1.0"/>           <!-- sim seconds per wall second -->
-  <arg name="camera_rate" default="5"/>      <!-- Hz: what the U-Net, mapper and tracker keep up with on 2 cores -->
+  <arg name="camera_rate" default="10"/>     <!-- Hz: the simulator's camera (RGB, depth, camera_info) -->
+  <arg name="model_threads" default="1"/>    <!-- ONNX Runtime threads of segmentation_node and tracker_node each: with one each the two run side by side on 2 cores (docs/benchmarks.md) -->
   <arg name="sim_config" default=""/>        <!-- YAML overriding the scenario (sim.launch's config) -->
   <arg name="headless" default="true"/>
   <arg name="record" default="false"/>
@@ -46,6 +47,7 @@
   <include file="$(find snow_nav)/launch/ekf.launch"/>
   <include file="$(find snow_nav)/launch/segmentation.launch">
     <arg name="respawn" value="true"/>
+    <arg name="threads" value="$(arg model_threads)"/>
   </include>
   <include file="$(find snow_nav)/launch/mapper.launch">
     <arg name="config" value="$(arg mapper_config)"/>
@@ -60,6 +62,7 @@
   <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
   <include file="$(find snow_nav)/launch/tracker.launch">
     <arg name="respawn" value="true"/>
+    <arg name="threads" value="$(arg model_threads)"/>
     <arg name="config" value="$(arg tracker_config)"/>
   </include>
   <!-- the controller stops the UGV while it is not tracked: a lost track is restarted only near

@@ -22,7 +22,7 @@ fn main() {
             }
         }
     }
-    for pkg in ["std_msgs", "sensor_msgs", "geometry_msgs", "nav_msgs", "tf2_msgs", "rosgraph_msgs", "visualization_msgs"] {
+    for pkg in ["std_msgs", "sensor_msgs", "geometry_msgs", "nav_msgs", "tf2_msgs", "rosgraph_msgs", "visualization_msgs", "diagnostic_msgs"] {
         println!("cargo:rerun-if-changed=/usr/share/{pkg}/msg");
     }
 }

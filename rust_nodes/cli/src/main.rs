@@ -22,6 +22,7 @@ mod eval_track_at;
 mod mission;
 mod render;
 mod report;
+mod run_record;
 
 #[derive(Parser)]
 #[command(name = "snow_nav", version, about = "snow_nav offline jobs: simulator, datasets, bags, evaluation, benchmarks")]
@@ -595,6 +596,10 @@ struct BenchModelArgs {
     camera: CameraArgs,
     #[arg(long)]
     json: bool,
+    /// Also write the figures as a run record (JSON with the command, commit, machine and
+    /// date), e.g. docs/runs/bench_seg.json, which the mission report sets beside the node's CPU.
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -628,6 +633,9 @@ enum BenchCmd {
         config: Option<PathBuf>,
         #[arg(long)]
         json: bool,
+        /// Also write the figures as a run record (docs/runs/bench_map.json).
+        #[arg(long)]
+        record: Option<PathBuf>,
     },
     /// One optimisation of a 50-pose timed elastic band (20 m of road, two obstacles beside it),
     /// one core: median ms over the runs (each from the same initial band).
@@ -780,10 +788,13 @@ fn main() -> Result<()> {
                 eval_track::print_table(&r);
             }
         }
-        Cmd::Bench(BenchCmd::Track(BenchModelArgs { model, threads, frames, warmup, camera, json })) => {
+        Cmd::Bench(BenchCmd::Track(BenchModelArgs { model, threads, frames, warmup, camera, json, record })) => {
             let cfg = dataset_cfg("mixed", 1, &camera)?;
             let model = model.unwrap_or_else(snow_track::yolo::default_model);
             let r = eval_track::bench(&model, threads, frames, warmup, &cfg)?;
+            if let Some(p) = &record {
+                run_record::write(p, &r)?;
+            }
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -792,10 +803,13 @@ fn main() -> Result<()> {
                     r["ms_per_frame_model"].as_f64().unwrap(), r["ms_per_frame_model_p90"].as_f64().unwrap(), frames);
             }
         }
-        Cmd::Bench(BenchCmd::Seg(BenchModelArgs { model, threads, frames, warmup, camera, json })) => {
+        Cmd::Bench(BenchCmd::Seg(BenchModelArgs { model, threads, frames, warmup, camera, json, record })) => {
             let cfg = dataset_cfg("mixed", 1, &camera)?;
             let model = model.unwrap_or_else(snow_seg::unet::default_model);
             let r = eval_seg::bench(&model, threads, frames, warmup, &cfg)?;
+            if let Some(p) = &record {
+                run_record::write(p, &r)?;
+            }
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -998,12 +1012,15 @@ fn main() -> Result<()> {
                     r["cross_track_rms_m"].as_f64().unwrap(), r["cross_track_max_m"].as_f64().unwrap(), r["replan_ms"]);
             }
         }
-        Cmd::Bench(BenchCmd::Map { frames, seed, spacing, config, json }) => {
+        Cmd::Bench(BenchCmd::Map { frames, seed, spacing, config, json, record }) => {
             let file: snow_map::NodeConfig = match config {
                 Some(p) => snow_common::config::load_yaml(&p)?,
                 None => Default::default(),
             };
             let r = eval_map::bench(frames, &file.mapper, seed, spacing)?;
+            if let Some(p) = &record {
+                run_record::write(p, &r)?;
+            }
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {

@@ -10,6 +10,8 @@ use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path as PathMsg};
 use snow_msgs::msg::sensor_msgs::Image;
 use snow_msgs::msg::snow_nav_msgs::{DriftArray, LinkStats, MapUpdate, UgvStatus};
 use snow_msgs::msg::std_msgs::String as RosString;
+use snow_msgs::msg::diagnostic_msgs::DiagnosticArray;
+use snow_msgs::diagnostics::WorkFigures;
 use snow_seg::metrics::Confusion;
 use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
@@ -100,6 +102,14 @@ impl CpuSampler {
             }
         }
     }
+    /// Count from now: what each process has used so far (start-up: loading models, making
+    /// the world) is left out.
+    fn restart(&mut self) {
+        self.sample();
+        for p in self.procs.values_mut() {
+            p.1 = p.2;
+        }
+    }
     fn find(&self, name: &str) -> Vec<u32> {
         self.procs.iter().filter(|(pid, (n, _, _))| n == name && Path::new(&format!("/proc/{pid}")).exists()).map(|(p, _)| *p).collect()
     }
@@ -113,19 +123,42 @@ impl CpuSampler {
     }
 }
 
-/// The nodes that read a topic, from the master's getSystemState (XML-RPC over HTTP, as
-/// `rostopic info` asks it): (topic, subscriber node names).
-fn master_subscriptions(master: &str) -> Result<Vec<(String, Vec<String>)>> {
+/// One XML-RPC call to the master (as rostopic and rosparam make them): the response's XML.
+fn master_call(master: &str, method: &str, params: &[&str]) -> Result<String> {
     let host = master.trim_start_matches("http://").trim_end_matches('/');
-    let body = "<?xml version=\"1.0\"?><methodCall><methodName>getSystemState</methodName><params><param><value><string>/snow_nav_mission</string></value></param></params></methodCall>";
+    let params: String = params.iter().map(|p| format!("<param><value><string>{p}</string></value></param>")).collect();
+    let body = format!("<?xml version=\"1.0\"?><methodCall><methodName>{method}</methodName><params>{params}</params></methodCall>");
     let mut c = std::net::TcpStream::connect(host).with_context(|| format!("the master at {master}"))?;
     c.set_read_timeout(Some(Duration::from_secs(5)))?;
     write!(c, "POST /RPC2 HTTP/1.0\r\nHost: {host}\r\nContent-Type: text/xml\r\nContent-Length: {}\r\n\r\n{body}", body.len())?;
     let mut resp = String::new();
     std::io::Read::read_to_string(&mut c, &mut resp)?;
-    let xml = resp.split_once("\r\n\r\n").map_or("", |(_, b)| b);
+    let xml = resp.split_once("\r\n\r\n").map_or("", |(_, b)| b).to_string();
     anyhow::ensure!(xml.contains("<methodResponse>"), "the master's answer is not an XML-RPC response");
-    Ok(subscribers_of_system_state(xml))
+    Ok(xml)
+}
+
+/// The nodes that read a topic, from the master's getSystemState (as `rostopic info` asks it):
+/// (topic, subscriber node names).
+fn master_subscriptions(master: &str) -> Result<Vec<(String, Vec<String>)>> {
+    Ok(subscribers_of_system_state(&master_call(master, "getSystemState", &["/snow_nav_mission"])?))
+}
+
+/// The simulator's pace, [sim s, wall s] since its first step (sim_node's ~pace), if it has
+/// set it.
+fn sim_pace(master: &str) -> Option<(f64, f64)> {
+    let xml = master_call(master, "getParam", &["/snow_nav_mission", SIM_PACE_PARAM]).ok()?;
+    let v = doubles_of(&xml);
+    // [code, status, [sim, wall]]: the two doubles; a missing parameter answers code -1
+    (v.len() == 2).then(|| (v[0], v[1]))
+}
+
+/// sim_node's pace parameter (launch/sim.launch names the node snow_sim).
+const SIM_PACE_PARAM: &str = "/snow_sim/pace";
+
+/// The `<double>` values of an XML-RPC answer, in order.
+fn doubles_of(xml: &str) -> Vec<f64> {
+    xml.split("<double>").skip(1).filter_map(|r| r.split("</double>").next()?.trim().parse().ok()).collect()
 }
 
 /// The subscribers part of getSystemState's answer [code, status, [publishers, subscribers,
@@ -300,12 +333,24 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let mut last_print = Instant::now() - Duration::from_secs(60);
     // who reads the ground truth (/sim/...): asked of the master every 20 s from 20 s in
     let (mut sim_readers, mut sim_recorded, mut sim_checks, mut next_check) = (std::collections::BTreeSet::<String>::new(), std::collections::BTreeSet::<String>::new(), 0u32, 20.0);
+    // the simulator's pace; CPU is counted from its first step (start-up left out)
+    let (mut pace, mut running_since, mut next_pace) = (None::<(f64, f64)>, None::<Instant>, 0.0);
     let status = loop {
         if let Some(s) = launch.try_wait()? {
             break Some(s);
         }
         cpu.sample();
         let el = start.elapsed().as_secs_f64();
+        if el >= next_pace {
+            next_pace = el + if running_since.is_some() { 2.0 } else { 0.0 };
+            if let Some(p) = sim_pace(&master) {
+                if running_since.is_none() {
+                    cpu.restart();
+                    running_since = Some(Instant::now() - Duration::from_secs_f64(p.1));
+                }
+                pace = Some(p);
+            }
+        }
         if el >= next_check {
             next_check = el + 20.0;
             match master_subscriptions(&master) {
@@ -346,6 +391,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         std::thread::sleep(Duration::from_millis(500));
     };
     let wall_s = start.elapsed().as_secs_f64();
+    let running_s = running_since.map_or(wall_s, |t| t.elapsed().as_secs_f64());
+    pace = sim_pace(&master).or(pace);
     stop(&mut core, Duration::from_secs(10));
     // rosbag record writes the .bag when it stops; a killed one leaves .bag.active
     let active = bag.with_extension("bag.active");
@@ -364,12 +411,22 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let cpu_s = cpu.cpu_s();
     let mut r = analyse(&bag, &o.out, o.seed)?;
     let sim_s = r["sim_time_s"].as_f64().unwrap_or(0.0);
-    // cores per node (CPU seconds per second of the run), and the real-time factor
-    let cores: serde_json::Map<String, Value> = cpu_s.iter().map(|(n, s)| (n.clone(), json!((s / wall_s * 1000.0).round() / 1000.0))).collect();
+    // the real-time factor: the simulator's own pace while it ran (sim s / wall s from its
+    // first step), else the whole run's (start-up and shut-down included)
+    let rtf = match pace {
+        Some((s, w)) if w > 0.0 => s / w,
+        _ if wall_s > 0.0 => sim_s / wall_s,
+        _ => 0.0,
+    };
+    // cores per node: CPU seconds per wall second while the simulator ran
+    let cores: serde_json::Map<String, Value> = cpu_s.iter().map(|(n, s)| (n.clone(), json!((s / running_s * 1000.0).round() / 1000.0))).collect();
     r["cpu_cores"] = Value::Object(cores);
-    r["cpu_cores_total"] = json!(cpu_s.values().sum::<f64>() / wall_s);
+    r["cpu_cores_total"] = json!(cpu_s.values().sum::<f64>() / running_s);
     r["wall_time_s"] = json!(wall_s);
-    r["real_time_factor"] = json!(if wall_s > 0.0 { sim_s / wall_s } else { 0.0 });
+    r["sim_running_wall_s"] = json!(running_s);
+    r["real_time_factor"] = json!(rtf);
+    r["nodes"] = node_costs(&cpu_s, &r["node_work"], rtf * running_s);
+    r["uav_stack_cores_per_sim_s"] = uav_stack_cores(&r["nodes"]);
     r["launch_exit"] = json!(status.map(|s| s.code()).flatten());
     r["seed"] = json!(o.seed);
     r["scenario"] = json!(o.scenario);
@@ -411,6 +468,97 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     }
     std::fs::write(o.out.join("report.json"), serde_json::to_string_pretty(&r)?)?;
     Ok(r)
+}
+
+/// What each node reported of its work on /diagnostics, by node (the status name's part before
+/// ':'): messages processed, dropped and skipped, its mean ms per message, and the CPU its
+/// process used per message, from its first status (before any message: start-up left out)
+/// to its last. A node that restarted (its count fell) adds a second run of statuses.
+fn node_work(diags: &[DiagnosticArray]) -> Value {
+    // per status name: finished runs' sums, and the current run's first and last figures
+    let mut runs: BTreeMap<String, (WorkFigures, Option<(WorkFigures, WorkFigures)>)> = BTreeMap::new();
+    let add = |sum: &mut WorkFigures, (a, b): (WorkFigures, WorkFigures)| {
+        let n = b.processed.saturating_sub(a.processed);
+        let ms = if n > 0 { (b.mean_ms * b.processed as f64 - a.mean_ms * a.processed as f64) / n as f64 } else { 0.0 };
+        let total = sum.processed + n;
+        if total > 0 {
+            sum.mean_ms = (sum.mean_ms * sum.processed as f64 + ms * n as f64) / total as f64;
+        }
+        sum.processed = total;
+        sum.dropped += b.dropped.saturating_sub(a.dropped);
+        sum.skipped += b.skipped.saturating_sub(a.skipped);
+        sum.cpu_s += (b.cpu_s - a.cpu_s).max(0.0);
+    };
+    for st in diags.iter().flat_map(|d| d.status.iter()) {
+        let f = WorkFigures::of(st);
+        let e = runs.entry(st.name.clone()).or_default();
+        match e.1 {
+            Some((first, last)) if f.processed >= last.processed && f.cpu_s >= last.cpu_s => e.1 = Some((first, f)),
+            Some(run) => {
+                add(&mut e.0, run);
+                e.1 = Some((f, f));
+            }
+            None => e.1 = Some((f, f)),
+        }
+    }
+    let mut out = serde_json::Map::new();
+    for (name, (mut sum, cur)) in runs {
+        if let Some(run) = cur {
+            add(&mut sum, run);
+        }
+        let node = name.split(':').next().unwrap_or(&name).trim().to_string();
+        out.insert(node, json!({
+            "status": name,
+            "processed": sum.processed, "dropped": sum.dropped, "skipped": sum.skipped,
+            "ms_per_message": sum.mean_ms,
+            "cpu_s": sum.cpu_s,
+            "cpu_ms_per_message": if sum.processed > 0 { Some(sum.cpu_s * 1e3 / sum.processed as f64) } else { None },
+        }));
+    }
+    Value::Object(out)
+}
+
+/// The benchmark of each node's work (run records in docs/runs/, `snow_nav bench X --record`):
+/// (node, record, its CPU ms per message).
+const NODE_BENCHES: [(&str, &str, &str); 3] = [("segmentation", "seg", "cpu_ms_per_frame_e2e"), ("tracker", "track", "cpu_ms_per_frame"), ("mapper", "map", "ms_per_frame")];
+
+/// Processes that are not the UAV's stack: the simulator (the world itself), the recorder and
+/// the UGV's controller (on the UGV's computer).
+const NOT_UAV_STACK: [&str; 3] = ["snow_sim", "record_sim", "pure_pursuit"];
+
+/// CPU of the UAV's stack (every process of the run but `NOT_UAV_STACK`: nodes, masters, static
+/// TF publishers) per simulated second.
+fn uav_stack_cores(nodes: &Value) -> Value {
+    let Some(n) = nodes.as_object() else { return Value::Null };
+    let v: Vec<f64> = n.iter().filter(|(k, _)| !NOT_UAV_STACK.contains(&k.as_str())).filter_map(|(_, v)| v["cpu_cores_per_sim_s"].as_f64()).collect();
+    if v.is_empty() { Value::Null } else { json!(v.iter().sum::<f64>()) }
+}
+
+/// Each node's cost: CPU seconds while the simulator ran (sampled from /proc), per simulated
+/// second, what it reported of its work (`node_work`), and the benchmark's CPU ms for the same
+/// work beside its own, with the ratio.
+fn node_costs(cpu_s: &BTreeMap<String, f64>, work: &Value, sim_s: f64) -> Value {
+    let mut out = serde_json::Map::new();
+    for (node, s) in cpu_s {
+        let mut v = json!({"cpu_s": s, "cpu_cores_per_sim_s": if sim_s > 0.0 { Some(s / sim_s) } else { None }});
+        if let Some(w) = work.get(node).and_then(|w| w.as_object()) {
+            for (k, x) in w {
+                v[format!("work_{k}")] = x.clone();
+            }
+        }
+        if let Some((_, bench, key)) = NODE_BENCHES.iter().find(|(n, _, _)| n == node) {
+            if let Some(b) = crate::run_record::read(&crate::run_record::bench_path(bench)) {
+                v["bench_cpu_ms_per_message"] = b[*key].clone();
+                v["bench_threads"] = b["threads"].clone();
+                v["bench_commit"] = b["record"]["commit"].clone();
+                if let (Some(mine), Some(theirs)) = (v["work_cpu_ms_per_message"].as_f64(), b[*key].as_f64()) {
+                    v["cpu_vs_bench"] = json!(mine / theirs);
+                }
+            }
+        }
+        out.insert(node.clone(), v);
+    }
+    Value::Object(out)
 }
 
 pub(crate) fn decode_all<T: snow_msgs::Message>(msgs: &[BagMessage], topic: &str) -> Vec<T> {
@@ -523,6 +671,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     let topics = [
         "/mission/goal", "/mission/state", "/sim/ugv/odometry", "/sim/ugv/status", "/sim/uav/odometry", "/uav/odometry/filtered", "/ugv/odometry",
         "/ugv/global_path", "/ugv/local_trajectory", "/sim/road_mask", "/uav/road_mask", "/link/stats", "/map/semantic_grid", "/map/updates", "/sim/drifts", "/ugv/cmd_vel", "/ugv/tracking",
+        snow_msgs::diagnostics::TOPIC,
     ];
     let msgs = read_messages(bag, Some(&topics))?;
     let goal = decode_all::<PoseStamped>(&msgs, "/mission/goal").into_iter().next().context("no /mission/goal in the bag")?;
@@ -682,6 +831,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "link_down_samples": down_samples,
         "speed_while_link_down_max": down_speed,
         "speed_while_untracked_max": lost_speed,
+        "node_work": node_work(&decode_all::<DiagnosticArray>(&msgs, snow_msgs::diagnostics::TOPIC)),
     });
     // the figures must not be lost to a plotting problem (a missing font, say)
     if let Err(e) = plots(&msgs, &r, &ugv_truth, &plans, &[("cross-track (m)", &xt_series), ("EKF position error (m)", &ekf_series), ("UGV track error (m)", &track_series)], &link, out) {
@@ -737,12 +887,20 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
             100.0 * l["saving"].as_f64().unwrap_or(0.0), per_class(&l["lost_msgs"]), per_class(&l["dropped_msgs"]), l["down_s"]
         ));
     }
-    if let Some(c) = r["cpu_cores"].as_object() {
-        md.push_str("\nCPU (cores: CPU seconds per wall second, over the whole run):\n\n| process | cores |\n|---|---|\n");
-        let mut v: Vec<(&String, f64)> = c.iter().map(|(k, v)| (k, v.as_f64().unwrap_or(0.0))).collect();
-        v.sort_by(|a, b| b.1.total_cmp(&a.1));
+    if let Some(c) = r["nodes"].as_object() {
+        md.push_str(&format!(
+            "\nCPU while the simulator ran ({} s of wall time), by process: cores (CPU s per wall s), CPU s per simulated s, and for the nodes that report their work on /diagnostics the messages they processed, their CPU ms per message and the benchmark's (docs/runs/bench_*.json) beside it. The UAV's stack (all but the simulator, the recorder and pure pursuit): **{} cores per simulated second**.\n\n| process | cores | per sim s | processed | dropped | skipped | ms per message (wall) | CPU ms per message | bench CPU ms | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n",
+            f(&r["sim_running_wall_s"], 0), f(&r["uav_stack_cores_per_sim_s"], 3)
+        ));
+        let mut v: Vec<(&String, &Value)> = c.iter().collect();
+        v.sort_by(|a, b| b.1["cpu_s"].as_f64().unwrap_or(0.0).total_cmp(&a.1["cpu_s"].as_f64().unwrap_or(0.0)));
         for (k, x) in v {
-            md.push_str(&format!("| {k} | {x:.3} |\n"));
+            let cores = r["cpu_cores"][k.as_str()].clone();
+            md.push_str(&format!(
+                "| {k} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n",
+                f(&cores, 3), f(&x["cpu_cores_per_sim_s"], 3), f(&x["work_processed"], 0), f(&x["work_dropped"], 0), f(&x["work_skipped"], 0),
+                f(&x["work_ms_per_message"], 1), f(&x["work_cpu_ms_per_message"], 1), f(&x["bench_cpu_ms_per_message"], 1), f(&x["cpu_vs_bench"], 2)
+            ));
         }
     }
     if let Some(d) = r["died"].as_array().filter(|d| !d.is_empty()) {
@@ -960,6 +1118,10 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         "replans": runs.iter().filter_map(|r| r["replans"].as_f64()).sum::<f64>() / n,
         "direction_changes": runs.iter().filter_map(|r| r["direction_changes"].as_f64()).sum::<f64>() / n,
         "cpu_cores": cpu,
+        "nodes": mean_node_costs(&runs),
+        "uav_stack_cores_per_sim_s": mean_of(&runs, |r| r["uav_stack_cores_per_sim_s"].as_f64()),
+        "real_time_factor": mean_of(&runs, |r| r["real_time_factor"].as_f64()),
+        "real_time_factor_min": runs.iter().filter_map(|r| r["real_time_factor"].as_f64()).reduce(f64::min),
         "runs": runs,
     });
     std::fs::create_dir_all(&base.out)?;
@@ -976,9 +1138,40 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
             f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), x["replans"], x["direction_changes"]
         ));
     }
+    md.push_str(&format!(
+        "\nReal-time factor {} mean (min {}); the UAV's stack {} cores per simulated second (mean of the runs). By node (means of the runs):\n\n| process | CPU per sim s | processed | CPU ms per message | bench CPU ms | ratio |\n|---|---|---|---|---|---|\n",
+        f(&r["real_time_factor"], 2), f(&r["real_time_factor_min"], 2), f(&r["uav_stack_cores_per_sim_s"], 3)
+    ));
+    for (k, x) in r["nodes"].as_object().into_iter().flatten() {
+        md.push_str(&format!("| {k} | {} | {} | {} | {} | {} |\n", f(&x["cpu_cores_per_sim_s"], 3), f(&x["work_processed"], 0), f(&x["work_cpu_ms_per_message"], 1), f(&x["bench_cpu_ms_per_message"], 1), f(&x["cpu_vs_bench"], 2)));
+    }
     std::fs::write(base.out.join("batch.md"), md)?;
     let _ = std::io::stderr().flush();
     Ok(r)
+}
+
+/// The mean of a figure over the runs that have it.
+fn mean_of(runs: &[Value], get: impl Fn(&Value) -> Option<f64>) -> Option<f64> {
+    let v: Vec<f64> = runs.iter().filter_map(get).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// Per node, the mean over the runs of its CPU per simulated second and per message, and the
+/// messages it processed.
+fn mean_node_costs(runs: &[Value]) -> Value {
+    let names: std::collections::BTreeSet<String> = runs.iter().filter_map(|r| r["nodes"].as_object()).flat_map(|n| n.keys().cloned()).collect();
+    let mut out = serde_json::Map::new();
+    for n in names {
+        let node = |r: &Value, k: &str| r["nodes"][n.as_str()][k].as_f64();
+        out.insert(n.clone(), json!({
+            "cpu_cores_per_sim_s": mean_of(runs, |r| node(r, "cpu_cores_per_sim_s")),
+            "work_processed": mean_of(runs, |r| node(r, "work_processed")),
+            "work_cpu_ms_per_message": mean_of(runs, |r| node(r, "work_cpu_ms_per_message")),
+            "bench_cpu_ms_per_message": mean_of(runs, |r| node(r, "bench_cpu_ms_per_message")),
+            "cpu_vs_bench": mean_of(runs, |r| node(r, "cpu_vs_bench")),
+        }));
+    }
+    Value::Object(out)
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 //! I/O (a rosbag v2.0 writer; reading through the `rosbag` crate with truncation checks).
 pub mod bag;
 pub mod convert;
+pub mod diagnostics;
 pub mod grid;
 pub mod sync;
 pub mod tf;
@@ -32,6 +33,9 @@ rosrust::rosmsg_include!(
     visualization_msgs / Marker,
     visualization_msgs / MarkerArray,
     rosgraph_msgs / Clock,
+    diagnostic_msgs / DiagnosticArray,
+    diagnostic_msgs / DiagnosticStatus,
+    diagnostic_msgs / KeyValue,
     snow_nav_msgs / DriftEvent,
     snow_nav_msgs / DriftArray,
     snow_nav_msgs / UgvStatus,

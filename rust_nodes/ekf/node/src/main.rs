@@ -1,5 +1,6 @@
 //! ekf_node: fuses /uav/imu/data and /uav/gps/fix into /uav/odometry/filtered
 //! (nav_msgs/Odometry in odom, with covariance) and the TF odom -> uav/base_link.
+//! Its work goes on /diagnostics once a second (messages fused, rejected; CPU).
 //!
 //! Parameters: ~config, a YAML file with robot_localization-like names (default: the package's
 //! config/ekf.yaml, which documents every default); fields left out keep their defaults.
@@ -73,19 +74,34 @@ fn main() {
     let period = Duration::from_secs_f64(1.0 / cfg.frequency);
     let mut last_pub = f64::NEG_INFINITY;
     let mut resets = 0;
+    let diag = snow_msgs::diagnostics::publisher();
+    let mut stats = snow_msgs::diagnostics::WorkStats::new("ekf: IMU and GPS messages");
     while rosrust::is_ok() {
+        if let Some(p) = &diag {
+            stats.publish_due(p);
+        }
+        let t0 = std::time::Instant::now();
+        let (mut taken, mut rejected) = (0u64, 0u64);
         for m in rx.try_iter() {
+            taken += 1;
             let r = match m {
                 In::Imu(i) => fuser.push_imu(imu_from_msg(&i)),
                 In::Gps(g) => fuser.push_gps(gps_from_msg(&g)),
             };
             if let Err(e) = r {
+                rejected += 1;
                 log_rejection(&e);
             }
         }
         for r in fuser.process() {
             log_rejection(&r);
         }
+        // the batch's time shared out over the messages it took
+        let ms = t0.elapsed().as_secs_f64() * 1e3 / taken.max(1) as f64;
+        for _ in 0..taken.saturating_sub(rejected) {
+            stats.processed(ms);
+        }
+        stats.dropped += rejected;
         if fuser.stats.resets != resets {
             resets = fuser.stats.resets;
             rosrust::ros_warn!("ekf_node: time jumped back; filter reset, waiting for a GPS fix");

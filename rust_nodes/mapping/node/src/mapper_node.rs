@@ -6,6 +6,8 @@
 //! ~node/update_rate_hz) and /map/octomap_cloud (the occupied voxels coloured by label, when
 //! subscribed). Writes the OctoMap as .bt to ~node/save_path on shutdown.
 //! Only the newest depth-mask pair is processed when integration is slower than the camera.
+//! Its work goes on /diagnostics once a second (frames integrated, dropped, skipped; mean ms;
+//! the process's CPU).
 //!
 //! Parameters: config/mapper.yaml (every field with its default).
 use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
@@ -108,9 +110,15 @@ fn main() {
     let full_period = Duration::from_secs_f64(s.full_grid_period_s.max(0.5));
     let cloud_period = Duration::from_secs_f64(s.cloud_period_s.max(0.5));
     let (mut last_upd, mut last_full, mut last_cloud) = (Instant::now(), Instant::now() - full_period, Instant::now());
-    let (mut frames, mut ms_sum, mut since_prune) = (0u64, 0.0, 0u64);
+    let mut since_prune = 0u64;
+    let diag = snow_msgs::diagnostics::publisher();
+    let mut stats = snow_msgs::diagnostics::WorkStats::new("mapper: depth frames");
     while rosrust::is_ok() {
-        if let Some(((depth, mask), _skipped)) = inbox.take(Duration::from_millis(50)) {
+        if let Some(p) = &diag {
+            stats.publish_due(p);
+        }
+        if let Some(((depth, mask), skipped)) = inbox.take(Duration::from_millis(50)) {
+            stats.skipped += skipped;
             let mut n = node.lock().unwrap();
             // the EKF's TF may come a little after the image: wait briefly, lock released
             for _ in 0..10 {
@@ -130,12 +138,14 @@ fn main() {
                     if n.forgotten_body > body {
                         ros_info!("mapper: {} raised cells right round the tracked UGV forgotten (its body, mapped by a frame whose track was off)", n.forgotten_body - body);
                     }
-                    frames += 1;
                     since_prune += 1;
-                    ms_sum += st.ms;
-                    ros_info_throttle!(30.0, "mapper: {frames} frames, {:.1} ms mean per frame, {} octree nodes", ms_sum / frames as f64, n.mapper.tree.size());
+                    stats.processed(st.ms);
+                    ros_info_throttle!(30.0, "mapper: {} frames, {:.1} ms mean per frame, {} octree nodes", stats.processed, stats.mean_ms(), n.mapper.tree.size());
                 }
-                Err(e) => log_drop(&e),
+                Err(e) => {
+                    stats.dropped += 1;
+                    log_drop(&e);
+                }
             }
         }
         if last_upd.elapsed() >= upd_period {

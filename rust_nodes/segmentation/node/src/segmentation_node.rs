@@ -9,6 +9,8 @@
 //!   ~threads    ONNX Runtime intra-op threads (2)
 //!   ~threshold  road probability threshold (0.35, chosen for the shipped model)
 //!   ~overlay    publish the debug overlay (false)
+//! Publishes its work on /diagnostics once a second (frames processed, dropped, skipped; mean
+//! ms; the process's CPU).
 use rosrust::{ros_err_throttle, ros_info, ros_info_throttle};
 use snow_common::latest::Latest;
 use snow_msgs::msg::sensor_msgs::Image;
@@ -50,14 +52,17 @@ fn main() {
     let _sub = rosrust::subscribe("image", 1, move |msg: Image| cb_inbox.put(msg)).unwrap();
     ros_info!("segmentation: model {model}, {threads} threads, threshold {threshold}, overlay {want_overlay}; listening");
 
-    let (mut frames, mut skipped_total, mut ms_sum) = (0u64, 0u64, 0.0f64);
+    let diag = snow_msgs::diagnostics::publisher();
+    let mut stats = snow_msgs::diagnostics::WorkStats::new("segmentation: camera frames");
     while rosrust::is_ok() {
+        if let Some(p) = &diag {
+            stats.publish_due(p);
+        }
         let Some((msg, skipped)) = inbox.take(Duration::from_millis(200)) else { continue };
-        skipped_total += skipped;
+        stats.skipped += skipped;
         match filter.process_full(&msg) {
             Ok(out) => {
-                frames += 1;
-                ms_sum += out.timing.total_ms;
+                stats.processed(out.timing.total_ms);
                 if let Some(p) = &overlay_pub {
                     if p.subscriber_count() > 0 {
                         if let Err(e) = p.send(overlay(&out.rgb, &out.mask)) {
@@ -68,9 +73,12 @@ fn main() {
                 if let Err(e) = mask_pub.send(out.mask) {
                     ros_err_throttle!(5.0, "publish failed: {e}");
                 }
-                ros_info_throttle!(30.0, "segmentation: {frames} frames, {:.1} ms mean end to end, {skipped_total} skipped (newest frame kept)", ms_sum / frames as f64);
+                ros_info_throttle!(30.0, "segmentation: {} frames, {:.1} ms mean end to end, {} skipped (newest frame kept)", stats.processed, stats.mean_ms(), stats.skipped);
             }
-            Err(e) => log_drop(&e),
+            Err(e) => {
+                stats.dropped += 1;
+                log_drop(&e);
+            }
         }
     }
 }

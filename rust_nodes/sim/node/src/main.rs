@@ -5,6 +5,8 @@
 //! second; 0 = as fast as possible), ~duration 0 (s; 0 = the scenario's), ~camera_width,
 //! ~camera_height, ~camera_rate (override the config), ~publish_truth true (the /sim/ topics),
 //! ~exit_at_end false (exit when the duration is reached, ending a `required` launch).
+//! Sets ~pace, [sim s, wall s] since its first step, once a wall second: the pace it has held
+//! (`snow_nav mission` reports sim s / wall s as the real-time factor).
 //! Subscribes /ugv/cmd_vel (Twist), /uav/setpoint (PoseStamped), /uav/waypoints (Path).
 //! Publishes the scenario's goal for the UGV on /mission/goal (PoseStamped in odom, latched).
 use nalgebra::Vector3;
@@ -142,7 +144,17 @@ fn main() {
 
     let wall0 = Instant::now();
     let mut finished = false;
+    let pace = rosrust::param("~pace");
+    let mut pace_at = wall0;
     while rosrust::is_ok() {
+        if pace_at.elapsed() >= Duration::from_secs(1) && !finished {
+            pace_at = Instant::now();
+            if let Some(p) = &pace {
+                if let Err(e) = p.set(&vec![sim.time(), wall0.elapsed().as_secs_f64()]) {
+                    ros_err_throttle!(30.0, "cannot set ~pace: {e}");
+                }
+            }
+        }
         for c in rx.try_iter() {
             let now = sim.time();
             match c {
@@ -157,6 +169,9 @@ fn main() {
             if !finished {
                 ros_info!("snow_sim: scenario finished at {:.1} s of sim time{}", sim.time(), if exit_at_end { "; exiting" } else { "; holding the clock" });
                 finished = true;
+                if let Some(p) = &pace {
+                    let _ = p.set(&vec![sim.time(), wall0.elapsed().as_secs_f64()]);
+                }
                 if exit_at_end {
                     // let subscribers (rosbag record) drain the last messages
                     std::thread::sleep(Duration::from_secs(1));

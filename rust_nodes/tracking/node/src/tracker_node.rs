@@ -10,7 +10,8 @@
 //! its answer, recorded so that the filter can be run again on a mission's bag: `snow_nav eval
 //! heading --replay`) and, with ~debug_image, `/ugv/tracker/debug` (the box and heading over the
 //! camera image).
-//! Only the newest frame pair is processed when detection is slower than the camera.
+//! Only the newest frame pair is processed when detection is slower than the camera. Its work
+//! goes on /diagnostics once a second (frame pairs processed, dropped, skipped; mean ms; CPU).
 //!
 //! Parameters: config/tracker.yaml (every field with its default).
 use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
@@ -122,14 +123,20 @@ fn main() {
 
     let period = Duration::from_secs_f64(1.0 / p.frequency.max(0.5));
     let mut tracking = None::<bool>;
-    let (mut frames, mut fixes, mut ms_sum, mut last_out) = (0u64, 0u64, 0.0, 0u64);
+    let (mut fixes, mut last_out) = (0u64, 0u64);
+    let diag = snow_msgs::diagnostics::publisher();
+    let mut stats = snow_msgs::diagnostics::WorkStats::new("tracker: camera frame pairs");
     while rosrust::is_ok() {
+        if let Some(p) = &diag {
+            stats.publish_due(p);
+        }
         let got = inbox.take(period);
         let mut tr = tracker.lock().unwrap();
         let now = rosrust::now();
         let now_ns = now.nanos() as u64;
         match got {
-            Some(((rgb, depth), _skipped)) => {
+            Some(((rgb, depth), skipped)) => {
+                stats.skipped += skipped;
                 // TF of the EKF may come a little after the image: wait for it briefly (up to
                 // 100 ms, the lock released so that /tf can come in), then process once
                 for _ in 0..10 {
@@ -142,8 +149,7 @@ fn main() {
                 }
                 match tr.process(&rgb, &depth) {
                     Ok(r) => {
-                        frames += 1;
-                        ms_sum += r.ms;
+                        stats.processed(r.ms);
                         if matches!(r.fix, Some(snow_track::filter::FixOutcome::Accepted | snow_track::filter::FixOutcome::Started)) {
                             fixes += 1;
                         }
@@ -161,9 +167,12 @@ fn main() {
                                 let _ = dp.send(debug_image(&r, rgb.header.clone()));
                             }
                         }
-                        ros_info_throttle!(30.0, "tracker: {frames} frames, {fixes} fixes, {:.1} ms mean per frame", ms_sum / frames as f64);
+                        ros_info_throttle!(30.0, "tracker: {} frames, {fixes} fixes, {:.1} ms mean per frame", stats.processed, stats.mean_ms());
                     }
-                    Err(e) => log_drop(&e),
+                    Err(e) => {
+                        stats.dropped += 1;
+                        log_drop(&e);
+                    }
                 }
             }
             None => {}
