@@ -398,6 +398,9 @@ pub fn bench(frames: u32, cfg: &MapperConfig, seed: u64, spacing_s: f64) -> Resu
         "frames": frames, "frame_spacing_s": every as f64 * 0.1, "width": cam.width, "height": cam.height, "threads": 1,
         "decimation": cfg.decimation, "free_tail_m": cfg.free_tail_m, "resolution": cfg.resolution,
         "rays_ours": rays_dec, "rays_full": rays_full,
+        // the mean is what a node's CPU per frame over a mission is set beside (one thread:
+        // wall time is CPU time)
+        "ms_per_frame_mean": t_ours.iter().sum::<f64>() / t_ours.len().max(1) as f64,
         "ms_per_frame": median(&mut t_ours), "ms_per_frame_p90": p90(&mut t_ours),
         "octree_ms": median(&mut t_oct), "voxels_updated": median(&mut voxels),
         "insert_point_cloud_full_ms": median(&mut t_full),

@@ -520,7 +520,7 @@ fn node_work(diags: &[DiagnosticArray]) -> Value {
 
 /// The benchmark of each node's work (run records in docs/runs/, `snow_nav bench X --record`):
 /// (node, record, its CPU ms per message).
-const NODE_BENCHES: [(&str, &str, &str); 3] = [("segmentation", "seg", "cpu_ms_per_frame_e2e"), ("tracker", "track", "cpu_ms_per_frame"), ("mapper", "map", "ms_per_frame")];
+const NODE_BENCHES: [(&str, &str, &str); 3] = [("segmentation", "seg", "cpu_ms_per_frame_e2e"), ("tracker", "track", "cpu_ms_per_frame"), ("mapper", "map", "ms_per_frame_mean")];
 
 /// Processes that are not the UAV's stack: the simulator (the world itself), the recorder and
 /// the UGV's controller (on the UGV's computer).
