@@ -25,7 +25,9 @@
 #                              it can: cells this close to a collision cell cost 98 (max_cost - 1)
 #                              at least for the plan; a path is blocked only by the map as it is (0: off)
 #   planner.planner            rrtstar or informed (InformedRRTstar)
-#   planner.seed               OMPL's random seed (set once per process)
+#   planner.seed               seed of each plan's random streams (mixed with the map, start, goal, time)
+#   planner.iterations_1s      RRT* iterations of a 1 s plan (x sqrt(t) for t s): the same request,
+#                              the same path (the time still caps it); 0: as many as the time allows
 #   planner.step_m             spacing of the path's poses
 #   planner.recheck_margin_m   changes within this of the rest of the path make it be checked
 #   planner.road_sample_bias, road_sample_cost   share of RRT* samples drawn on cells this cheap
@@ -72,6 +74,7 @@ planner:
   simplify_time_s: 0.05
   planner: rrtstar
   seed: 1
+  iterations_1s: 0.0
   step_m: 0.25
   recheck_margin_m: 1.5
   road_sample_bias: 0.7

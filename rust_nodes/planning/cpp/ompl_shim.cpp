@@ -129,18 +129,24 @@ struct SnowCostmap {
 // keeps its dense sampling of the whole space and finds the road early.
 class CheapCellSampler : public ob::StateSampler {
  public:
-  CheapCellSampler(const ob::StateSpace* space, const SnowCostmap* m, const std::vector<int>* cells, double bias)
-      : ob::StateSampler(space), m_(m), cells_(cells), bias_(bias), uniform_(space->allocDefaultStateSampler()) {}
+  // every draw from this sampler's own stream, seeded by the plan (OMPL's default SE(2)
+  // sampler holds streams of its own, seeded in the order samplers are made in the process)
+  CheapCellSampler(const ob::StateSpace* space, const SnowCostmap* m, const std::vector<int>* cells, double bias, unsigned int seed)
+      : ob::StateSampler(space), m_(m), cells_(cells), bias_(bias), uniform_(space->allocDefaultStateSampler()),
+        bounds_(space->as<ob::SE2StateSpace>()->getBounds()) {
+    rng_.setLocalSeed(seed);
+  }
   void sampleUniform(ob::State* state) override {
+    auto* se = state->as<ob::SE2StateSpace::StateType>();
     if (!cells_->empty() && rng_.uniform01() < bias_) {
       int k = (*cells_)[rng_.uniformInt(0, (int)cells_->size() - 1)];
-      auto* se = state->as<ob::SE2StateSpace::StateType>();
       se->setX(m_->ox + ((k % m_->w) + rng_.uniform01()) * m_->res);
       se->setY(m_->oy + ((k / m_->w) + rng_.uniform01()) * m_->res);
-      se->setYaw(rng_.uniformReal(-M_PI, M_PI));
     } else {
-      uniform_->sampleUniform(state);
+      se->setX(rng_.uniformReal(bounds_.low[0], bounds_.high[0]));
+      se->setY(rng_.uniformReal(bounds_.low[1], bounds_.high[1]));
     }
+    se->setYaw(rng_.uniformReal(-M_PI, M_PI));
   }
   void sampleUniformNear(ob::State* state, const ob::State* near, double distance) override {
     uniform_->sampleUniformNear(state, near, distance);
@@ -154,6 +160,7 @@ class CheapCellSampler : public ob::StateSampler {
   const std::vector<int>* cells_;
   double bias_;
   ob::StateSamplerPtr uniform_;
+  ob::RealVectorBounds bounds_;
 };
 
 // Cost of a motion: the state costs integrated along the Reeds-Shepp curve (trapezoids every
@@ -369,14 +376,40 @@ static bool orient_states(og::PathGeometric& p, const ob::SpaceInformationPtr& s
   return turned;
 }
 
+// RRT* and its informed variant drawing from a stream seeded by the plan (their own draws:
+// goal bias, rewiring's sampling), and the path simplifier likewise.
+}  // extern "C"
+
+// Shortcut rounds of a plan whose iterations are counted (each ends early once it gains < 1 %).
+constexpr int MAX_COUNTED_SHORTCUT_ROUNDS = 12;
+
+template <class P>
+class Seeded : public P {
+ public:
+  Seeded(const ob::SpaceInformationPtr& si, unsigned int seed) : P(si) { this->rng_.setLocalSeed(seed); }
+};
+class SeededSimplifier : public og::PathSimplifier {
+ public:
+  SeededSimplifier(const ob::SpaceInformationPtr& si, const ob::GoalPtr& goal, const ob::OptimizationObjectivePtr& obj, unsigned int seed)
+      : og::PathSimplifier(si, goal, obj) {
+    rng_.setLocalSeed(seed);
+  }
+};
+
+extern "C" {
+
 // Plan from start to goal (x, y, yaw) on the costmap; `out` receives up to cap poses
 // (x, y, yaw) every `step` metres along the solution (Reeds-Shepp interpolation). Returns the
 // number of poses (0: no exact solution). stats: [solve ms, path length m, path cost, exact (1/0),
-// states validity-checked].
+// states validity-checked, RRT* iterations]. Every draw comes from streams seeded with `seed`;
+// with max_iterations > 0, RRT* stops after that many iterations (time_limit still caps it) and
+// the shortcut rounds are counted, not timed: the same request then gives the same path on any
+// machine that finishes them within time_limit (the informed variant's sampler excepted).
 int snow_plan(const signed char* data, int w, int h, double res, double ox, double oy, const double* circles, int n_circles,
               int max_cost, int allow_unknown, double unknown_cost, double cost_weight, double radius, const double* start,
               const double* goal, double time_limit, double simplify_time, int planner_kind, unsigned int seed, double step,
-              int cheap_cost, double cheap_bias, double reverse_factor, double cusp_penalty, double* out, int cap, double* stats) {
+              int cheap_cost, double cheap_bias, double reverse_factor, double cusp_penalty, unsigned int max_iterations, double* out, int cap,
+              double* stats) {
   // once per process, before any of OMPL's random streams exists (plans may run on two
   // threads at once: Planner::replan_in)
   static std::once_flag seeded;
@@ -397,8 +430,8 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
     for (int k = 0; k < w * h; ++k)
       if (data[k] >= 0 && data[k] <= cheap_cost) cheap.push_back(k);
   }
-  space->setStateSamplerAllocator([&m, &cheap, cheap_bias](const ob::StateSpace* sp) {
-    return std::make_shared<CheapCellSampler>(sp, &m, &cheap, cheap_bias);
+  space->setStateSamplerAllocator([&m, &cheap, cheap_bias, seed](const ob::StateSpace* sp) {
+    return std::make_shared<CheapCellSampler>(sp, &m, &cheap, cheap_bias, seed);
   });
   og::SimpleSetup ss(space);
   auto si = ss.getSpaceInformation();
@@ -419,15 +452,20 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
   ss.setStartAndGoalStates(s0, s1);
   auto obj = std::make_shared<CostmapObjective>(si, &m, space.get());
   ss.setOptimizationObjective(obj);
-  ob::PlannerPtr planner;
+  std::shared_ptr<og::RRTstar> planner;
   if (planner_kind == 1)
-    planner = std::make_shared<og::InformedRRTstar>(si);
+    planner = std::make_shared<Seeded<og::InformedRRTstar>>(si, seed + 1);
   else
-    planner = std::make_shared<og::RRTstar>(si);
+    planner = std::make_shared<Seeded<og::RRTstar>>(si, seed + 1);
   ss.setPlanner(planner);
   ss.setup();
   auto t0 = std::chrono::steady_clock::now();
-  ob::PlannerStatus st = ss.solve(time_limit);
+  ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(time_limit);
+  if (max_iterations > 0) {
+    og::RRTstar* rrt = planner.get();
+    ptc = ob::plannerOrTerminationCondition(ptc, ob::PlannerTerminationCondition([rrt, max_iterations] { return rrt->numIterations() >= max_iterations; }));
+  }
+  ob::PlannerStatus st = ss.solve(ptc);
   bool exact = st == ob::PlannerStatus::EXACT_SOLUTION;
   int n = 0;
   double len = 0, cost = 0;
@@ -436,7 +474,7 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
     if (simplify_time > 0) {
       // cost-aware shortcuts only (SimpleSetup's simplifySolution also removes vertices by
       // validity alone, which cuts across costly off-road)
-      og::PathSimplifier ps(si, ss.getProblemDefinition()->getGoal(), obj);
+      SeededSimplifier ps(si, ss.getProblemDefinition()->getGoal(), obj, seed + 2);
       // a shortcut joins two states on the path, mid-motion ones too, with a checked motion;
       // the rest of a motion cut there is not checked again, and its poses (every `step` from
       // the new state) are not the states checked before: the whole path is checked again after
@@ -453,7 +491,11 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
       // were turned gave small gains round after round, to the end of the time)
       auto shortcuts = [&] {
         double c0 = p.cost(obj).value();
-        while (std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
+        // counted rounds when iterations are counted (as many as the time took at most in
+        // the planner's tests), else timed
+        int rounds = 0;
+        while (max_iterations > 0 ? rounds++ < MAX_COUNTED_SHORTCUT_ROUNDS
+                                  : std::chrono::duration<double>(std::chrono::steady_clock::now() - ts).count() < simplify_time) {
           og::PathGeometric before(p);
           if (!ps.shortcutPath(p, 0, 0, 0.33, 0.005)) break;
           if (!motions_valid(p)) {
@@ -493,6 +535,7 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
   stats[2] = cost;
   stats[3] = exact ? 1 : 0;
   stats[4] = (double)checks;
+  stats[5] = (double)planner->numIterations();
   return n;
 }
 

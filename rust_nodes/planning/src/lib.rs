@@ -92,7 +92,16 @@ pub struct PlannerConfig {
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
     pub planner: String,
+    /// Seed of each plan's random streams, with the map, start, goal and time mixed in (the
+    /// same request draws the same samples).
     pub seed: u32,
+    /// RRT* iterations of a plan of 1 s (0: as many as the planning time allows); a plan of t
+    /// seconds runs this x sqrt(t), as RRT* does in the time (each iteration costs about as
+    /// much more as the tree has grown: docs/planning.md, "Repeatable plans"). With a count a
+    /// plan is the same on every run for the same request (`ompl::PlanRequest::
+    /// max_iterations`); the time then caps it at `COUNTED_TIME_CAP` x the planning time, so a
+    /// machine too slow for the count keeps a latency bound and loses the repeatability.
+    pub iterations_1s: f64,
     /// Spacing of the path's poses (m).
     pub step_m: f64,
     /// Cells changed within this distance of the path make it be checked again (m).
@@ -193,6 +202,7 @@ impl Default for PlannerConfig {
             simplify_time_s: 0.05,
             planner: "rrtstar".into(),
             seed: 1,
+            iterations_1s: 0.0,
             step_m: 0.25,
             recheck_margin_m: 1.5,
             road_sample_bias: 0.7,
@@ -520,16 +530,39 @@ fn plan_on(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &PlannerC
         turning_radius: cfg.turning_radius_m,
         start,
         goal,
-        time_limit_s: time_s,
+        // with a count the count decides, and the time caps it at COUNTED_TIME_CAP x
+        time_limit_s: if cfg.iterations_1s > 0.0 { time_s * COUNTED_TIME_CAP } else { time_s },
         simplify_time_s: cfg.simplify_time_s,
         informed: cfg.planner == "informed",
-        seed: cfg.seed,
+        seed: plan_seed(cfg.seed, map, start, goal, time_s),
         step: cfg.step_m,
         cheap_cost: cfg.road_sample_cost,
         cheap_bias: cfg.road_sample_bias,
         reverse_factor: cfg.reverse_factor,
         cusp_penalty: cfg.cusp_penalty_m,
+        max_iterations: (time_s.max(0.0).sqrt() * cfg.iterations_1s).round().clamp(0.0, u32::MAX as f64) as u32,
     })
+}
+
+/// With counted iterations (`PlannerConfig::iterations_1s`), a plan of t seconds may take up to
+/// this x t: a machine that slow keeps the plan's repeatability, one slower loses it.
+pub const COUNTED_TIME_CAP: f64 = 3.0;
+
+/// A plan's seed: `seed` with the map's cells, the start, the goal and the time mixed in, so
+/// that the same request draws the same samples and a different one (a retry with more time,
+/// a changed map) others.
+fn plan_seed(seed: u32, map: &Costmap, start: Pose2, goal: Pose2, time_s: f64) -> u32 {
+    use std::hash::{Hash, Hasher};
+    // SipHash with fixed keys: the same value on every run
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    seed.hash(&mut h);
+    map.data.hash(&mut h);
+    (map.grid.width, map.grid.height, map.grid.resolution.to_bits(), map.grid.origin[0].to_bits(), map.grid.origin[1].to_bits()).hash(&mut h);
+    for v in start.iter().chain(goal.iter()).chain([time_s].iter()) {
+        v.to_bits().hash(&mut h);
+    }
+    let x = h.finish();
+    (x ^ (x >> 32)) as u32
 }
 
 #[cfg(test)]
@@ -543,6 +576,39 @@ pub(crate) mod tests {
     pub(crate) fn one_planner_at_a_time() -> std::sync::MutexGuard<'static, ()> {
         static LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
         LOCK.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// RRT* iterations of a 1 s plan in the tests: a count, so that a test's plans are the
+    /// same on every run and machine (the planning time caps it; a 1 s plan on a 240 x 80 road
+    /// ran 203 iterations on the project's machine: docs/planning.md, "Repeatable plans").
+    pub(crate) const TEST_ITERATIONS_1S: f64 = 200.0;
+
+    /// The defaults with counted RRT* iterations: every test's plans repeat.
+    pub(crate) fn cfg() -> PlannerConfig {
+        PlannerConfig { iterations_1s: TEST_ITERATIONS_1S, ..PlannerConfig::default() }
+    }
+
+    #[test]
+    fn the_same_request_plans_the_same_path_and_another_seed_another() {
+        let _serial = tests::one_planner_at_a_time();
+        let (g, d) = road_map();
+        let map = Costmap { grid: g, data: &d };
+        let cfg = cfg();
+        let (start, goal) = road_ends();
+        let a = plan(&map, start, goal, 0.3, &cfg).unwrap();
+        assert!(a.exact);
+        assert_eq!(a.iterations, (0.3f64.sqrt() * TEST_ITERATIONS_1S).round() as u64, "the count decided, not the time");
+        let b = plan(&map, start, goal, 0.3, &cfg).unwrap();
+        assert_eq!(a.poses, b.poses, "the same request, the same path");
+        let c = plan(&map, start, goal, 0.3, &PlannerConfig { seed: 2, ..cfg.clone() }).unwrap();
+        assert_ne!(a.poses, c.poses, "another seed, another path");
+        // a cell on the road between start and goal costing a little more: another path (the
+        // map is part of the plan's seed)
+        let mut d2 = d.clone();
+        let k = (0..g.len()).find(|&k| d[k] == 1 && g.center_of(k).0 > 30.0).unwrap();
+        d2[k] = 2;
+        let e = plan(&Costmap { grid: g, data: &d2 }, start, goal, 0.3, &cfg).unwrap();
+        assert_ne!(a.poses, e.poses);
     }
 
     #[test]
@@ -624,11 +690,12 @@ pub(crate) mod tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, d) = road_map();
         let map = Costmap { grid: g, data: &d };
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let (start, goal) = road_ends();
         let (mut poses, mut road) = (0, 0);
-        for _ in 0..3 {
-            let r = plan(&map, start, goal, 1.0, &cfg).unwrap();
+        // three seeds: the same request plans the same path
+        for seed in 1..=3 {
+            let r = plan(&map, start, goal, 1.0, &PlannerConfig { seed, ..cfg.clone() }).unwrap();
             assert!(r.exact, "no path in 1 s");
             assert!(first_blocked(&r.poses, 0, &map, &cfg).is_none(), "the path collides");
             assert!(max_curvature(&r.poses) <= 1.0 / cfg.turning_radius_m * 1.05, "curvature {}", max_curvature(&r.poses));
@@ -655,7 +722,7 @@ pub(crate) mod tests {
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 40, height: 40 };
         let d = vec![LETHAL; g.len()];
         let map = Costmap { grid: g, data: &d };
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         for _ in 0..50 {
             let ugv = [rng.gen_range(4.0..6.0), rng.gen_range(4.0..6.0), rng.gen_range(-3.1..3.1)];
             let mut cleared = d.clone();
@@ -686,12 +753,12 @@ pub(crate) mod tests {
             lethal_disc(&g, &mut d, on_road(x), 1.6);
         }
         let map = Costmap { grid: g, data: &d };
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let mut planned = 0;
         for i in 0..120 {
             let x = if i % 2 == 0 { 20.0 } else { 38.0 };
             let (start, goal) = (on_road(x - 6.0), on_road(x + 6.0));
-            let r = plan(&map, start, goal, 0.04 + 0.01 * (i % 5) as f64, &cfg).unwrap();
+            let r = plan(&map, start, goal, 0.04 + 0.01 * (i % 5) as f64, &PlannerConfig { seed: i, ..cfg.clone() }).unwrap();
             if !r.exact {
                 continue;
             }
@@ -719,11 +786,11 @@ pub(crate) mod tests {
         let yc = |x: f64| 15.0 + 6.0 * (x / 160.0 * std::f64::consts::PI * 2.0).sin();
         let d: Vec<i8> = (0..g.len()).map(|k| { let (x, y) = g.center_of(k); if (y - yc(x)).abs() < 2.5 { 1 } else { 40 } }).collect();
         let map = Costmap { grid: g, data: &d };
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let along = |x: f64| [x, yc(x), (yc(x + 0.01) - yc(x)).atan2(0.01)];
         let (mut total, mut back, mut found) = (0.0, 0.0, 0);
-        for _ in 0..10 {
-            let r = plan(&map, along(4.0), along(156.0), 0.5, &cfg).unwrap();
+        for seed in 1..=10 {
+            let r = plan(&map, along(4.0), along(156.0), 0.5, &PlannerConfig { seed, ..cfg.clone() }).unwrap();
             if !r.exact {
                 continue;
             }
@@ -744,7 +811,7 @@ pub(crate) mod tests {
     fn a_drift_on_the_path_forces_a_path_around_it() {
         let _serial = tests::one_planner_at_a_time();
         let (g, mut d) = road_map();
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let (start, goal) = road_ends();
         let open = d.clone();
         // a drift (lethal, inflated) across the middle of the road's width at x = 30, leaving the
@@ -797,7 +864,7 @@ pub(crate) mod tests {
         let wall = g.index(10.1, 5.1).unwrap();
         d[wall] = LETHAL;
         let (start, goal) = ([2.0, 2.0, 0.0], [18.0, 2.0, 0.0]);
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let w = with_clearance(&Costmap { grid: g, data: &d }, start, goal, &cfg).expect("a lethal cell: cells made dear");
         let marked: Vec<usize> = (0..g.len()).filter(|&k| w[k] == INSCRIBED - 1).collect();
         // 0.4 m at 0.25 m: the eight cells round it
@@ -817,7 +884,7 @@ pub(crate) mod tests {
     #[test]
     fn a_path_planned_with_the_clearance_stays_clear_when_the_drift_grows() {
         let _serial = tests::one_planner_at_a_time();
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let (g, d) = drift_on_road(2.0);
         let map = Costmap { grid: g, data: &d };
         let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
@@ -847,7 +914,7 @@ pub(crate) mod tests {
         let road = tests::straight_road(&g);
         let map = Costmap { grid: g, data: &road };
         let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         // 2 s: in 0.5 s RRT* may find no way along the 54 m road (in the crate's run, after the
         // other tests' plans had drawn from OMPL's one random stream, it found none)
         let p = plan(&map, start, goal, 2.0, &cfg).unwrap();
@@ -875,10 +942,10 @@ pub(crate) mod tests {
         blind(&mut road, [30.0, 10.0]);
         let map = Costmap { grid: g, data: &road };
         let (start, goal) = ([30.0, 10.0, 0.0], [31.3, 10.0, 0.0]);
-        let off = PlannerConfig { near_goal_unknown_m: 0.0, ..PlannerConfig::default() };
+        let off = PlannerConfig { near_goal_unknown_m: 0.0, ..tests::cfg() };
         let e = plan(&map, start, goal, 1.0, &off).unwrap_err();
         assert!(e.contains("goal") && e.contains("not clear"), "{e}");
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         assert_eq!(cfg.near_goal_unknown_m, 1.6);
         let p = (0..3).find_map(|_| plan(&map, start, goal, 1.0, &cfg).ok().filter(|p| p.exact)).expect("a way to the goal 1.3 m ahead");
         let end = p.poses.last().unwrap();
@@ -899,7 +966,7 @@ pub(crate) mod tests {
     #[test]
     fn a_gap_too_narrow_for_the_clearance_is_driven_through() {
         let _serial = tests::one_planner_at_a_time();
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
         // a wall across the map at x 29-31, open 2.1 m about y = 10: inscribed but for the two
         // rows of cells about the centre line (within the clearance, dear)
@@ -933,7 +1000,7 @@ pub(crate) mod tests {
         let _serial = tests::one_planner_at_a_time();
         let (g, d) = road_map();
         let map = Costmap { grid: g, data: &d };
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         // a start deep in a thicket: its own footprint is cleared (it stands there), but there
         // is no way out
         let mut thicket = d.clone();
@@ -947,7 +1014,7 @@ pub(crate) mod tests {
         assert!(!matches!(plan(&tm, [10.0, 35.0, 0.0], [57.0, 20.0, 0.0], 0.2, &cfg), Ok(r) if r.exact), "start in a thicket");
         assert!(plan(&map, [3.0, 20.5, 0.0], [-5.0, 20.0, 0.0], 0.2, &cfg).is_err(), "goal off the map");
         let short = &d[..10];
-        let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0, reverse_factor: 1.0, cusp_penalty: 0.0 };
+        let bad = ompl::PlanRequest { data: short, grid: g, circles: &[[0.0, 0.0]], max_cost: 99, allow_unknown: false, unknown_cost: 0.0, cost_weight: 1.0, turning_radius: 2.0, start: [3.0, 20.0, 0.0], goal: [50.0, 20.0, 0.0], time_limit_s: 0.1, simplify_time_s: 0.0, informed: false, seed: 1, step: 0.25, cheap_cost: 10, cheap_bias: 0.0, reverse_factor: 1.0, cusp_penalty: 0.0, max_iterations: 0 };
         assert!(ompl::plan(&bad).is_err());
     }
 }
@@ -1596,7 +1663,7 @@ mod planner_tests {
         let (start, goal) = tests::road_ends();
         // the logic under test, not the speed: time enough for the re-plan on this small map;
         // the whole way re-planned (repairs have their own test)
-        let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 0.0, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 0.0, ..tests::cfg() });
         let o = p.set_goal(&Costmap { grid: g, data: &d }, start, goal);
         assert!(o.result.unwrap().exact);
         assert!(!p.path.is_empty());
@@ -1640,7 +1707,7 @@ mod planner_tests {
         }
         assert!(cg.index(10.0, 25.0).is_none(), "beyond the margin");
         assert!(crop(&map, [500.0, 500.0, 0.0], [600.0, 500.0, 0.0], 10.0).is_none(), "a box off the map: none (the whole map is planned on)");
-        let cfg = PlannerConfig { planning_time_s: 0.5, retry_time_max_s: 0.5, road_sample_bias: 0.0, ..Default::default() };
+        let cfg = PlannerConfig { planning_time_s: 0.5, retry_time_max_s: 0.5, road_sample_bias: 0.0, ..tests::cfg() };
         let (start, goal) = ([10.0, 10.0, 0.0], [30.0, 10.0, 0.0]);
         let mut p = Planner::new(cfg.clone());
         assert!(!p.set_goal(&map, start, goal).result.unwrap().exact, "within 10 m of the box there is no way");
@@ -1663,7 +1730,7 @@ mod planner_tests {
         let (start, goal) = tests::road_ends();
         // without the clearance, as when the test was made: its 0.3 s plans beside lethal cells
         // with no inflation failed now and then with it (the logic under test is the block's)
-        let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, plan_clearance_m: 0.0, ..Default::default() };
+        let cfg = PlannerConfig { planning_time_s: 0.3, retry_time_max_s: 0.3, plan_clearance_m: 0.0, ..tests::cfg() };
         let mut p = Planner::new(cfg.clone());
         assert!((0..3).any(|_| p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.is_ok_and(|r| r.exact)), "no first path in 3 tries");
         let old = p.path.clone();
@@ -1735,7 +1802,7 @@ mod planner_tests {
         }
         // 3 s: RRT* stops on time, and in 1 s on a loaded machine (the whole suite) its path once
         // passed the ring beyond the cells cleared round the UGV
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 3.0, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 3.0, ..tests::cfg() });
         p.track(ugv);
         let map = Costmap { grid: g, data: &d };
         assert!(!map.pose_clear(ugv, &p.cfg), "the UGV's footprint is on the ring");
@@ -1768,7 +1835,7 @@ mod planner_tests {
         let (start, goal) = tests::road_ends();
         // without the clearance (the logic under test is the retreat's; with it the re-plans
         // passed beside the drift now and then instead of backing away, in a whole crate's run)
-        let quick = PlannerConfig { planning_time_s: 2.0, replanning_time_s: 2.0, plan_clearance_m: 0.0, ..Default::default() };
+        let quick = PlannerConfig { planning_time_s: 2.0, replanning_time_s: 2.0, plan_clearance_m: 0.0, ..tests::cfg() };
         let mut p0 = Planner::new(quick.clone());
         assert!(p0.set_goal(&Costmap { grid: g, data: &d0 }, start, goal).result.unwrap().exact);
         let old = p0.path.clone();
@@ -1803,9 +1870,11 @@ mod planner_tests {
         for speed in [1.4, 0.0] {
             let (forward, path) = first_move(&quick, speed);
             assert!(!forward, "at {speed} m/s: the new path drives on towards the block 4.5 m ahead: {:?}", &path[..6]);
-            // without the rule it passes it on the right
-            let (forward, path) = first_move(&PlannerConfig { retreat_within_m: 0.0, ..quick.clone() }, speed);
-            assert!(forward, "at {speed} m/s, retreat_within_m 0: {:?}", &path[..6]);
+            // without the rule RRT* passes it on the right (in one of three seeds at least: what
+            // it finds there is its draw, not a rule)
+            let off = |seed| first_move(&PlannerConfig { retreat_within_m: 0.0, seed, ..quick.clone() }, speed);
+            let passes = (1..=3).find(|&seed| off(seed).0);
+            assert!(passes.is_some(), "at {speed} m/s, retreat_within_m 0: no seed of three drove on");
         }
         // the way ahead closed: beyond the front circle, not under the footprint, not behind
         let p = planner(&quick, 0.0);
@@ -1828,7 +1897,7 @@ mod planner_tests {
         let (g, mut d) = tests::road_map();
         let (start, goal) = tests::road_ends();
         // the whole way re-planned (a block this far ahead is repaired: its own test)
-        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, repair_beyond_m: 0.0, ..Default::default() };
+        let quick = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, repair_beyond_m: 0.0, ..tests::cfg() };
         let mut p = Planner::new(quick.clone());
         assert!(p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact);
         let old = p.path.clone();
@@ -1885,7 +1954,7 @@ mod planner_tests {
         let (start, goal) = tests::road_ends();
         // the path found always taken (the rule that keeps the current one unless the new one is
         // cheaper has its own test): a 1 s RRT* along the whole road found one 2 % dearer now and then
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, rising_keep_margin: -1.0, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, rising_keep_margin: -1.0, ..tests::cfg() });
         assert!((0..3).any(|_| p.set_goal(&Costmap { grid: g, data: &d }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
         let old = p.path.clone();
         // raise the cells round a path pose `ahead_m` along it to `cost` (not lethal)
@@ -1927,7 +1996,7 @@ mod planner_tests {
         assert!(p.rising_ahead(&map).is_none());
         assert!(p.on_map_change(&map, &ch, start).is_none());
         // off: no re-plan
-        let mut q = Planner::new(PlannerConfig { planning_time_s: 1.0, rising_replan_cost: 0, ..Default::default() });
+        let mut q = Planner::new(PlannerConfig { planning_time_s: 1.0, rising_replan_cost: 0, ..tests::cfg() });
         let (_, plain) = tests::road_map();
         // (a 1 s plan of this road finds no way now and then on a loaded machine: a fresh-clone
         // suite failed so once, at ea353bc; what is tested here is the re-costing off: three tries)
@@ -1943,7 +2012,7 @@ mod planner_tests {
         let (start, goal) = ([3.0, 10.0, 0.0], [57.0, 10.0, 0.0]);
         // the length bound loose here (what RRT* finds in 1 s round the drift below came back
         // 16.8-22.9 m for the 13.3 m stretch in five runs); it is checked at the end
-        let cfg = PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 8.0, repair_max_ratio: 3.0, ..Default::default() };
+        let cfg = PlannerConfig { replanning_time_s: 1.0, repair_beyond_m: 8.0, repair_max_ratio: 3.0, ..tests::cfg() };
         let planner = |cfg: &PlannerConfig| {
             let mut p = Planner::new(cfg.clone());
             assert!(p.set_goal(&Costmap { grid: g, data: &road }, start, goal).result.unwrap().exact);
@@ -2015,7 +2084,7 @@ mod planner_tests {
         let line: Vec<Pose2> = (0..=216).map(|i| [3.0 + i as f64 * 0.25, 10.0, 0.0]).collect();
         let mut changed = Vec::new();
         let run = |margin: f64, d: &[i8], changed: &[u32]| {
-            let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, rising_keep_margin: margin, ..Default::default() });
+            let mut p = Planner::new(PlannerConfig { replanning_time_s: 1.0, rising_keep_margin: margin, ..tests::cfg() });
             p.goal = Some(goal);
             p.goal_planned = true;
             p.path = line.clone();
@@ -2042,7 +2111,7 @@ mod planner_tests {
         assert!(o.result.unwrap().exact);
         assert_ne!(p.path, line, "margin off: the path found taken");
         // the cost: road 1.1 per metre, the band 9 over its 2 m and the footprint's length
-        let cfg = PlannerConfig::default();
+        let cfg = tests::cfg();
         let c = path_cost(&line, &map, &cfg);
         let span = cfg.circles_x_m.iter().cloned().fold(f64::MIN, f64::max) - cfg.circles_x_m.iter().cloned().fold(f64::MAX, f64::min);
         let want = 54.0 * 1.1 + (2.0 + span) * (9.0 - 1.1);
@@ -2078,7 +2147,7 @@ mod planner_tests {
             let retry = { p.path.clear(); p.retry(&Costmap { grid: g, data: d }, at).is_some() };
             (out, retry)
         };
-        let cfg = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..Default::default() };
+        let cfg = PlannerConfig { planning_time_s: 1.0, replanning_time_s: 1.0, ..tests::cfg() };
         for off in [0.17, 0.8] {
             let mut d0 = d.clone();
             assert_eq!(run(cfg.clone(), &mut d0, off), (None, false), "{off} m from the goal: no re-plan, no retry");
@@ -2100,7 +2169,7 @@ mod planner_tests {
                 wall[k] = LETHAL;
             }
         }
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.05, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 1.0, replanning_time_s: 0.05, ..tests::cfg() });
         assert!(!p.set_goal(&Costmap { grid: g, data: &wall }, start, goal).result.unwrap().exact);
         assert!(p.path.is_empty() && !p.goal_planned);
         // the wall gone: the retry is a first plan (full time), not a re-plan
@@ -2114,10 +2183,11 @@ mod planner_tests {
         assert_eq!(o.trigger, Trigger::Blocked);
         let r = o.result.unwrap();
         assert!(r.exact && p.replans == 1 && !p.path.is_empty());
-        assert!(r.solve_ms > 500.0, "planned for {} ms: the re-planning time (50 ms), not the full 1 s", r.solve_ms);
+        // the full time's iterations (200 for 1 s in the tests), not the re-planning time's (45)
+        assert!(r.iterations > 100, "planned {} iterations in {} ms: the re-planning time (50 ms), not the full 1 s", r.iterations, r.solve_ms);
         // retries that find nothing double the next one's time, up to retry_time_max_s; a path
         // found starts again from planning_time_s
-        let mut p = Planner::new(PlannerConfig { planning_time_s: 0.1, retry_time_max_s: 0.35, ..Default::default() });
+        let mut p = Planner::new(PlannerConfig { planning_time_s: 0.1, retry_time_max_s: 0.35, ..tests::cfg() });
         p.set_goal(&Costmap { grid: g, data: &wall }, start, goal);
         let mut times = Vec::new();
         for _ in 0..4 {
@@ -2147,7 +2217,7 @@ mod planner_tests {
         let map = Costmap { grid: g, data: &d };
         // 2 s to react: it stops 1.5^2 / (2 0.8) + 1.5 2 = 4.4 m on, inside the wall, where
         // no path starts (its own footprint cleared is an island in it)
-        let cfg = PlannerConfig { replanning_time_s: 1.0, replan_latency_s: 2.0, ..Default::default() };
+        let cfg = PlannerConfig { replanning_time_s: 1.0, replan_latency_s: 2.0, ..tests::cfg() };
         let mut p = Planner::new(cfg);
         p.goal = Some([2.0, 10.0, 0.0]);
         p.path = (0..=100).map(|i| [5.0 + i as f64 * 0.25, 10.0, 0.0]).collect();
@@ -2192,7 +2262,7 @@ mod planner_tests {
     }
 
     fn at_cusp(path: &[Pose2], ugv: Pose2) -> Planner {
-        let mut p = Planner::new(PlannerConfig::default());
+        let mut p = Planner::new(tests::cfg());
         p.goal = path.last().copied();
         p.path = path.to_vec();
         p.progress = 18;
@@ -2265,3 +2335,4 @@ mod planner_tests {
         assert_eq!(p.path, path);
     }
 }
+

@@ -10,7 +10,7 @@ extern "C" {
     fn snow_plan(
         data: *const i8, w: c_int, h: c_int, res: f64, ox: f64, oy: f64, circles: *const f64, n_circles: c_int, max_cost: c_int,
         allow_unknown: c_int, unknown_cost: f64, cost_weight: f64, radius: f64, start: *const f64, goal: *const f64, time_limit: f64,
-        simplify_time: f64, planner_kind: c_int, seed: c_uint, step: f64, cheap_cost: c_int, cheap_bias: f64, reverse_factor: f64, cusp_penalty: f64, out: *mut f64, cap: c_int,
+        simplify_time: f64, planner_kind: c_int, seed: c_uint, step: f64, cheap_cost: c_int, cheap_bias: f64, reverse_factor: f64, cusp_penalty: f64, max_iterations: c_uint, out: *mut f64, cap: c_int,
         stats: *mut f64,
     ) -> c_int;
 }
@@ -92,6 +92,11 @@ pub struct PlanRequest<'a> {
     /// cusp_penalty (m of road).
     pub reverse_factor: f64,
     pub cusp_penalty: f64,
+    /// RRT* iterations at most (0: as many as `time_limit_s` allows). With a count, every draw
+    /// seeded by `seed` and the shortcut rounds counted, the same request gives the same path
+    /// on every run and machine that finishes the count within `time_limit_s` (RRT*, not
+    /// `informed`, whose sampler has a stream of its own).
+    pub max_iterations: u32,
 }
 
 #[derive(Clone, Debug, Default)]
@@ -103,6 +108,8 @@ pub struct PlanResult {
     pub cost: f64,
     pub exact: bool,
     pub validity_checks: u64,
+    /// RRT* iterations run.
+    pub iterations: u64,
     /// The clearance beyond the footprint's that the path kept (m): `plan_clearance_m` where no
     /// footprint centre of it lies on a cell the clearance made dear, else 0 (and 0 with the
     /// clearance off).
@@ -123,7 +130,7 @@ pub fn plan(r: &PlanRequest) -> Result<PlanResult, String> {
     let circles: Vec<f64> = r.circles.iter().flat_map(|c| [c[0], c[1]]).collect();
     let cap = 200_000usize;
     let mut out = vec![0f64; 3 * cap];
-    let mut stats = [0f64; 5];
+    let mut stats = [0f64; 6];
     let n = unsafe {
         snow_plan(
             r.data.as_ptr(),
@@ -150,6 +157,7 @@ pub fn plan(r: &PlanRequest) -> Result<PlanResult, String> {
             r.cheap_bias,
             r.reverse_factor,
             r.cusp_penalty,
+            r.max_iterations as c_uint,
             out.as_mut_ptr(),
             cap as c_int,
             stats.as_mut_ptr(),
@@ -162,6 +170,7 @@ pub fn plan(r: &PlanRequest) -> Result<PlanResult, String> {
         cost: stats[2],
         exact: stats[3] > 0.5,
         validity_checks: stats[4] as u64,
+        iterations: stats[5] as u64,
         clearance_m: 0.0,
     })
 }
