@@ -425,7 +425,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     r["wall_time_s"] = json!(wall_s);
     r["sim_running_wall_s"] = json!(running_s);
     r["real_time_factor"] = json!(rtf);
-    r["nodes"] = node_costs(&cpu_s, &r["node_work"], rtf * running_s);
+    // per simulated second: the sim seconds the simulator stepped while CPU was counted
+    r["nodes"] = node_costs(&cpu_s, &r["node_work"], pace.map_or(rtf * running_s, |p| p.0));
     r["uav_stack_cores_per_sim_s"] = uav_stack_cores(&r["nodes"]);
     r["launch_exit"] = json!(status.map(|s| s.code()).flatten());
     r["seed"] = json!(o.seed);
@@ -1224,6 +1225,45 @@ mod tests {
         assert!(super::keeps_bag(&run(true, 179.0), Some(90.0)));
         assert!(!super::keeps_bag(&run(true, 40.0), Some(90.0)));
         assert!(!super::keeps_bag(&serde_json::json!({"success": true}), Some(90.0)), "no heading measured");
+    }
+
+    #[test]
+    fn node_work_sums_a_restarted_nodes_runs_and_leaves_start_up_out() {
+        use snow_msgs::diagnostics::WorkStats;
+        let status = |w: &WorkStats, cpu: f64| w.message(snow_msgs::Time { sec: 1, nsec: 0 }, cpu);
+        let mut w = WorkStats::new("tracker: camera frame pairs");
+        // first status before any frame: 2 s of CPU loading the model
+        let mut msgs = vec![status(&w, 2.0)];
+        for _ in 0..10 {
+            w.processed(20.0);
+        }
+        w.dropped += 1;
+        msgs.push(status(&w, 2.5));
+        // killed and respawned: counts start again
+        let mut w2 = WorkStats::new("tracker: camera frame pairs");
+        msgs.push(status(&w2, 1.0));
+        for _ in 0..30 {
+            w2.processed(40.0);
+        }
+        msgs.push(status(&w2, 2.5));
+        let v = super::node_work(&msgs);
+        let t = &v["tracker"];
+        assert_eq!(t["processed"], 40);
+        assert_eq!(t["dropped"], 1);
+        assert!((t["cpu_s"].as_f64().unwrap() - 2.0).abs() < 1e-9, "0.5 s + 1.5 s after the first statuses: {t}");
+        assert!((t["cpu_ms_per_message"].as_f64().unwrap() - 50.0).abs() < 1e-9, "{t}");
+        assert!((t["ms_per_message"].as_f64().unwrap() - 35.0).abs() < 1e-6, "(10 x 20 + 30 x 40) / 40: {t}");
+        assert_eq!(super::node_work(&[]), serde_json::json!({}));
+    }
+
+    #[test]
+    fn the_uav_stack_leaves_out_the_simulator_recorder_and_ugv() {
+        let nodes = serde_json::json!({
+            "snow_sim": {"cpu_cores_per_sim_s": 0.3}, "record_sim": {"cpu_cores_per_sim_s": 0.1}, "pure_pursuit": {"cpu_cores_per_sim_s": 0.01},
+            "segmentation": {"cpu_cores_per_sim_s": 0.25}, "tracker": {"cpu_cores_per_sim_s": 0.15}, "rosmaster": {"cpu_cores_per_sim_s": 0.01},
+        });
+        assert!((super::uav_stack_cores(&nodes).as_f64().unwrap() - 0.41).abs() < 1e-9);
+        assert_eq!(super::doubles_of("<value><double>81.5</double></value><value><double>90</double></value>"), vec![81.5, 90.0]);
     }
 
     #[test]

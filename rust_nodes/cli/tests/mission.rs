@@ -78,6 +78,12 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
     // the link carried map updates, not full grids: far fewer bytes than streaming them
     assert!(r["link"]["saving"].as_f64().unwrap() > 0.5, "link {}", r["link"]);
     assert!(r["cpu_cores"]["segmentation"].as_f64().unwrap() > 0.05, "CPU per node measured: {}", r["cpu_cores"]);
+    // the nodes' work read back from /diagnostics, and the simulator's pace
+    for n in ["segmentation", "tracker", "mapper", "ekf"] {
+        let w = &r["nodes"][n];
+        assert!(w["work_processed"].as_u64().unwrap_or(0) > 0 && w["work_cpu_ms_per_message"].as_f64().is_some_and(|x| x > 0.0), "{n}: {w}");
+    }
+    assert!(num(&r, "real_time_factor") > 0.3 && num(&r, "uav_stack_cores_per_sim_s") > 0.1, "pace {} , UAV stack {}", r["real_time_factor"], r["uav_stack_cores_per_sim_s"]);
 }
 
 #[test]
