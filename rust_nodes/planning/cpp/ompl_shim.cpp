@@ -411,7 +411,8 @@ int snow_plan(const signed char* data, int w, int h, double res, double ox, doub
               int cheap_cost, double cheap_bias, double reverse_factor, double cusp_penalty, unsigned int max_iterations, double* out, int cap,
               double* stats) {
   // once per process, before any of OMPL's random streams exists (plans may run on two
-  // threads at once: Planner::replan_in)
+  // threads at once: Planner::replan_in): the streams a plan does not seed itself (the nearest
+  // neighbours' pivots, which do not change what a query finds) come from it
   static std::once_flag seeded;
   std::call_once(seeded, [seed] {
     ompl::RNG::setSeed(seed);

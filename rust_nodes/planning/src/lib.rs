@@ -681,10 +681,8 @@ pub(crate) mod tests {
         (on_road(3.0), on_road(57.0))
     }
 
-    /// Three plans, since the result depends on the random stream: OMPL is seeded once per
-    /// process, so what a plan gets depends on which tests planned before it (alone: 100 % on
-    /// the road; once in a full suite run 88 %, a 60.7 m path against 58.6 m). A straight line
-    /// from start to goal is 24 % on the road.
+    /// Three plans with three seeds, since the result depends on the random draws. A straight
+    /// line from start to goal is 24 % on the road.
     #[test]
     fn plans_are_clear_within_the_turning_radius_and_keep_to_the_road() {
         let _serial = tests::one_planner_at_a_time();
