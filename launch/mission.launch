@@ -14,7 +14,7 @@
   <arg name="weather" default="clear"/>
   <arg name="duration" default="400"/>       <!-- s of sim time at most; the mission ends when done -->
   <arg name="rate" default="1.0"/>           <!-- sim seconds per wall second -->
-  <arg name="camera_rate" default="10"/>     <!-- Hz: the simulator's camera (RGB, depth, camera_info) -->
+  <arg name="camera_rate" default="5"/>      <!-- Hz: the simulator's camera (RGB, depth, camera_info); at 10 the stack keeps up but missions re-plan and rock more (docs/benchmarks.md) -->
   <arg name="model_threads" default="1"/>    <!-- ONNX Runtime threads of segmentation_node and tracker_node each: with one each the two run side by side on 2 cores (docs/benchmarks.md) -->
   <arg name="sim_config" default=""/>        <!-- YAML overriding the scenario (sim.launch's config) -->
   <arg name="headless" default="true"/>
