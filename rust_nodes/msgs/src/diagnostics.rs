@@ -15,8 +15,8 @@ pub const SKIPPED: &str = "messages skipped (newest kept)";
 pub const MEAN_MS: &str = "processing ms per message (mean, wall)";
 pub const CPU_S: &str = "process CPU s";
 
-/// Counts of one node's work since it started.
-#[derive(Clone, Debug)]
+/// Counts of one node's work since it started, and the publisher they go out on.
+#[derive(Clone)]
 pub struct WorkStats {
     /// The status's name: the node's name and what it processes ("segmentation: camera frames").
     pub name: String,
@@ -26,16 +26,36 @@ pub struct WorkStats {
     /// Wall time spent on the processed messages (ms, summed).
     pub ms_sum: f64,
     last_sent: Option<Instant>,
+    publisher: Option<rosrust::Publisher<DiagnosticArray>>,
 }
 
 impl WorkStats {
+    /// Counts that are not published (`message` builds the status).
     pub fn new(name: impl Into<String>) -> WorkStats {
-        WorkStats { name: name.into(), processed: 0, dropped: 0, skipped: 0, ms_sum: 0.0, last_sent: None }
+        WorkStats { name: name.into(), processed: 0, dropped: 0, skipped: 0, ms_sum: 0.0, last_sent: None, publisher: None }
+    }
+
+    /// Counts published on `/diagnostics` by `publish_due` (an advertising failure is logged;
+    /// the node goes on without its status).
+    pub fn advertised(name: impl Into<String>) -> WorkStats {
+        let publisher = match rosrust::publish::<DiagnosticArray>(TOPIC, 10) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                rosrust::ros_err!("cannot advertise {TOPIC}: {e}");
+                None
+            }
+        };
+        WorkStats { publisher, ..WorkStats::new(name) }
     }
 
     /// One message processed in `ms` of wall time.
     pub fn processed(&mut self, ms: f64) {
-        self.processed += 1;
+        self.processed_many(1, ms);
+    }
+
+    /// `n` messages processed in `ms` of wall time together.
+    pub fn processed_many(&mut self, n: u64, ms: f64) {
+        self.processed += n;
         if ms.is_finite() && ms >= 0.0 {
             self.ms_sum += ms;
         }
@@ -79,23 +99,15 @@ impl WorkStats {
         due
     }
 
-    /// Publish the status if one is due (once a wall second), stamped with the node's clock.
-    pub fn publish_due(&mut self, publisher: &rosrust::Publisher<DiagnosticArray>) {
-        if self.due(Duration::from_secs(1)) {
-            if let Err(e) = publisher.send(self.message(rosrust::now(), snow_common::cpu::process_cpu_s())) {
-                rosrust::ros_err_throttle!(30.0, "cannot publish {TOPIC}: {e}");
-            }
+    /// Publish the status if advertised and one is due (once a wall second), stamped with the
+    /// node's clock.
+    pub fn publish_due(&mut self) {
+        if self.publisher.is_none() || !self.due(Duration::from_secs(1)) {
+            return;
         }
-    }
-}
-
-/// The publisher of `/diagnostics`.
-pub fn publisher() -> Option<rosrust::Publisher<DiagnosticArray>> {
-    match rosrust::publish::<DiagnosticArray>(TOPIC, 10) {
-        Ok(p) => Some(p),
-        Err(e) => {
-            rosrust::ros_err!("cannot advertise {TOPIC}: {e}");
-            None
+        let m = self.message(rosrust::now(), snow_common::cpu::process_cpu_s());
+        if let Some(Err(e)) = self.publisher.as_ref().map(|p| p.send(m)) {
+            rosrust::ros_err_throttle!(30.0, "cannot publish {TOPIC}: {e}");
         }
     }
 }

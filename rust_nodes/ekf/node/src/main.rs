@@ -74,12 +74,9 @@ fn main() {
     let period = Duration::from_secs_f64(1.0 / cfg.frequency);
     let mut last_pub = f64::NEG_INFINITY;
     let mut resets = 0;
-    let diag = snow_msgs::diagnostics::publisher();
-    let mut stats = snow_msgs::diagnostics::WorkStats::new("ekf: IMU and GPS messages");
+    let mut stats = snow_msgs::diagnostics::WorkStats::advertised("ekf: IMU and GPS messages");
     while rosrust::is_ok() {
-        if let Some(p) = &diag {
-            stats.publish_due(p);
-        }
+        stats.publish_due();
         let t0 = std::time::Instant::now();
         let (mut taken, mut rejected) = (0u64, 0u64);
         for m in rx.try_iter() {
@@ -98,9 +95,7 @@ fn main() {
         }
         // the batch's time shared out over the messages it took
         let ms = t0.elapsed().as_secs_f64() * 1e3 / taken.max(1) as f64;
-        for _ in 0..taken.saturating_sub(rejected) {
-            stats.processed(ms);
-        }
+        stats.processed_many(taken - rejected, ms * (taken - rejected) as f64);
         stats.dropped += rejected;
         if fuser.stats.resets != resets {
             resets = fuser.stats.resets;

@@ -111,12 +111,9 @@ fn main() {
     let cloud_period = Duration::from_secs_f64(s.cloud_period_s.max(0.5));
     let (mut last_upd, mut last_full, mut last_cloud) = (Instant::now(), Instant::now() - full_period, Instant::now());
     let mut since_prune = 0u64;
-    let diag = snow_msgs::diagnostics::publisher();
-    let mut stats = snow_msgs::diagnostics::WorkStats::new("mapper: depth frames");
+    let mut stats = snow_msgs::diagnostics::WorkStats::advertised("mapper: depth frames");
     while rosrust::is_ok() {
-        if let Some(p) = &diag {
-            stats.publish_due(p);
-        }
+        stats.publish_due();
         if let Some(((depth, mask), skipped)) = inbox.take(Duration::from_millis(50)) {
             stats.skipped += skipped;
             let mut n = node.lock().unwrap();

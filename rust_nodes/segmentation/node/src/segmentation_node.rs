@@ -52,12 +52,9 @@ fn main() {
     let _sub = rosrust::subscribe("image", 1, move |msg: Image| cb_inbox.put(msg)).unwrap();
     ros_info!("segmentation: model {model}, {threads} threads, threshold {threshold}, overlay {want_overlay}; listening");
 
-    let diag = snow_msgs::diagnostics::publisher();
-    let mut stats = snow_msgs::diagnostics::WorkStats::new("segmentation: camera frames");
+    let mut stats = snow_msgs::diagnostics::WorkStats::advertised("segmentation: camera frames");
     while rosrust::is_ok() {
-        if let Some(p) = &diag {
-            stats.publish_due(p);
-        }
+        stats.publish_due();
         let Some((msg, skipped)) = inbox.take(Duration::from_millis(200)) else { continue };
         stats.skipped += skipped;
         match filter.process_full(&msg) {

@@ -124,12 +124,9 @@ fn main() {
     let period = Duration::from_secs_f64(1.0 / p.frequency.max(0.5));
     let mut tracking = None::<bool>;
     let (mut fixes, mut last_out) = (0u64, 0u64);
-    let diag = snow_msgs::diagnostics::publisher();
-    let mut stats = snow_msgs::diagnostics::WorkStats::new("tracker: camera frame pairs");
+    let mut stats = snow_msgs::diagnostics::WorkStats::advertised("tracker: camera frame pairs");
     while rosrust::is_ok() {
-        if let Some(p) = &diag {
-            stats.publish_due(p);
-        }
+        stats.publish_due();
         let got = inbox.take(period);
         let mut tr = tracker.lock().unwrap();
         let now = rosrust::now();
