@@ -376,13 +376,13 @@ static bool orient_states(og::PathGeometric& p, const ob::SpaceInformationPtr& s
   return turned;
 }
 
-// RRT* and its informed variant drawing from a stream seeded by the plan (their own draws:
-// goal bias, rewiring's sampling), and the path simplifier likewise.
 }  // extern "C"
 
 // Shortcut rounds of a plan whose iterations are counted (each ends early once it gains < 1 %).
 constexpr int MAX_COUNTED_SHORTCUT_ROUNDS = 12;
 
+// RRT* and its informed variant drawing from a stream seeded by the plan (their own draws:
+// goal bias, rewiring's sampling), and the path simplifier likewise.
 template <class P>
 class Seeded : public P {
  public:
