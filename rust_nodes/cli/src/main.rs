@@ -19,6 +19,7 @@ mod eval_plan;
 mod eval_seg;
 mod eval_track;
 mod eval_track_at;
+mod costs;
 mod mission;
 mod render;
 mod report;
