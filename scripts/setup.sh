@@ -16,7 +16,7 @@ APT_PKGS=(
   libompl-dev liboctomap-dev octomap-tools
   libopencv-dev libclang-dev clang
   python3-venv python3-numpy
-  rviz libgl1-mesa-dri xvfb xauth imagemagick fonts-dejavu-core
+  rviz libgl1-mesa-dri xvfb xauth imagemagick fonts-dejavu-core graphviz
 )
 missing=()
 for p in "${APT_PKGS[@]}"; do
@@ -47,6 +47,11 @@ fi
 # Build: catkin (C++ packages, messages) which also runs cargo build --release for the Rust nodes.
 export PATH="/usr/bin:/bin:${PATH}:${HOME}/.cargo/bin"
 command -v cargo >/dev/null || { log "cargo not found (expected the machine's rustup toolchain)"; exit 1; }
+# cargo-nextest runs the test suite (scripts/test.sh); this kind of machine ships it
+if ! cargo nextest --version >/dev/null 2>&1; then
+  log "cargo-nextest: installing from crates.io (cargo install --locked cargo-nextest)"
+  cargo install --locked cargo-nextest >/dev/null 2>&1 || { log "cargo-nextest failed to install"; exit 1; }
+fi
 log "build: catkin_make (runs cargo build --release)"
 catkin_make -C "$ROOT/catkin_ws" -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
   > "$ROOT/catkin_ws/build.log" 2>&1 || { tail -n 60 "$ROOT/catkin_ws/build.log"; log "build failed (full log: catkin_ws/build.log)"; exit 1; }

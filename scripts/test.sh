@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite: set-up (scripts/setup.sh), then cargo test (unit, property and
-# integration tests, rosbag-replay tests under private roscores) and the catkin tests
+# The whole test suite: set-up (scripts/setup.sh), then cargo nextest (unit, property and
+# integration tests, rosbag-replay tests under private roscores; two at a time, the missions
+# alone: .config/nextest.toml) and the catkin tests
 # (rostest). Exits non-zero on any failure. .ci/run calls exactly this.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -14,11 +15,16 @@ LOG_DIR="$ROOT/target/test-logs"
 mkdir -p "$LOG_DIR"
 fail=0
 
-echo "== cargo test --release --workspace"
-cargo test --release --workspace --no-fail-fast 2>&1 | tee "$LOG_DIR/cargo-test.log"
+echo "== cargo nextest run --release --workspace (.config/nextest.toml)"
+cargo nextest run --release --workspace --no-fail-fast 2>&1 | tee "$LOG_DIR/cargo-test.log"
 [ "${PIPESTATUS[0]}" -eq 0 ] || fail=1
-c_pass=$(grep -o 'test result: [A-Za-z]*\. [0-9]* passed; [0-9]* failed' "$LOG_DIR/cargo-test.log" | awk '{s+=$4} END {print s+0}')
-c_fail=$(grep -o 'test result: [A-Za-z]*\. [0-9]* passed; [0-9]* failed' "$LOG_DIR/cargo-test.log" | awk '{s+=$6} END {print s+0}')
+# nextest's last line: "Summary [ Ns] N tests run: P passed, F failed, ..., S skipped"
+summary_line=$(grep -E '^ *Summary \[' "$LOG_DIR/cargo-test.log" | tail -n 1)
+c_pass=$(echo "$summary_line" | grep -oE '[0-9]+ passed' | awk '{print $1}')
+c_fail=$(echo "$summary_line" | grep -oE '[0-9]+ (failed|timed out)' | awk '{s+=$1} END {print s+0}')
+if [ -z "$c_pass" ]; then
+  echo "cargo nextest: no summary (see $LOG_DIR/cargo-test.log)"; fail=1; c_pass=0; c_fail=$(( c_fail + 1 ))
+fi
 
 echo "== catkin tests (rostest)"
 rm -rf "$ROOT/catkin_ws/build/test_results"

@@ -14,11 +14,12 @@ fn root() -> PathBuf {
 /// One mission at a time: each needs the machine's 2 cores to run at real time.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn mission(name: &str, extra: &[&str]) -> (Value, PathBuf) {
+/// One mission of at most `duration` sim seconds, `extra` arguments added.
+fn mission(name: &str, duration: &str, extra: &[&str]) -> (Value, PathBuf) {
     let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let out = std::env::temp_dir().join(format!("snow_nav_test_{name}_{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let mut args: Vec<String> = ["mission", "--seed", "3", "--duration", "250", "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
+    let mut args: Vec<String> = ["mission", "--seed", "3", "--duration", duration, "--json", "--drop-bag"].iter().map(|s| s.to_string()).collect();
     args.push("--out".into());
     args.push(out.display().to_string());
     args.extend(extra.iter().map(|s| s.to_string()));
@@ -44,7 +45,7 @@ fn num(r: &Value, k: &str) -> f64 {
 #[test]
 fn a_short_mission_runs_end_to_end_on_the_road() {
     let cfg = root().join("config/sim_short_mission.yaml");
-    let (r, out) = mission("short", &["--arg", &format!("sim_config:={}", cfg.display())]);
+    let (r, out) = mission("short", "250", &["--arg", &format!("sim_config:={}", cfg.display())]);
     // Success (at the goal within 1 m, no collision, not stuck) is asserted: seed 3 reached the
     // goal in each of its 7 batch runs since 46dd1f2 (46dd1f2, b0a8e69, 4937506, 14c5f80,
     // 3b517a1, 10a7238 twice; docs/runs/), on 2 cores at real time as CI runs it, with
@@ -92,7 +93,8 @@ fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     // the UGV drives from about 25 s of sim time (seed 3: at the goal by about 70 s): the link
     // goes down at 40 s for 6 s, the tracker is killed (and respawned by roslaunch) at 50 s of
     // wall time
-    let (r, out) = mission("faults", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "40:6", "--kill", "tracker@50"]);
+    // 80 s of sim time: 30 s on after the tracker is killed (what happens after is not asserted)
+    let (r, out) = mission("faults", "80", &["--arg", &format!("sim_config:={}", cfg.display()), "--link-outage", "40:6", "--kill", "tracker@50"]);
     assert!(r["killed"].as_array().is_some_and(|k| !k.is_empty()), "the tracker was killed");
     let log = std::fs::read_to_string(out.join("roslaunch.log")).unwrap();
     assert!(log.contains("[tracker-") && log.matches("process[tracker").count() >= 2, "roslaunch respawned the tracker");
