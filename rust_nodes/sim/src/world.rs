@@ -1,6 +1,6 @@
 //! The procedural snow world: terrain under snow, a road network of packed snow, trees, rocks
 //! and drifts, rasterised on a square grid centred on the map origin (ENU, metres).
-use crate::noise::{fbm, hash01};
+use crate::noise::{fbm, hash01, FbmRow};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -289,11 +289,13 @@ impl World {
         let mut class = vec![POWDER; n * n];
         ground.par_chunks_mut(n).zip(class.par_chunks_mut(n)).enumerate().for_each(|(iy, (row, crow))| {
             let y = ((iy as f64 + 0.5) * res - half) as f32;
+            let (mut low_row, mut full_row) = (FbmRow::new(nseed, y, 90.0, 2), FbmRow::new(nseed ^ 0x55, y, 22.0, 3));
+            let (mut berm_row, mut rough_row) = (FbmRow::new(nseed ^ 0x77, y, 15.0, 2), FbmRow::new(nseed ^ 0x99, y, 1.2, 3));
             for ix in 0..n {
                 let x = ((ix as f64 + 0.5) * res - half) as f32;
                 let k = iy * n + ix;
-                let low = relief * fbm(nseed, x, y, 90.0, 2);
-                let full = low + 0.25 * relief * fbm(nseed ^ 0x55, x, y, 22.0, 3);
+                let low = relief * low_row.at(x);
+                let full = low + 0.25 * relief * full_row.at(x);
                 let hw = half_widths[road_id[k] as usize];
                 let e = (road_center[k] - hw) as f64; // signed distance to the road edge
                 let w = 1.0 - smoothstep(0.0, 4.0, e) as f32;
@@ -304,11 +306,11 @@ impl World {
                     crow[ix] = ROAD;
                 }
                 let berm = (-((e - 0.9) / 0.6).powi(2)).exp() as f32;
-                let berm_amp = 0.10 + 0.15 * (0.5 + 0.5 * fbm(nseed ^ 0x77, x, y, 15.0, 2));
+                let berm_amp = 0.10 + 0.15 * (0.5 + 0.5 * berm_row.at(x));
                 h += berm * berm_amp;
                 // powder micro-relief and wind ripples; the road is smoother
                 let rough = if e < 0.0 { 0.008 } else { 0.035 };
-                h += rough * fbm(nseed ^ 0x99, x, y, 1.2, 3);
+                h += rough * rough_row.at(x);
                 row[ix] = h;
             }
         });
@@ -440,13 +442,15 @@ impl World {
         let road_center = &self.road_center;
         albedo.par_chunks_mut(n).enumerate().for_each(|(iy, row)| {
             let y = ((iy as f64 + 0.5) * res - half) as f32;
+            let mut large_row = FbmRow::new(wseed ^ ALBEDO_LARGE, y, ALBEDO_LARGE_SCALE_M, 2);
             for (ix, a) in row.iter_mut().enumerate() {
                 let x = ((ix as f64 + 0.5) * res - half) as f32;
                 let k = iy * n + ix;
+                let large = large_row.at(x);
                 *a = if class[k] == ROAD {
-                    road_albedo(wseed, x, y, road_center[k])
+                    road_albedo_with(wseed, x, y, road_center[k], large)
                 } else {
-                    powder_albedo(wseed, x, y)
+                    powder_albedo_with(wseed, x, y, large)
                 };
             }
         });
@@ -708,16 +712,25 @@ impl World {
 }
 
 pub fn powder_albedo(wseed: u32, x: f32, y: f32) -> f32 {
+    powder_albedo_with(wseed, x, y, fbm(wseed ^ ALBEDO_LARGE, x, y, ALBEDO_LARGE_SCALE_M, 2))
+}
+
+/// The albedos' large-scale variation: `fbm(wseed ^ ALBEDO_LARGE, x, y, ALBEDO_LARGE_SCALE_M, 2)`.
+const ALBEDO_LARGE: u32 = 0x52;
+const ALBEDO_LARGE_SCALE_M: f32 = 9.0;
+
+/// [`powder_albedo`] given its large-scale term.
+fn powder_albedo_with(wseed: u32, x: f32, y: f32, large: f32) -> f32 {
     let fine = crate::noise::value(wseed ^ 0x51, x * 7.0, y * 7.0);
-    let large = fbm(wseed ^ 0x52, x, y, 9.0, 2);
     let ripple = crate::noise::value(wseed ^ 0x56, x * 1.3 + y * 0.4, y * 1.3 - x * 0.2);
     let a = 0.91 + 0.035 * large + 0.03 * fine + 0.012 * ripple;
     if hash01(wseed ^ 0x57, (x * 30.0) as i32, (y * 30.0) as i32) > 0.992 { 1.2 } else { a }
 }
 
-pub fn road_albedo(wseed: u32, x: f32, y: f32, center_dist: f32) -> f32 {
+/// The packed road's albedo at (x, y), `center_dist` metres from its centre line, given the
+/// large-scale term (as [`powder_albedo_with`]).
+fn road_albedo_with(wseed: u32, x: f32, y: f32, center_dist: f32, large: f32) -> f32 {
     let fine = crate::noise::value(wseed ^ 0x51, x * 7.0, y * 7.0);
-    let large = fbm(wseed ^ 0x52, x, y, 9.0, 2);
     let track = (-((center_dist - 0.8) / 0.14).powi(2)).exp() * (0.5 + 0.5 * fbm(wseed ^ 0x55, x, y, 6.0, 2)).max(0.0);
     0.885 + 0.025 * large + 0.010 * fine - 0.035 * track
 }
