@@ -20,6 +20,8 @@ mod eval_seg;
 mod eval_track;
 mod eval_track_at;
 mod costs;
+mod graph;
+mod master;
 mod mission;
 mod render;
 mod report;
@@ -96,6 +98,15 @@ enum Cmd {
         out: PathBuf,
         #[arg(long)]
         json: bool,
+    },
+    /// The node / topic / frame diagram of launch/mission.launch as it runs (the master's
+    /// system state and the TF tree of a short mission), drawn by Graphviz as SVG, its DOT beside.
+    Graph {
+        #[arg(long, default_value = "docs/images/graph.svg")]
+        out: PathBuf,
+        /// Draw a mission's graph.dot (in its --out directory) instead of running one.
+        #[arg(long)]
+        from: Option<PathBuf>,
     },
     /// Regenerate the fixture bags of tests/fixtures (or --check them).
     Fixtures {
@@ -1098,10 +1109,42 @@ fn main() -> Result<()> {
                 }
             }
         }
+        Cmd::Graph { out, from } => {
+            let dir = match from {
+                Some(d) => d,
+                None => graph_mission()?,
+            };
+            graph::draw(&dir.join("graph.dot"), &out)?;
+            eprintln!("[graph] {} (and {})", out.display(), out.with_extension("dot").display());
+        }
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
         Cmd::Config { what, scenario } => print_config(&what, &scenario)?,
     }
     Ok(())
+}
+
+/// A short mission on the short course for `snow_nav graph`: long enough for the master to be
+/// asked twice (every 20 s), with every node up; its output directory.
+fn graph_mission() -> Result<PathBuf> {
+    let out = std::env::temp_dir().join(format!("snow_nav_graph_{}", std::process::id()));
+    let course = std::env::current_dir()?.join("config/sim_short_mission.yaml");
+    let o = mission::MissionOpts {
+        seed: 3,
+        scenario: "default".into(),
+        weather: "clear".into(),
+        duration: 45.0,
+        rate: 1.0,
+        out: out.clone(),
+        link_outages: Vec::new(),
+        kills: Vec::new(),
+        launch_args: vec![format!("sim_config:={}", course.display())],
+        full_bag: false,
+        keep_bag: false,
+        quiet: false,
+        render_at: Vec::new(),
+    };
+    mission::run(&o)?;
+    Ok(out)
 }
 
 /// A component's defaults as YAML (`snow_nav config sim|ekf`, and `snow_nav sim config`).

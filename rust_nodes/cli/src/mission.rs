@@ -12,6 +12,7 @@ use snow_msgs::msg::snow_nav_msgs::{DriftArray, LinkStats, MapUpdate, UgvStatus}
 use snow_msgs::msg::std_msgs::String as RosString;
 use snow_msgs::msg::diagnostic_msgs::DiagnosticArray;
 use crate::costs::{mean_node_costs, mean_of, node_costs, node_work, uav_stack_cores, CpuSampler};
+use crate::master::{free_port, sim_pace, system_state, SystemState};
 use snow_seg::metrics::Confusion;
 use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
@@ -46,88 +47,6 @@ pub struct MissionOpts {
 pub const GOAL_TOLERANCE_M: f64 = 1.5;
 
 const HEAVY: &str = "/rosout(.*)|/uav/camera/rgb/image_raw|/uav/camera/depth/image_raw|/uav/road_mask/overlay|/ugv/tracker/debug|/map/octomap_cloud|/road_mask_otsu";
-
-fn free_port() -> Result<u16> {
-    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
-}
-
-/// One XML-RPC call to the master (as rostopic and rosparam make them): the response's XML.
-fn master_call(master: &str, method: &str, params: &[&str]) -> Result<String> {
-    let host = master.trim_start_matches("http://").trim_end_matches('/');
-    let params: String = params.iter().map(|p| format!("<param><value><string>{p}</string></value></param>")).collect();
-    let body = format!("<?xml version=\"1.0\"?><methodCall><methodName>{method}</methodName><params>{params}</params></methodCall>");
-    let mut c = std::net::TcpStream::connect(host).with_context(|| format!("the master at {master}"))?;
-    c.set_read_timeout(Some(Duration::from_secs(5)))?;
-    write!(c, "POST /RPC2 HTTP/1.0\r\nHost: {host}\r\nContent-Type: text/xml\r\nContent-Length: {}\r\n\r\n{body}", body.len())?;
-    let mut resp = String::new();
-    std::io::Read::read_to_string(&mut c, &mut resp)?;
-    let xml = resp.split_once("\r\n\r\n").map_or("", |(_, b)| b).to_string();
-    anyhow::ensure!(xml.contains("<methodResponse>"), "the master's answer is not an XML-RPC response");
-    Ok(xml)
-}
-
-/// The nodes that read a topic, from the master's getSystemState (as `rostopic info` asks it):
-/// (topic, subscriber node names).
-fn master_subscriptions(master: &str) -> Result<Vec<(String, Vec<String>)>> {
-    Ok(subscribers_of_system_state(&master_call(master, "getSystemState", &["/snow_nav_mission"])?))
-}
-
-/// The simulator's pace, [sim s, wall s] since its first step (sim_node's ~pace), if it has
-/// set it.
-fn sim_pace(master: &str) -> Option<(f64, f64)> {
-    let xml = master_call(master, "getParam", &["/snow_nav_mission", SIM_PACE_PARAM]).ok()?;
-    let v = doubles_of(&xml);
-    // [code, status, [sim, wall]]: the two doubles; a missing parameter answers code -1
-    (v.len() == 2).then(|| (v[0], v[1]))
-}
-
-/// sim_node's pace parameter (launch/sim.launch names the node snow_sim).
-const SIM_PACE_PARAM: &str = "/snow_sim/pace";
-
-/// The `<double>` values of an XML-RPC answer, in order.
-fn doubles_of(xml: &str) -> Vec<f64> {
-    xml.split("<double>").skip(1).filter_map(|r| r.split("</double>").next()?.trim().parse().ok()).collect()
-}
-
-/// The subscribers part of getSystemState's answer [code, status, [publishers, subscribers,
-/// services]], each a list of [topic, [node, ...]]: (topic, nodes).
-fn subscribers_of_system_state(xml: &str) -> Vec<(String, Vec<String>)> {
-    let unescape = |t: &str| t.replace("&lt;", "<").replace("&gt;", ">").replace("&amp;", "&");
-    let (mut depth, mut section, mut out) = (0usize, None::<usize>, Vec::<(String, Vec<String>)>::new());
-    let mut rest = xml;
-    while let Some(i) = rest.find('<') {
-        rest = &rest[i..];
-        if let Some(r) = rest.strip_prefix("<array>") {
-            depth += 1;
-            if depth == 3 {
-                section = Some(section.map_or(0, |k| k + 1));
-            }
-            if depth == 4 && section == Some(1) {
-                out.push((String::new(), Vec::new()));
-            }
-            rest = r;
-        } else if let Some(r) = rest.strip_prefix("</array>") {
-            depth = depth.saturating_sub(1);
-            rest = r;
-        } else if let Some(r) = rest.strip_prefix("<string>") {
-            let end = r.find("</string>").unwrap_or(r.len());
-            let text = unescape(&r[..end]);
-            if section == Some(1) {
-                if let Some(e) = out.last_mut() {
-                    match depth {
-                        4 => e.0 = text,
-                        5 => e.1.push(text),
-                        _ => {}
-                    }
-                }
-            }
-            rest = &r[end..];
-        } else {
-            rest = &rest[1..];
-        }
-    }
-    out
-}
 
 /// The node that records the mission's bag (sim.launch's rosbag record): it may read /sim/.
 const RECORDER_NODE: &str = "/record_sim";
@@ -261,6 +180,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let mut last_print = Instant::now() - Duration::from_secs(60);
     // who reads the ground truth (/sim/...): asked of the master every 20 s from 20 s in
     let (mut sim_readers, mut sim_recorded, mut sim_checks, mut next_check) = (std::collections::BTreeSet::<String>::new(), std::collections::BTreeSet::<String>::new(), 0u32, 20.0);
+    // the nodes and topics at the last check, for graph.dot
+    let mut graph = SystemState::default();
     // the simulator's pace; CPU is counted from its first step (start-up left out)
     let (mut pace, mut running_since, mut next_pace) = (None::<(f64, f64)>, None::<Instant>, 0.0);
     let status = loop {
@@ -281,10 +202,10 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         }
         if el >= next_check {
             next_check = el + 20.0;
-            match master_subscriptions(&master) {
-                Ok(subs) => {
+            match system_state(&master) {
+                Ok(state) => {
                     sim_checks += 1;
-                    for (topic, nodes) in subs.iter().filter(|(t, _)| t.starts_with("/sim/")) {
+                    for (topic, nodes) in state.subscribers.iter().filter(|(t, _)| t.starts_with("/sim/")) {
                         for n in nodes {
                             if n == RECORDER_NODE {
                                 sim_recorded.insert(topic.clone());
@@ -293,6 +214,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
                             }
                         }
                     }
+                    graph = state;
                 }
                 Err(e) => eprintln!("[mission] seed {}: could not ask the master who subscribes: {e:#}", o.seed),
             }
@@ -391,6 +313,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         }
     }
     write_report(&r, &o.out)?;
+    let frames = read_messages(&bag, Some(&["/tf", "/tf_static"])).map(|m| crate::graph::frames_of(&m)).unwrap_or_default();
+    std::fs::write(o.out.join("graph.dot"), crate::graph::dot(&graph, &frames))?;
     if !o.keep_bag {
         std::fs::remove_file(&bag)?;
         r["bag"] = Value::Null;
@@ -991,24 +915,6 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
 #[cfg(test)]
 mod tests {
     #[test]
-    fn the_subscribers_are_read_from_the_masters_system_state() {
-        // the shape of rosmaster's answer (Python's xmlrpc: one element a line)
-        let xml = "<?xml version='1.0'?>\n<methodResponse>\n<params>\n<param>\n<value><array><data>\n<value><int>1</int></value>\n<value><string>current system state</string></value>\n<value><array><data>\n\
-            <value><array><data>\n<value><array><data>\n<value><string>/sim/ugv/odometry</string></value>\n<value><array><data>\n<value><string>/snow_sim</string></value>\n</data></array></value>\n</data></array></value>\n</data></array></value>\n\
-            <value><array><data>\n<value><array><data>\n<value><string>/sim/ugv/odometry</string></value>\n<value><array><data>\n<value><string>/record_sim</string></value>\n<value><string>/a&amp;b</string></value>\n</data></array></value>\n</data></array></value>\n\
-            <value><array><data>\n<value><string>/ugv/odometry</string></value>\n<value><array><data>\n<value><string>/teb</string></value>\n</data></array></value>\n</data></array></value>\n</data></array></value>\n\
-            <value><array><data>\n<value><array><data>\n<value><string>/teb/get_loggers</string></value>\n<value><array><data>\n<value><string>/teb</string></value>\n</data></array></value>\n</data></array></value>\n</data></array></value>\n\
-            </data></array></value>\n</data></array></value>\n</param>\n</params>\n</methodResponse>\n";
-        let subs = super::subscribers_of_system_state(xml);
-        assert_eq!(
-            subs,
-            vec![("/sim/ugv/odometry".to_string(), vec!["/record_sim".to_string(), "/a&b".to_string()]), ("/ugv/odometry".to_string(), vec!["/teb".to_string()])],
-            "the publishers and services lists are not subscribers"
-        );
-        assert!(super::subscribers_of_system_state("<methodResponse></methodResponse>").is_empty());
-    }
-
-    #[test]
     fn the_nearest_sample_is_the_nearer_of_the_two_either_side_within_the_tolerance() {
         let v = [(1.0, 'a'), (2.0, 'b'), (3.0, 'c')];
         assert_eq!(super::nearest_sample(&v, 1.4, 0.5), Some(&(1.0, 'a')), "the one before, nearer than the first after");
@@ -1038,11 +944,6 @@ mod tests {
         assert!(super::keeps_bag(&run(true, 179.0), Some(90.0)));
         assert!(!super::keeps_bag(&run(true, 40.0), Some(90.0)));
         assert!(!super::keeps_bag(&serde_json::json!({"success": true}), Some(90.0)), "no heading measured");
-    }
-
-    #[test]
-    fn the_doubles_of_an_xml_rpc_answer_are_read_in_order() {
-        assert_eq!(super::doubles_of("<value><double>81.5</double></value><value><double>90</double></value>"), vec![81.5, 90.0]);
     }
 
     #[test]
