@@ -247,7 +247,7 @@ mod tests {
         n.on_update(&update(3, semantic::ROAD, 1)).unwrap();
         let hold = n.params.pursuit.caution_hold_s;
         // (the odometry and the path kept fresh for the watchdog)
-        let mut fresh = |n: &mut ControllerNode, t: f64| {
+        let fresh = |n: &mut ControllerNode, t: f64| {
             n.on_odometry(&odom(0.0, t), t).unwrap();
             n.on_path(&path_msg(&poses, h.clone()), t).unwrap();
         };
