@@ -1,8 +1,8 @@
 //! `snow_nav eval heading`: the tracked UGV heading of a recorded mission against the truth,
 //! over time: /ugv/odometry (tracker_node) against /sim/ugv/odometry (the simulator's, for
 //! evaluation only), by header stamp. Prints one line per --step seconds and the spans where the
-//! tracked heading was turned round (more than 90 deg off), the failure that four of the
-//! twelfth session's five failed short-course missions ended in. With --replay it also runs the
+//! tracked heading was turned round (more than 90 deg off), a failure short-course missions
+//! have ended in (docs/tracking.md). With --replay it also runs the
 //! track's filter again on the measurements tracker_node fed it (/ugv/tracker/fix), with the
 //! config given (a changed filter tried on a recorded failure), and scores that heading too.
 use anyhow::{Context, Result};

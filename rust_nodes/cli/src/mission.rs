@@ -412,7 +412,8 @@ pub(crate) fn cross_track_split(ugv_truth: &[(f64, [f64; 3])], paths: &[(f64, Ve
 /// How often the commanded direction changed (forward to backing up or back), over
 /// (time s, linear m/s) commands: a speed within 0.02 m/s of zero (a stop) does not count as
 /// either. A Reeds-Shepp path's cusps account for a few; dozens are the UGV rocking to and fro
-/// (thirtieth session: 19-46 in 6 of 19 runs of seed 3 under load).
+/// (19-46 of them in 6 of 19 runs of one world on a loaded machine, before the progress's
+/// cusp limit, snow_plan::path).
 pub(crate) fn direction_changes(cmds: &[(f64, f64)]) -> usize {
     let mut last = 0i8;
     let mut n = 0;

@@ -8,9 +8,8 @@ use std::process::Command;
 #[test]
 fn planner_teb_and_pure_pursuit_reach_the_goal_around_forming_drifts() {
     // 450 s, not eval drive's default 300 s: the test asks for arrival, not for speed, and in
-    // seed 4's world a drift forming ahead at the start takes two three-point turns and 20 m of
-    // backing up at 0.8 m/s; that drive took 172-300+ s (timed out in 1 of 3 runs at cf12a89,
-    // the commit before the cusp re-connection, and in none of 4 after it)
+    // one of these worlds a drift forming ahead at the start takes two three-point turns and
+    // 20 m of backing up at 0.8 m/s; that drive took 172-300 s in 4 runs
     let out = Command::new(env!("CARGO_BIN_EXE_snow_nav"))
         .args(["eval", "drive", "--seeds", "3..5", "--local", "teb", "--max-time", "450", "--json"])
         .output()

@@ -46,24 +46,21 @@ fn num(r: &Value, k: &str) -> f64 {
 fn a_short_mission_runs_end_to_end_on_the_road() {
     let cfg = root().join("config/sim_short_mission.yaml");
     let (r, out) = mission("short", "250", &["--arg", &format!("sim_config:={}", cfg.display())]);
-    // Success (at the goal within 1 m, no collision, not stuck) is asserted: seed 3 reached the
-    // goal in each of its 7 batch runs since 46dd1f2 (46dd1f2, b0a8e69, 4937506, 14c5f80,
-    // 3b517a1, 10a7238 twice; docs/runs/), on 2 cores at real time as CI runs it, with
-    // --duration 250 as here. A run is not repeatable to the message, so this is a measured
-    // rate, not a certainty: a failure here is a run to look at (the report's path is printed),
-    // not noise to re-run.
+    // Success (at the goal within 1 m, no collision, not stuck) is asserted: this world reached
+    // the goal in every short-course batch run of the last seven (docs/runs/batch_short_*), on
+    // 2 cores at real time as CI runs it, with --duration 250 as here. A run is not repeatable
+    // to the message, so this is a measured rate, not a certainty: a failure here is a run to
+    // look at (the report's path is printed), not noise to re-run.
     eprintln!("success {}, final distance {} m, cross-track {} / {} m ({})", r["success"], r["final_distance_m"], r["cross_track_rms_m"], r["cross_track_max_m"], out.display());
     assert_eq!(r["success"], true, "the UGV did not reach the goal: final distance {} m, stuck {}, collided {} ({})", r["final_distance_m"], r["stuck_at_end"], r["collided"], out.display());
-    // on the road: seed 3's batch runs 0.51 m RMS / 1.61 m max at most, 0.25 / 2.12 m in the
-    // run that checked this test (the 36 runs at 10a7238: 0.69 / 2.69 at most)
+    // on the road: this world's batch runs 0.51 m RMS / 1.61 m max at most, all worlds of a
+    // 36-run batch 0.69 / 2.69 m at most (docs/runs/batch_short_*)
     assert!(num(&r, "cross_track_rms_m") < 0.8, "cross-track RMS {}", r["cross_track_rms_m"]);
     assert!(num(&r, "cross_track_max_m") < 3.5, "cross-track max {}", r["cross_track_max_m"]);
     // the controller follows what it is given: the UGV to the local trajectory in force was
-    // 0.085-0.251 m RMS in the 40 short-course runs at 88f0841 and 9ba4a43 (seed 3: 0.123, 0.157).
-    // CI failed here once, at 0.583 on 8116437, likely the UGV rocking to and fro at cusps and
-    // on bands starting backwards (its bag is dropped; seen in 6 of 19 runs of seed 3 with two
-    // busy loops beside it, mended in 7dda861: 0.112-0.225 in 8 such runs; docs/mission.md,
-    // thirtieth session)
+    // 0.085-0.251 m RMS in 40 short-course batch runs (docs/runs/batch_short_*), 0.112-0.225 in
+    // 8 runs of this world with two busy loops beside it; 0.5 is the UGV rocking to and fro at
+    // cusps (the failure `direction_changes` counts)
     assert!(num(&r, "cross_track_local_rms_m") < 0.5, "cross-track to the local trajectory RMS {}", r["cross_track_local_rms_m"]);
     let phases: Vec<&str> = r["phases"].as_array().unwrap().iter().map(|p| p["phase"].as_str().unwrap()).collect();
     assert_eq!(phases[..3], ["explore", "return", "escort"], "the UAV explored, came back and escorted");
@@ -90,7 +87,7 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
 #[test]
 fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     let cfg = root().join("config/sim_short_mission_faults.yaml");
-    // the UGV drives from about 25 s of sim time (seed 3: at the goal by about 70 s): the link
+    // the UGV drives from about 25 s of sim time (at the goal by about 70 s): the link
     // goes down at 40 s for 6 s, the tracker is killed (and respawned by roslaunch) at 50 s of
     // wall time
     // 80 s of sim time: 30 s on after the tracker is killed (what happens after is not asserted)

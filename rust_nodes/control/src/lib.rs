@@ -29,13 +29,9 @@ pub struct PursuitConfig {
     /// With this > 0 (m/s^2) the speed within approach_distance of the piece's end is instead
     /// what braking at this rate to the end allows, sqrt(2 approach_decel distance): the
     /// linear law's speed falls with the distance, so the UGV's distance decays exponentially
-    /// (1.33 s time constant at 1.5 m/s over 2 m) and it crept the last decimetres at
-    /// min_approach_speed: from 1.44 m/s to the stop pose of a re-plan's braking prefix 1.7 m
-    /// ahead took it 2.6 s (mission seed 9, fourteenth session, with a drift forming round it;
-    /// braking at 0.8 m/s^2 takes 1.8 s). The planner's stop pose assumes its
-    /// replan_brake_mps2 (0.8). 0 (the default): the linear law. Not on by default: the twenty
-    /// worlds at 0.8 were 16 of 20 against 18 of 20 with the linear law, and the drift it was
-    /// meant for trapped the UGV either way (docs/mission.md, fourteenth session).
+    /// (1.33 s time constant at 1.5 m/s over 2 m) and it creeps the last decimetres at
+    /// min_approach_speed. The planner's stop pose assumes its replan_brake_mps2 (0.8). 0 (the
+    /// default): the linear law (why: docs/planning.md, "Defaults").
     pub approach_decel: f64,
     /// A cusp is reached within cusp_tolerance (m), or once it is behind (m): tighter than the
     /// goal's, since a piece left short is a heading error the next one starts with (0.3 m
@@ -65,13 +61,10 @@ pub struct PursuitConfig {
     /// Caution: while the path within caution_distance (m) ahead has a pose on a cell where
     /// the map sees snow rising (semantic RISING, mapper cost.rise_caution_m) or on a cell the
     /// guard stops for (the re-plan round it not here yet), the speed is at most
-    /// caution_speed (m/s). A drift forming 5.4-5.7 m ahead of a UGV at 1.4 m/s trapped it:
-    /// the costmap said lethal 2 s after the onset, when it was 3 m away and took 1 m to stop
-    /// (short seeds 10 and 13 at b412fb8); the rise is seen earlier than it is lethal.
-    /// The limit holds caution_hold_s (s) after the path last did so: a re-plan round the
-    /// risen snow takes the path off the rising cells while the UGV is still beside them
-    /// (stress seed 2 at e126836: back to 1 m/s half a second after, on the new path into the
-    /// drift's flank). caution_distance 0: off.
+    /// caution_speed (m/s): the rise is seen earlier than it is lethal. The limit holds
+    /// caution_hold_s (s) after the path last did so, since a re-plan round the risen snow
+    /// takes the path off the rising cells while the UGV is still beside them.
+    /// caution_distance 0: off. Why: docs/planning.md, "Defaults".
     pub caution_distance: f64,
     pub caution_speed: f64,
     pub caution_hold_s: f64,

@@ -44,10 +44,9 @@ pub struct NodeSettings {
     /// While the UGV is tracked, every frame forgets the raised cells within this radius (m) of
     /// it that stand at most `obstacle_height_m` above the ground (`Mapper::forget_raised_under`):
     /// nothing but its body stands there (the simulated UGV collides within 0.8 m of its centre;
-    /// its body reaches 1.25 m along its axis). One frame whose track was 1.85 m off mapped the
-    /// body (short course seed 4 at 0206b04, on a detour through powder), and the exclusion disc
-    /// then kept those cells from ever being seen again: the UGV stood boxed in by them for
-    /// 190 s. Trees, taller, stay. 0: off.
+    /// its body reaches 1.25 m along its axis). A body mapped by one frame whose track was off
+    /// would otherwise stay, the exclusion disc keeping those cells from ever being seen again,
+    /// and box the UGV in. Trees, taller, stay. 0: off.
     pub ugv_forget_body_m: f64,
     /// Depth and mask are paired by stamp within this (s).
     pub sync_slop_s: f64,

@@ -31,9 +31,8 @@ pub struct CostConfig {
     /// A cell lethal by its height stays so until its height above the ground falls this far
     /// (m) below lethal_height_m. The flanks of drifts, seen from a moving camera with the
     /// EKF's pose error, hover round the height: their edges moved a cell out and back every
-    /// second or two, and the inscribed band 0.8 m out with them (short course seed 14 at
-    /// 23d730d: 43 000 cells went 99 -> 100 in 170 s, a gap's paths blocked by each update while
-    /// the UGV stood by it). 0: off.
+    /// second or two, and the inscribed band 0.8 m out with them, blocking a gap's paths at each
+    /// update (docs/mapping.md, "The lethal height's hysteresis"). 0: off.
     pub lethal_hysteresis_m: f64,
     /// Snow whose height above the ground model has risen this much (m) over the cell's
     /// reference is lethal at once, whatever its height: a drift forming is on its way to
@@ -69,10 +68,9 @@ pub struct CostConfig {
     pub rise_range_m: f64,
     /// A drift forming is lethal this far (m) round the cells that rose (while they are held),
     /// where at least `rise_zone_cells` of them lie within 1 m of each other: the rule sees the
-    /// crest first, and the crest is not what traps the UGV. In the short mission (seed 12 at
-    /// 16a0c51) the path planned on the first risen cells (10, at the centre) passed 1.6-2.5 m
-    /// from the centre of a drift whose snow was to stand 0.5 m deep out to 2-4 m from it; the
-    /// UGV was trapped 1.5 m from it. The zone stops `RISE_ZONE_UGV_M` short of the tracked
+    /// crest first, and the crest is not what traps the UGV: a path planned round the first
+    /// risen cells passes too close to a drift whose snow will stand 0.5 m deep out to 2-4 m
+    /// from them (docs/mapping.md, "The rise zone"). The zone stops `RISE_ZONE_UGV_M` short of the tracked
     /// UGV, so that it is never boxed in by it (the planner finds no way out of a lethal
     /// disc), and it leaves the semantic grid as it is. 0: off.
     pub rise_zone_m: f64,
@@ -405,7 +403,7 @@ impl Mapper {
     /// recomputed there by the next `update_products`. For a track of the UGV that (re)starts:
     /// what was mapped round it while it was not tracked (before its first track, while the
     /// track was lost or stale) is likely its own body, and inside the exclusion disc it would
-    /// never be seen again (short course seed 11 at ea353bc: a lethal ring, the UGV never left).
+    /// never be seen again (a lethal ring the UGV cannot leave).
     /// Flat ground stays known. Returns how many cells were forgotten.
     pub fn forget_raised(&mut self, x: f64, y: f64, r: f64) -> usize {
         let above = self.cfg.cost.raise_start_m;

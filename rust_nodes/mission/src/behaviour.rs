@@ -40,9 +40,9 @@ pub struct BehaviourConfig {
     /// track, is not the UGV there: it once ended a mission with the UGV 3.5 m away).
     pub goal_tolerance_m: f64,
     pub goal_settle_s: f64,
-    /// ...and moved less than this (m) over that time: standing there, not driving through
-    /// (mission seed 13, thirteenth session: the UGV drove through the goal at 1 m/s on its
-    /// path's last manoeuvre, 2 s within 1 m of it, and the mission ended with it 2.5 m away).
+    /// ...and moved less than this (m) over that time: standing there, not driving through (a
+    /// UGV that drove through the goal at 1 m/s on its path's last manoeuvre was 2 s within 1 m
+    /// of it, and the mission ended with it 2.5 m away).
     pub goal_still_m: f64,
 }
 

@@ -24,61 +24,40 @@ pub struct PlannerConfig {
     pub planning_time_s: f64,
     pub replanning_time_s: f64,
     /// Each retry that finds no path doubles the next one's time, from planning_time_s up to
-    /// this (s): the UGV stands meanwhile, and the long detours round a drift that blocks the
-    /// road were found by a 2 s RRT* only now and then (the short course's seed 5 stood 90 s).
+    /// this (s); the UGV stands meanwhile. Why 8 s: docs/planning.md, "Defaults".
     pub retry_time_max_s: f64,
     /// A re-plan after the map blocked the path that finds nothing keeps the path's clear part
     /// up to this far (m) before the first blocked pose, when that leaves at least 1 m ahead of
-    /// the UGV: it drives on while the retries look for a way (it stood at every such block,
-    /// blocks 10-30 m ahead on a detour through powder among them, for 2-30 s each). 0: off
-    /// (the path is dropped and the UGV stops at once).
+    /// the UGV: it drives on while the retries look for a way. 0: off (the path is dropped and
+    /// the UGV stops at once). Why: docs/planning.md, "Defaults".
     pub blocked_keep_m: f64,
     /// Repair: the map blocks the path this far ahead of the UGV or more (m, along the path):
     /// first only the stretch round the block is planned again, from the path's pose
     /// repair_margin_m before the first blocked pose to one repair_margin_m past the blocked
     /// stretch (the first pose after which the path is clear for repair_margin_m), in the
     /// re-planning time; the path is kept before and after it. Where that finds no way, or the
-    /// path so mended is still blocked further on, the whole way is re-planned as before. A
-    /// whole re-plan in 0.15 s takes whichever way it finds first: on the short course's seed 14
-    /// at 8271763 the route flipped between the gaps either side of a drift for 200 s, with
-    /// blocks 1-23 m from the UGV, most of them 5 m or more. 0: off, the default: at 8 m, in the
-    /// short course's seed 1 (d027c5c) repairs of 10-15 m stretches came back 22-33 m long, and
-    /// repairs of repairs made a 34 m path 78 m with loops; it wants a bound on the stretch
-    /// planned against the one it replaces, and a batch, before it is on.
+    /// path so mended is still blocked further on, the whole way is re-planned. 0: off, the
+    /// default (why: docs/planning.md, "Defaults").
     pub repair_beyond_m: f64,
     pub repair_margin_m: f64,
     /// A repair's new stretch may be at most repair_max_ratio x the length of the stretch it
     /// replaces + repair_max_extra_m (m); a longer one is dropped and the whole way re-planned
-    /// (a 0.15 s RRT* round a block came back two or three times as long, and with loops, in
-    /// the short course's seed 1 at d027c5c). Round a 2 m drift across a 5 m road, the 13.3 m
-    /// stretch's shortest way round with the 3 m turning radius and the clearance is about 15 m,
-    /// and 1 s of RRT* found 16.8-22.9 m in five runs (the repair's test): 1.5 x + 4 m lets those
-    /// by (24 m) and drops a way round twice as long.
+    /// (why 1.5 x + 4 m: docs/planning.md, "Defaults").
     pub repair_max_ratio: f64,
     pub repair_max_extra_m: f64,
     /// Repairs in a row (no whole plan between) at most; the next block re-plans the whole way
     /// (each repair may lengthen the path: repairs of repairs made a 34 m path 78 m).
     pub repair_max_in_a_row: u32,
     /// RRT* samples (and the path stays) within the box round the start and the goal grown by
-    /// this (m), doubled for each retry in a row that found nothing; 0: the whole costmap. On
-    /// the costmaps of the short course's seed 5 (a mission bag of the eleventh session), from
-    /// the UGV standing at a drift to the goal 25-40 m on, `snow_nav eval plan-at`: 2 s plans
-    /// over the whole 220 m map found a way 4 and 1 times in 10, within 10 m 10 and 9 in 10;
-    /// 0.15 s re-plans 0 and 4 in 20 (docs/planning.md, "Eleventh session").
+    /// this (m), doubled for each retry in a row that found nothing; 0: the whole costmap. Why
+    /// 10 m: docs/planning.md, "Defaults".
     pub sample_margin_m: f64,
     /// A new path keeps this much clearance (m) beyond the footprint's where it can: it is
     /// planned on the map with every cell within this of a collision cell (cost max_cost or
     /// more; centre to centre) costing max_cost - 1 (98) at least, and judged blocked on the map
     /// as it is. Such cells are dear (10.8 per metre, powder 5), not collisions: a gap too narrow
-    /// for the clearance is still driven through. A drift's or powder's edge flickers by a cell
-    /// between updates (noise about the lethal height): on the short course's seed 14 at
-    /// 8271763, where the route flipped between the gaps either side of a drift for 200 s, 17 of
-    /// the 34 blocks came with cells 0.8-1.2 m from the path turning 99 -> 100 and back within
-    /// 5 s, and where cells under the path's footprint centres turned inscribed, they had cost
-    /// 44-80 before (0.9-1.1 m from a lethal cell). (As collisions, with a plan on the map as it
-    /// is where that found nothing, in as much time again, the short course's seed 12 stood at
-    /// a narrow gap for 200 s: its retries took twice as long and were blocked meanwhile.) 0.4:
-    /// the eight cells round each (at 0.25 m). 0: off (as before).
+    /// for the clearance is still driven through. 0.4: the eight cells round each (at 0.25 m).
+    /// 0: off. Why: docs/planning.md, "Defaults".
     pub plan_clearance_m: f64,
     pub simplify_time_s: f64,
     /// informed (InformedRRTstar) or rrtstar.
@@ -118,27 +97,22 @@ pub struct PlannerConfig {
     pub offpath_replan_m: f64,
     /// The tracked UGV within this (m) of the goal: neither a map change, nor its place off the
     /// path, nor a retry re-plans (the rest of the path is driven as it is; mission_node's
-    /// goal_tolerance_m, within which the mission is done once the UGV stands). Re-costed there,
-    /// a goal 0.17 m away got a 7.9 m manoeuvre, and the UGV drove off it as the mission
-    /// declared it done (mission seed 6, fourteenth session, with 0.3 m, pure pursuit's
-    /// goal_tolerance, here then); a UGV backing up to its goal 0.8 m away got a 6.1 m one, and
-    /// drove 2.7 m off it as the mission ended (seed 7, fifteenth session). 0: off.
+    /// goal_tolerance_m, within which the mission is done once the UGV stands). 0: off. Why:
+    /// docs/planning.md, "Defaults".
     pub at_goal_m: f64,
     /// A goal within this (m) of the start: the unknown cells within this + a cell of the start
     /// are passable for that plan, as the footprint's are (`clear_footprint`). It is the disc
     /// the mapper leaves out round the tracked UGV (mapper's `ugv_exclusion_radius_m`), which a
-    /// standing UGV never lets it see again: stress seed 4 (twenty-fifth session) stood 1.1 m
-    /// short of its goal for 75 s, every retry "goal not clear", the goal's cells unknown. Only
-    /// near the goal, so first plans and re-plans on the way are as before. 0: off.
+    /// standing UGV never lets it see again, so its goal would never be clear. Only near the
+    /// goal: first plans and re-plans on the way are not changed. 0: off.
     pub near_goal_unknown_m: f64,
     /// A block (or snow rising, the re-costing rule) on the path within this (m) ahead of where
     /// the re-plan starts (the stop pose of a moving UGV, or its pose), the way it drives: the
     /// new path may not begin that way. The cells ahead of the start, beyond its footprint and
     /// within this + 2 m of it, are lethal for that plan (if it finds nothing, it is planned
-    /// as before). Such a block is a drift forming round the UGV's way; from a standing start
-    /// Reeds-Shepp turns began 0.9-2.2 m forward into it, and five such re-plans in 2 s crept
-    /// the UGV 0.2 m on into snow that rose to stuck depth (mission seed 9, fourteenth session;
-    /// 0.2 m further back the drift's full height was under it). 0: off.
+    /// as before). Such a block is a drift forming round the UGV's way, into which Reeds-Shepp
+    /// turns from a standing start would otherwise begin. 0: off. Why: docs/planning.md,
+    /// "Defaults".
     pub retreat_within_m: f64,
     /// Re-costing: a map change that raises the cost under the path, within rising_horizon_m
     /// ahead of the UGV, by rising_replan_cost or more since the path was planned (snow
@@ -150,10 +124,8 @@ pub struct PlannerConfig {
     pub rising_horizon_m: f64,
     /// Such a re-costing re-plan's path is taken only where it costs less than (1 -
     /// rising_keep_margin) times the rest of the current path, both costed on the map now
-    /// (`path_cost`); else the current path is kept (it is still clear). A 0.15 s RRT* finds
-    /// some way, not the best one: the short course's seed 5 at b412fb8 turned on the spot for
-    /// 36 s as re-plans flipped its route between the two sides of a drift, 12 of its 40 of
-    /// them re-costings. Negative: always taken, as before.
+    /// (`path_cost`); else the current path is kept (it is still clear): a 0.15 s RRT* finds
+    /// some way, not the best one, and taking each would flip the route. Negative: always taken.
     pub rising_keep_margin: f64,
     /// Re-connection at a cusp: where the UGV has reached a cusp (or turned back at it) with its
     /// heading off the path's by more than cusp_reconnect_rad, or beside it by more than

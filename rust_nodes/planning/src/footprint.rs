@@ -50,7 +50,7 @@ pub fn first_blocked(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerCo
 /// clears them for a start (`clear_footprint`): a path planned from a UGV stopped at a drift's
 /// edge begins on such cells, and judged on the raw map it was "blocked" by every update near
 /// it, re-planned at once in the re-planning time, dropped when that found nothing, planned
-/// again by the next retry, and so on (the short course's seed 4 stood for minutes).
+/// again by the next retry, and so on: the UGV stood for minutes.
 pub fn first_blocked_by(path: &[Pose2], from: usize, map: &Costmap, cfg: &PlannerConfig, ugv: Option<Pose2>) -> Option<usize> {
     let blocked = blocked_by(map, cfg, ugv, path.last().copied());
     (from..path.len()).find(|&i| blocked(path[i]))

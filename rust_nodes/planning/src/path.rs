@@ -49,7 +49,7 @@ pub fn cusps(path: &[Pose2]) -> Vec<usize> {
 
 /// How near a cusp (m) the UGV must be for its speed alone to say it has turned back there
 /// (`advance`). The tracked speed is noisy: at a crawl its sign flips (the tracker gave +-0.5
-/// m/s to a UGV braking to a cusp at 0.2 m/s, mission seed 3 under load), and without this
+/// m/s to a UGV braking to a cusp at 0.2 m/s, on a loaded machine), and without this
 /// limit the progress jumped past cusps 0.7-2.8 m ahead, onto the way back, while the UGV still
 /// drove there: teb_node then sent the next piece, the controller turned round, the planner saw
 /// the UGV off its path, and the UGV rocked to and fro (19-46 changes of direction in a run

@@ -301,7 +301,7 @@ mod tests {
 
     /// A long way is driven forwards. RRT* samples headings at random, and on 150 m of road in
     /// a short time it strung together states facing back along the road: a path that turned
-    /// round at the start and backed up for 90 m (the full course's first plan, seed 1).
+    /// round at the start and backed up for 90 m (a full-course first plan).
     /// Each state of a path is now faced the way that costs least (`orient_states` in the shim).
     #[test]
     fn a_long_road_is_driven_forwards_not_backing_up() {
@@ -453,7 +453,7 @@ mod tests {
     #[test]
     fn a_goal_in_the_unknown_disc_round_the_standing_ugv_is_reached() {
         let _serial = test_support::one_planner_at_a_time();
-        // stress seed 4: the UGV 1.1 m short of its goal (truth; tracked, what the planner
+        // the UGV 1.1 m short of its goal (truth; tracked, what the planner
         // starts from, to 0.25 m), the cells within 1.6 m of it unknown (the disc the mapper
         // leaves out round the tracked UGV), the road clear beyond. 1.3 m here: the start's
         // cleared footprint reaches the goal's middle circle at 1.1 m

@@ -482,8 +482,8 @@ fn band_solve(a: &mut [f64], b: &[f64], n: usize, bw: usize) -> Option<Vec<f64>>
 /// turned away (or the tracked pose jumping, 0.25 m RMS from the air), the next poses can lie
 /// behind it: a band from the UGV back to them began with a step backwards (up to 1.2 m),
 /// which the controller drove as a piece of its own, backing up at a crawl on a path that
-/// only goes forward, and again at the next band (mission seed 3 under load: 14 changes of
-/// direction in 10 s on a forward path).
+/// only goes forward, and again at the next band (14 changes of direction in 10 s on a
+/// forward path).
 pub const BAND_FIRST_AHEAD_M: f64 = 0.1;
 pub const BAND_JOIN_WITHIN_M: f64 = 2.0;
 

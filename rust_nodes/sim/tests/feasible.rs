@@ -38,7 +38,7 @@ fn the_short_missions_twenty_worlds_have_a_way_round_their_drift() {
 
 #[test]
 fn without_the_clearance_seed_5_has_only_a_long_detour() {
-    // the tenth session's batch: no path for the whole run (the planner's 2-8 s retries found
+    // in a batch this world had no path for the whole run (the planner's 2-8 s retries found
     // 62-93 m paths through the forest now and then, each blocked by the next map update)
     let cfg = ScenarioConfig { detour_clearance_m: 0.0, ..short() };
     let (w, bound) = way(5, &cfg);

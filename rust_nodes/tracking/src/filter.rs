@@ -61,9 +61,9 @@ pub struct TrackConfig {
     /// is put back on it (the candidate nearest the heading, so forward and back are kept; at
     /// the lower speed a stuck UGV's scattered fixes made lines of noise that it was put on). A run of wrong axes turned
     /// a UGV driving at 1.2 m/s by 60 deg in a second against its motion, then round for good
-    /// (mission seed 2, twelfth session); a heading held while the UGV turned at 0.45 m/s, then
-    /// an axis 80 deg off fused through the gate its grown variance opened, did the same (seed
-    /// 7). `motion_speed` <= 0: off.
+    /// (docs/tracking.md, "The heading where the missions failed"); a heading held while the
+    /// UGV turned at 0.45 m/s, then an axis 80 deg off fused through the gate its grown variance
+    /// opened, did the same. `motion_speed` <= 0: off.
     pub motion_speed: f64,
     pub motion_gate: f64,
 }
@@ -342,9 +342,8 @@ impl Track {
     /// A heading more than `motion_gate` off the line of motion of a UGV clearly moving at twice
     /// `motion_speed` is put back on it: the candidate nearest the heading, but the way it moves
     /// (forward) where the heading is within MOTION_ACROSS of square to the line, which does not
-    /// say which is nearer (mission seed 5, thirteenth session: a heading 76 deg off a line of
-    /// motion that the track's error had turned by 60 deg went to the candidate behind, and
-    /// stayed round for 146 s).
+    /// say which is nearer (a heading 76 deg off a line of motion that the track's error had
+    /// turned by 60 deg went to the candidate behind, and stayed round for 146 s).
     fn keep_to_motion(&mut self) {
         if let (Some(line), Some((yaw, _))) = (self.moving(2.0 * self.cfg.motion_speed), self.yaw) {
             let off = off_line(yaw, line);
@@ -370,13 +369,13 @@ impl Track {
                 let innov = wrap_angle(z - yaw);
                 // a heading held for a while (no yaw fused) has a wide gate: the axis must also
                 // be within what a car-like UGV can have turned over the path since, at its
-                // turning radius (seeds 6, 7 and 15 of the twelfth session: an axis 70-80 deg
-                // off, fused through the grown gate at 0.2-0.7 m/s, turned the heading round)
+                // turning radius (an axis 70-80 deg off, fused through the grown gate at
+                // 0.2-0.7 m/s, turned the heading round)
                 // (unless `flip_after` such axes in a row agree with each other: the heading is the
                 // one that is wrong, as when it spun on a standing UGV; STANDING_ESCAPE times as
                 // many where the UGV is not clearly moving, which cannot have turned at all:
-                // mission seed 5, thirteenth session, five axes 88 deg off, the detector's usual
-                // error, turned a standing UGV's right heading by 90 deg in 0.2 s)
+                // five axes 88 deg off, the detector's usual error, turned a standing UGV's
+                // right heading by 90 deg in 0.2 s)
                 if self.yaw_held() && self.cfg.turning_radius_m > 0.0 {
                     let reach = self.travelled / self.cfg.turning_radius_m + self.cfg.yaw_gate * (self.fused_var + rv).sqrt();
                     if innov.abs() > reach {
@@ -648,7 +647,7 @@ mod tests {
     }
     #[test]
     fn axes_turning_away_from_the_line_of_motion_do_not_turn_the_heading_of_a_driving_ugv() {
-        // mission seed 2 (twelfth session): driving at 1.2 m/s, heading 1.6 rad, a run of axes
+        // driving at 1.2 m/s, heading 1.6 rad, a run of axes
         // each a little on from the last (each within the yaw gate of the heading they had
         // pulled on, the rate following them) took the heading 60 deg off the motion in a
         // second, and then round
@@ -676,7 +675,7 @@ mod tests {
 
     #[test]
     fn a_heading_square_to_the_motion_is_put_on_the_way_the_ugv_drives() {
-        // mission seed 5 (thirteenth session): driving at 0.5-0.9 m/s, the heading 76 deg off a
+        // driving at 0.5-0.9 m/s, the heading 76 deg off a
         // line of motion (the track's error had turned it), nearer its back end than its front
         let heading: f64 = 1.6;
         let dir = Vector2::new(heading.cos(), heading.sin());
@@ -695,7 +694,7 @@ mod tests {
 
     #[test]
     fn a_heading_held_through_a_slow_turn_is_not_taken_off_by_an_axis_across_the_motion() {
-        // seed 7: turning at 0.45 m/s from -0.35 to -0.8 rad with no axis for 1.4 s (the heading
+        // turning at 0.45 m/s from -0.35 to -0.8 rad with no axis for 1.4 s (the heading
         // held at -0.35, its variance growing), then an axis at 1.4 rad
         let mut tr = Track::new(TrackConfig::default());
         let mut p = drive(&mut tr, 0.0, 4.0, Vector2::zeros(), 0.45, -0.35, false);
@@ -718,7 +717,7 @@ mod tests {
 
     #[test]
     fn a_stuck_ugvs_scattered_fixes_neither_turn_nor_reset_its_heading() {
-        // seed 10 (twelfth session): stuck in a drift for 200 s, its fixes scattered by up to
+        // stuck in a drift for 200 s, its fixes scattered by up to
         // 0.6 m; the filter's velocity reached 0.9 m/s in any direction. A steady wrong front
         // cue and axes 0.3 rad off either way must not turn the heading round or put it on a
         // line of noise
@@ -752,7 +751,7 @@ mod tests {
 
     #[test]
     fn after_a_hold_an_axis_beyond_what_the_ugv_can_have_turned_is_not_fused() {
-        // seed 15 (twelfth session): slowing from 0.7 to 0.2 m/s, heading 1.5 rad, no axis for
+        // slowing from 0.7 to 0.2 m/s, heading 1.5 rad, no axis for
         // 2.4 s (the heading held, its variance growing), then axes 80 deg off came through the
         // grown gate and the heading went round
         let heading: f64 = 1.5;
@@ -783,7 +782,7 @@ mod tests {
 
     #[test]
     fn a_standing_ugvs_heading_is_not_turned_by_a_second_of_axes_square_to_it() {
-        // mission seed 5 (thirteenth session): the UGV drove at 0.4 m/s and stopped, its heading
+        // the UGV drove at 0.4 m/s and stopped, its heading
         // held (no axis fused) for 1.8 s, then five axes 88 deg off in a row went through the
         // "beyond reach" escape and turned the heading 90 deg in 0.2 s; the UGV had not moved
         let heading: f64 = 2.35;
@@ -806,7 +805,7 @@ mod tests {
 
     #[test]
     fn a_new_track_on_a_standing_ugv_with_scattered_fixes_is_not_turned_by_axes_off_it() {
-        // the pattern of mission seed 19 (fourteenth session; its cause not pinned): 1.3 s after
+        // a pattern seen in a mission (its cause not pinned): 1.3 s after
         // the track started on the standing UGV, its filtered positions wandering 0.75 m in
         // 0.6 s, the heading turned 83 deg in 0.2 s, and the next right axes took it on round.
         // The path length of scattered positions opens the "beyond reach" gate (0.2-0.4 m a fix
@@ -836,7 +835,7 @@ mod tests {
 
     #[test]
     fn a_heading_turned_round_comes_back_when_a_slowly_driving_ugv_shows_its_front() {
-        // after seed 2's flip the UGV drove on at 0.3-0.5 m/s (the controller slows for the
+        // after such a flip the UGV drove on at 0.3-0.5 m/s (the controller slows for the
         // heading it believes is turned round) with the cue against the heading throughout
         let heading: f64 = 0.3;
         let dir = Vector2::new(heading.cos(), heading.sin());

@@ -354,8 +354,7 @@ mod tests {
 
     #[test]
     fn the_ugvs_body_mapped_while_untracked_is_forgotten_when_its_track_starts_and_restarts() {
-        // short course seed 11 at ea353bc: the body mapped while the track was lost became a
-        // lethal ring that the exclusion disc then kept from ever being seen again
+        // the body mapped while the track was lost became a lethal ring that the exclusion disc then kept from ever being seen again
         let run = |forget: bool| {
             let mut c = cfg();
             c.node.ugv_forget_on_track = forget;
@@ -411,8 +410,7 @@ mod tests {
 
     #[test]
     fn the_ugvs_body_mapped_by_a_frame_whose_track_was_off_is_forgotten() {
-        // short course seed 4 at 0206b04: the track 1.85 m off for one frame, the body mapped
-        // then, and the exclusion disc kept those cells from ever being seen again
+        // the track 1.85 m off for one frame, the body mapped then, and the exclusion disc kept those cells from ever being seen again
         let run = |body_m: f64| {
             let mut c = cfg();
             c.node.ugv_forget_body_m = body_m;

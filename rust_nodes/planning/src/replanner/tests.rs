@@ -217,8 +217,8 @@ fn a_path_from_a_ugv_standing_at_a_drifts_edge_is_not_blocked_by_the_cells_under
 
 #[test]
 fn a_block_forming_close_ahead_is_backed_away_from_not_driven_at() {
-    // mission seed 9 (fourteenth session): a drift forming on the road 4 m ahead of the UGV
-    // at 1.4 m/s; the re-plans from its stop pose, and from its pose once it stood, began
+    // a drift forming on the road 4 m ahead of the UGV at 1.4 m/s (docs/planning.md,
+    // "Defaults", retreat_within_m); the re-plans from its stop pose, and from its pose once it stood, began
     // with Reeds-Shepp turns 0.9-2.2 m forward into it
     let _serial = test_support::one_planner_at_a_time();
     let (g, d0) = test_support::road_map();
@@ -314,8 +314,7 @@ fn a_replan_while_moving_keeps_the_way_to_where_the_ugv_can_stop() {
         let from = q.path[q.progress];
         let second = q.path[q.progress + 1];
         q.speed = v;
-        // the block on this plan's own path (RRT*'s path may pass the first one's block by:
-        // the fresh-clone suite at 694086f failed so)
+        // the block on this plan's own path (RRT*'s path may pass the first one's block by)
         let mut dq = clear.clone();
         let changed = test_support::lethal_disc(&g, &mut dq, path[path.len() * 2 / 3], 1.5);
         let map = Costmap { grid: g, data: &dq };
@@ -388,8 +387,8 @@ fn snow_rising_on_the_path_ahead_replans_before_it_blocks() {
     // off: no re-plan
     let mut q = Planner::new(PlannerConfig { planning_time_s: 1.0, rising_replan_cost: 0, ..test_support::cfg() });
     let (_, plain) = test_support::road_map();
-    // (a 1 s plan of this road finds no way now and then on a loaded machine: a fresh-clone
-    // suite failed so once, at ea353bc; what is tested here is the re-costing off: three tries)
+    // (a 1 s plan of this road finds no way now and then on a loaded machine; what is tested
+    // here is the re-costing off: three tries)
     assert!((0..3).any(|_| q.set_goal(&Costmap { grid: g, data: &plain }, start, goal).result.unwrap().exact), "no way in three plans of 1 s");
     assert!(q.on_map_change(&map, &ch, start).is_none());
 }
@@ -512,8 +511,8 @@ fn a_re_costing_keeps_the_path_unless_it_finds_a_cheaper_one() {
 
 #[test]
 fn at_the_goal_nothing_re_plans() {
-    // mission seed 6 (fourteenth session): snow rose round the goal as the UGV stood 0.17 m
-    // from it; the re-costing re-planned a 7.9 m manoeuvre and the UGV drove off the goal
+    // snow rose round the goal as the UGV stood 0.17 m from it (docs/planning.md,
+    // "Defaults", at_goal_m); the re-costing re-planned a 7.9 m manoeuvre and the UGV drove off the goal
     let _serial = test_support::one_planner_at_a_time();
     let (g, mut d) = test_support::road_map();
     let (start, goal) = test_support::road_ends();
