@@ -55,7 +55,7 @@ pub fn run(o: &HeadingOpts) -> Result<Value> {
     truth.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut r = score(tracked, &truth, o, "tracked")?;
     if let Some(cfg) = o.replay {
-        anyhow::ensure!(!fixes.is_empty(), "the bag has no /ugv/tracker/fix to replay (recorded since the fifteenth session)");
+        anyhow::ensure!(!fixes.is_empty(), "the bag has no /ugv/tracker/fix to replay (a mission bag records it; older bags may lack it)");
         let (replayed, outcomes) = replay(&fixes, cfg);
         let mut rr = score(replayed, &truth, o, "replayed")?;
         rr["fixes"] = json!(fixes.len());
