@@ -34,6 +34,26 @@ pub struct SystemState {
     pub types: Vec<(String, String)>,
 }
 
+impl SystemState {
+    /// The union of this state and `other`: every (topic, node) pair and topic type either
+    /// holds, in topic and node order. A run's checks merged: nodes that came up late or went
+    /// down early (shutting down, or killed) are kept.
+    pub fn merge(&mut self, other: SystemState) {
+        use std::collections::{BTreeMap, BTreeSet};
+        let union = |a: &mut Vec<(String, Vec<String>)>, b: Vec<(String, Vec<String>)>| {
+            let mut m: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+            for (t, ns) in a.drain(..).chain(b) {
+                m.entry(t).or_default().extend(ns);
+            }
+            *a = m.into_iter().map(|(t, ns)| (t, ns.into_iter().collect())).collect();
+        };
+        union(&mut self.publishers, other.publishers);
+        union(&mut self.subscribers, other.subscribers);
+        let types: BTreeMap<String, String> = self.types.drain(..).chain(other.types).collect();
+        self.types = types.into_iter().collect();
+    }
+}
+
 /// The master's system state and topic types (as `rostopic info` asks them).
 pub fn system_state(master: &str) -> Result<SystemState> {
     let mut s = parse_system_state(&master_call(master, "getSystemState", &["/snow_nav_mission"])?);
@@ -126,6 +146,25 @@ mod tests {
         );
         assert_eq!(s.publishers, vec![("/sim/ugv/odometry".to_string(), vec!["/snow_sim".to_string()])], "the services are not publishers");
         assert_eq!(super::parse_system_state("<methodResponse></methodResponse>"), super::SystemState::default());
+    }
+
+    #[test]
+    fn merged_states_keep_every_publisher_and_subscriber_either_held() {
+        let st = |p: &[(&str, &[&str])], ty: &[(&str, &str)]| super::SystemState {
+            publishers: p.iter().map(|(t, ns)| (t.to_string(), ns.iter().map(|n| n.to_string()).collect())).collect(),
+            subscribers: Vec::new(),
+            types: ty.iter().map(|(a, b)| (a.to_string(), b.to_string())).collect(),
+        };
+        // the first check saw the whole stack; the last, during shut-down, only what was left
+        let mut a = st(&[("/map/costmap", &["/mapper"]), ("/ugv/cmd_vel", &["/pure_pursuit"])], &[("/map/costmap", "nav_msgs/OccupancyGrid")]);
+        a.merge(st(&[("/ugv/cmd_vel", &["/pure_pursuit", "/teleop"]), ("/explore/done", &["/explorer"])], &[("/explore/done", "std_msgs/Bool")]));
+        assert_eq!(
+            a,
+            st(
+                &[("/explore/done", &["/explorer"]), ("/map/costmap", &["/mapper"]), ("/ugv/cmd_vel", &["/pure_pursuit", "/teleop"])],
+                &[("/explore/done", "std_msgs/Bool"), ("/map/costmap", "nav_msgs/OccupancyGrid")]
+            )
+        );
     }
 
     #[test]

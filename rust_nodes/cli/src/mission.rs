@@ -180,7 +180,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let mut last_print = Instant::now() - Duration::from_secs(60);
     // who reads the ground truth (/sim/...): asked of the master every 20 s from 20 s in
     let (mut sim_readers, mut sim_recorded, mut sim_checks, mut next_check) = (std::collections::BTreeSet::<String>::new(), std::collections::BTreeSet::<String>::new(), 0u32, 20.0);
-    // the nodes and topics at the last check, for graph.dot
+    // the nodes and topics seen over the checks, for graph.dot
     let mut graph = SystemState::default();
     // the simulator's pace; CPU is counted from its first step (start-up left out)
     let (mut pace, mut running_since, mut next_pace) = (None::<(f64, f64)>, None::<Instant>, 0.0);
@@ -214,7 +214,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
                             }
                         }
                     }
-                    graph = state;
+                    graph.merge(state);
                 }
                 Err(e) => eprintln!("[mission] seed {}: could not ask the master who subscribes: {e:#}", o.seed),
             }
