@@ -82,6 +82,15 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
         assert!(w["work_processed"].as_u64().unwrap_or(0) > 0 && w["work_cpu_ms_per_message"].as_f64().is_some_and(|x| x > 0.0), "{n}: {w}");
     }
     assert!(num(&r, "real_time_factor") > 0.3 && num(&r, "uav_stack_cores_per_sim_s") > 0.1, "pace {} , UAV stack {}", r["real_time_factor"], r["uav_stack_cores_per_sim_s"]);
+    // graph.dot (what `snow_nav graph` draws): every node of mission.launch, the costmap from
+    // the mapper to the planner, the recorder and the ground truth left out, and the TF tree
+    let dot = std::fs::read_to_string(out.join("graph.dot")).unwrap();
+    for n in ["snow_sim", "ekf", "segmentation", "tracker", "mapper", "explorer", "planner", "teb", "mission", "link", "pure_pursuit"] {
+        assert!(dot.contains(&format!("\"n:/{n}\" [")), "graph.dot has no node {n}");
+    }
+    assert!(dot.contains("\"n:/mapper\" -> \"t:/map/costmap\"") && dot.contains("\"t:/map/costmap\" -> \"n:/planner\""), "graph.dot: the costmap's edges");
+    assert!(!dot.contains("record_sim") && !dot.contains("t:/sim/"), "graph.dot shows the recorder or the ground truth");
+    assert!(dot.contains("\"f:odom\" -> \"f:uav/base_link\""), "graph.dot: the TF tree");
 }
 
 #[test]
