@@ -25,6 +25,7 @@ mod master;
 mod mission;
 mod render;
 mod report;
+mod results;
 mod run_record;
 
 #[derive(Parser)]
@@ -32,6 +33,11 @@ mod run_record;
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
+    /// Also write the command's result as a run record: its JSON with the command line, the
+    /// commit, the machine and the date (docs/runs/*.json, which `snow_nav results` reads).
+    /// For the commands with a JSON result (eval, bench, mission, batch, render).
+    #[arg(long, global = true, value_name = "FILE")]
+    record: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -107,6 +113,18 @@ enum Cmd {
         /// Draw a mission's graph.dot (in its --out directory) instead of running one.
         #[arg(long)]
         from: Option<PathBuf>,
+    },
+    /// The table of current results: a row per goal, its figure read from the run records
+    /// (docs/runs/*.json: the eval, bench and batch commands' --record), with the command, the
+    /// commit and the date it was measured at, written to docs/results.md (or --check it).
+    Results {
+        #[arg(long, default_value = "docs/runs")]
+        runs: PathBuf,
+        #[arg(long, default_value = "docs/results.md")]
+        out: PathBuf,
+        /// Fail where the file is not what the records give, instead of writing it.
+        #[arg(long)]
+        check: bool,
     },
     /// Regenerate the fixture bags of tests/fixtures (or --check them).
     Fixtures {
@@ -608,10 +626,6 @@ struct BenchModelArgs {
     camera: CameraArgs,
     #[arg(long)]
     json: bool,
-    /// Also write the figures as a run record (JSON with the command, commit, machine and
-    /// date), e.g. docs/runs/bench_seg.json, which the mission report sets beside the node's CPU.
-    #[arg(long)]
-    record: Option<PathBuf>,
 }
 
 #[derive(Subcommand)]
@@ -645,9 +659,6 @@ enum BenchCmd {
         config: Option<PathBuf>,
         #[arg(long)]
         json: bool,
-        /// Also write the figures as a run record (docs/runs/bench_map.json).
-        #[arg(long)]
-        record: Option<PathBuf>,
     },
     /// One optimisation of a 50-pose timed elastic band (20 m of road, two obstacles beside it),
     /// one core: median ms over the runs (each from the same initial band).
@@ -698,6 +709,16 @@ fn dataset_cfg(weather: &str, fps: u32, cam: &CameraArgs) -> Result<DatasetConfi
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
+    let recorded = std::cell::Cell::new(false);
+    // the command's result, also as a run record where --record asks for one
+    let keep = |r: &serde_json::Value| -> Result<()> {
+        if let Some(p) = &cli.record {
+            run_record::write(p, r)?;
+            eprintln!("[record] {}", p.display());
+        }
+        recorded.set(true);
+        Ok(())
+    };
     match cli.cmd {
         Cmd::Sim(SimCmd::Export { seeds: s, weather, frames_per_seed, camera, out }) => {
             let seeds = seeds(&s)?;
@@ -749,6 +770,7 @@ fn main() -> Result<()> {
             let seeds = seeds(&set.seeds)?;
             let cfg = dataset_cfg(&set.weather, set.frames_per_seed, &set.camera)?;
             let r = report::eval_otsu(&seeds, &cfg, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -762,6 +784,7 @@ fn main() -> Result<()> {
             let threshold = threshold.unwrap_or(snow_seg::unet::DEFAULT_MODEL_THRESHOLD);
             let opt = eval_seg::SegEval { model: &model, threads, boundary_tol_px, threshold, examples: examples.as_deref() };
             let r = eval_seg::eval(&seeds, &cfg, &opt, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -794,19 +817,18 @@ fn main() -> Result<()> {
                 r["pos_rms_m"] = serde_json::Value::Null;
                 r["yaw_rms_deg"] = serde_json::Value::Null;
             }
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
                 eval_track::print_table(&r);
             }
         }
-        Cmd::Bench(BenchCmd::Track(BenchModelArgs { model, threads, frames, warmup, camera, json, record })) => {
+        Cmd::Bench(BenchCmd::Track(BenchModelArgs { model, threads, frames, warmup, camera, json })) => {
             let cfg = dataset_cfg("mixed", 1, &camera)?;
             let model = model.unwrap_or_else(snow_track::yolo::default_model);
             let r = eval_track::bench(&model, threads, frames, warmup, &cfg)?;
-            if let Some(p) = &record {
-                run_record::write(p, &r)?;
-            }
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -815,13 +837,11 @@ fn main() -> Result<()> {
                     r["ms_per_frame_model"].as_f64().unwrap(), r["ms_per_frame_model_p90"].as_f64().unwrap(), frames);
             }
         }
-        Cmd::Bench(BenchCmd::Seg(BenchModelArgs { model, threads, frames, warmup, camera, json, record })) => {
+        Cmd::Bench(BenchCmd::Seg(BenchModelArgs { model, threads, frames, warmup, camera, json })) => {
             let cfg = dataset_cfg("mixed", 1, &camera)?;
             let model = model.unwrap_or_else(snow_seg::unet::default_model);
             let r = eval_seg::bench(&model, threads, frames, warmup, &cfg)?;
-            if let Some(p) = &record {
-                run_record::write(p, &r)?;
-            }
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -837,6 +857,7 @@ fn main() -> Result<()> {
                 None => Default::default(),
             };
             let r = eval_ekf::eval(&seeds, duration, warmup, &cfg, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -859,6 +880,7 @@ fn main() -> Result<()> {
             };
             let opt = eval_map::MapEval { max_flight_s: max_flight, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, weather: &weather, mapper: file.mapper, explore: file.explore, examples: examples.as_deref() };
             let r = eval_map::eval(&seeds(&s)?, &opt, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -885,6 +907,7 @@ fn main() -> Result<()> {
             let scenario: snow_sim::scenario::ScenarioConfig = snow_common::config::load_yaml(&sim_config)?;
             let opt = eval_forming::FormingEval { scenario, ahead_m: ahead, escort_speed, ekf, mask: &mask, model: &model, threads, map_rate_hz: map_rate, update_rate_hz: update_rate, mapper: file.mapper };
             let r = eval_forming::eval(&seeds(&s)?, &opt, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1012,6 +1035,7 @@ fn main() -> Result<()> {
             };
             let o = eval_drive::DriveOpts { max_time_s: max_time, teb, teb_window_m: 12.0, planner, pursuit, cost: Default::default(), resolution, trace };
             let r = eval_drive::eval(&seeds(&s)?, &o, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1024,15 +1048,13 @@ fn main() -> Result<()> {
                     r["cross_track_rms_m"].as_f64().unwrap(), r["cross_track_max_m"].as_f64().unwrap(), r["replan_ms"]);
             }
         }
-        Cmd::Bench(BenchCmd::Map { frames, seed, spacing, config, json, record }) => {
+        Cmd::Bench(BenchCmd::Map { frames, seed, spacing, config, json }) => {
             let file: snow_map::NodeConfig = match config {
                 Some(p) => snow_common::config::load_yaml(&p)?,
                 None => Default::default(),
             };
             let r = eval_map::bench(frames, &file.mapper, seed, spacing)?;
-            if let Some(p) = &record {
-                run_record::write(p, &r)?;
-            }
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1058,6 +1080,7 @@ fn main() -> Result<()> {
             let (h, rmin, vmax, wmax, clear, ..) = snow_plan::teb::check(&b, &obs);
             let r = json!({"poses": st.poses, "iterations": st.iterations, "runs": runs, "teb_ms": eval_seg::median(&mut ms), "teb_ms_p90": eval_seg::p90(&mut ms),
                 "cost_before": st.cost_before, "cost_after": st.cost_after, "max_nonholonomic_m": h, "min_radius_m": rmin, "max_vel": vmax, "max_yaw_rate": wmax, "min_clearance_m": clear});
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1067,6 +1090,7 @@ fn main() -> Result<()> {
         }
         Cmd::Bench(BenchCmd::Ekf { cycles, json }) => {
             let r = report::bench_ekf(cycles)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1075,6 +1099,7 @@ fn main() -> Result<()> {
         }
         Cmd::Bench(BenchCmd::Render { seed, weather, frames, camera, json }) => {
             let r = report::bench_render(seed, &weather, frames, camera.width, camera.height)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1084,6 +1109,7 @@ fn main() -> Result<()> {
         }
         Cmd::Mission { seed, m, out, json } => {
             let r = mission::run(&m.opts(seed, &out, json, true)?)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1093,6 +1119,7 @@ fn main() -> Result<()> {
         Cmd::Batch { seeds: s, m, out, keep_bag_heading_over, json } => {
             let seeds = seeds(&s)?;
             let r = mission::batch(&seeds, &m.opts(0, &out, json, true)?, keep_bag_heading_over, json)?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1101,6 +1128,7 @@ fn main() -> Result<()> {
         }
         Cmd::Render { bag, config, at, window, out, json } => {
             let r = render::render(&render::RenderOpts { bag, config, at, window_s: window, out: out.clone(), size: (1400, 900) })?;
+            keep(&r)?;
             if json {
                 println!("{}", serde_json::to_string(&r)?);
             } else {
@@ -1119,6 +1147,10 @@ fn main() -> Result<()> {
         }
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
         Cmd::Config { what, scenario } => print_config(&what, &scenario)?,
+        Cmd::Results { runs, out, check } => results::write(&runs, &out, check)?,
+    }
+    if cli.record.is_some() && !recorded.get() {
+        bail!("--record: this command has no JSON result to record");
     }
     Ok(())
 }

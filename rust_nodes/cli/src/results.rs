@@ -1,0 +1,173 @@
+//! `snow_nav results`: the table of current results (docs/results.md), a row per goal, each
+//! figure read from its run record (docs/runs/*.json, written by the commands' `--record`)
+//! with the command, the commit and the date it was measured at. Nothing in the table is typed
+//! by hand: a figure changes when its record does, and `--check` (a test of the suite) fails
+//! where docs/results.md and the records disagree.
+use anyhow::{bail, Context, Result};
+use serde_json::Value;
+use std::fmt::Write;
+use std::path::Path;
+
+/// One figure of a row: a JSON pointer into the record, the factor it is shown at, its
+/// decimals and its unit.
+struct Field {
+    pointer: &'static str,
+    scale: f64,
+    decimals: usize,
+    unit: &'static str,
+}
+
+const fn f(pointer: &'static str, decimals: usize, unit: &'static str) -> Field {
+    Field { pointer, scale: 1.0, decimals, unit }
+}
+
+/// A fraction shown as a percentage.
+const fn pct(pointer: &'static str) -> Field {
+    Field { pointer, scale: 100.0, decimals: 0, unit: " %" }
+}
+
+/// A row of the table: what is measured, the record that holds it (a file of docs/runs), the
+/// figures, and the goal it is held against (with "not met" or "blocked" where it is so).
+struct Row {
+    what: &'static str,
+    record: &'static str,
+    fields: &'static [Field],
+    goal: &'static str,
+}
+
+/// The goals of the issues, in the order of the paper's pipeline.
+const ROWS: &[Row] = &[
+    Row { what: "Otsu road IoU, 300 held-out images", record: "eval_otsu.json", fields: &[f("/overall/road_iou", 3, "")], goal: "< 0.6 (the classical method fails)" },
+    Row {
+        what: "Road U-Net: pixel accuracy, road IoU, 300 held-out images",
+        record: "eval_seg.json",
+        fields: &[f("/overall/pixel_accuracy", 4, ""), f("/overall/road_iou", 3, "")],
+        goal: "0.98, 0.90",
+    },
+    Row { what: "Road U-Net, ms per 320x240 frame end to end, 1 thread", record: "bench_seg.json", fields: &[f("/ms_per_frame_e2e", 1, " ms")], goal: "<= 30 ms" },
+    Row {
+        what: "UGV detector mAP@0.5, mAP@0.5:0.95, held-out frames",
+        record: "eval_track.json",
+        fields: &[f("/detection/map50", 3, ""), f("/detection/map50_95", 3, "")],
+        goal: "0.99, 0.70",
+    },
+    Row {
+        what: "UGV tracking with the EKF's camera pose: position, yaw RMS",
+        record: "eval_track.json",
+        fields: &[f("/pos_rms_m", 3, " m"), f("/yaw_rms_deg", 2, " deg")],
+        goal: "0.15 m, 5 deg",
+    },
+    Row { what: "Detection + depth pose, ms per frame end to end, 1 thread", record: "bench_track.json", fields: &[f("/ms_per_frame", 1, " ms")], goal: "<= 25 ms" },
+    Row {
+        what: "Mapping with exploration: road coverage, road IoU, drift recall",
+        record: "eval_map.json",
+        fields: &[f("/road_coverage", 3, ""), f("/grid_road_iou", 3, ""), f("/drift_recall", 3, "")],
+        goal: ">= 0.95, >= 0.90",
+    },
+    Row { what: "One depth frame into the map, one core", record: "bench_map.json", fields: &[f("/ms_per_frame", 1, " ms"), f("/insert_point_cloud_full_ms", 0, " ms (liboctomap's insertPointCloud)")], goal: "<= 50 ms" },
+    Row {
+        what: "EKF: horizontal RMS; max abs error x, y, z",
+        record: "eval_ekf.json",
+        fields: &[f("/rms_horizontal_m", 3, " m"), f("/max_abs_error_m/x", 2, " m"), f("/max_abs_error_m/y", 2, " m"), f("/max_abs_error_m/z", 2, " m")],
+        goal: "0.25 m max: blocked, see rust_nodes/ekf/README.md",
+    },
+    Row {
+        what: "Closed-loop drives: reached, cross-track RMS, max, re-plan median",
+        record: "eval_drive.json",
+        fields: &[pct("/reached_rate"), f("/cross_track_rms_m", 3, " m"), f("/cross_track_max_m", 3, " m"), f("/replan_ms", 0, " ms")],
+        goal: "0.15 m, 0.4 m, 200 ms",
+    },
+    Row { what: "One TEB optimisation, 50 poses", record: "bench_teb.json", fields: &[f("/teb_ms", 2, " ms")], goal: "< 10 ms" },
+    Row {
+        what: "Whole missions, short course: success, cross-track RMS, UAV stack cores per sim s",
+        record: "batch_short.json",
+        fields: &[pct("/success_rate"), f("/cross_track_rms_m_mean", 3, " m"), f("/uav_stack_cores_per_sim_s_mean", 2, "")],
+        goal: ">= 95 %; 0.6 cores at 10 Hz",
+    },
+];
+
+/// The figures of `row` in `rec`, or what is missing.
+fn figures(row: &Row, rec: &Value) -> Result<String> {
+    let mut out = Vec::new();
+    for fld in row.fields {
+        let v = rec.pointer(fld.pointer).and_then(Value::as_f64).with_context(|| format!("{} has no number at {}", row.record, fld.pointer))?;
+        out.push(format!("{:.*}{}", fld.decimals, v * fld.scale, fld.unit));
+    }
+    Ok(out.join(", "))
+}
+
+/// A table cell: pipes and line breaks would end it.
+fn cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+/// docs/results.md as the records in `runs` give it.
+pub fn render(runs: &Path) -> Result<String> {
+    let mut md = String::from(
+        "# Current results\n\n\
+         Generated by `snow_nav results` from the run records in [runs/](runs/) (each written by the\n\
+         command shown, with `--record`); do not edit by hand. Held-out seeds only: seeds from 10000\n\
+         for images, worlds no tuning used for missions.\n\n\
+         | what | figure | goal | command | commit | date | record |\n|---|---|---|---|---|---|---|\n",
+    );
+    for row in ROWS {
+        let path = runs.join(row.record);
+        let rec: Value = serde_json::from_str(&std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?).with_context(|| format!("{} is not JSON", path.display()))?;
+        let meta = &rec["record"];
+        let text = |k: &str| meta[k].as_str().unwrap_or("").to_string();
+        let command = text("command");
+        // the command as a user types it: the binary by its name
+        let command = command.split_once(' ').map_or(command.clone(), |(bin, rest)| if bin.ends_with("snow_nav") { format!("snow_nav {rest}") } else { command.clone() });
+        let date = text("date").split('T').next().unwrap_or("").to_string();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | `{}` | {} | {} | [{}](runs/{}) |",
+            cell(row.what),
+            cell(&figures(row, &rec)?),
+            cell(row.goal),
+            cell(&command),
+            cell(&text("commit")),
+            date,
+            row.record,
+            row.record
+        );
+    }
+    Ok(md)
+}
+
+/// Write `out` from the records in `runs`, or with `check` fail where it differs.
+pub fn write(runs: &Path, out: &Path, check: bool) -> Result<()> {
+    let md = render(runs)?;
+    if check {
+        let have = std::fs::read_to_string(out).with_context(|| format!("reading {}", out.display()))?;
+        if have != md {
+            bail!("{} is stale against the records in {}: run `snow_nav results`", out.display(), runs.display());
+        }
+        eprintln!("[results] {} is current", out.display());
+    } else {
+        std::fs::write(out, md).with_context(|| format!("writing {}", out.display()))?;
+        eprintln!("[results] {}", out.display());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    #[test]
+    fn docs_results_md_is_what_the_run_records_give() {
+        let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs");
+        super::write(&docs.join("runs"), &docs.join("results.md"), true).unwrap();
+    }
+
+    #[test]
+    fn a_row_reads_its_figures_and_says_what_is_missing() {
+        let row = &super::ROWS[1];
+        let rec = serde_json::json!({"overall": {"pixel_accuracy": 0.97571, "road_iou": 0.8304}});
+        assert_eq!(super::figures(row, &rec).unwrap(), "0.9757, 0.830");
+        let err = super::figures(row, &serde_json::json!({"overall": {"road_iou": 0.8}})).unwrap_err().to_string();
+        assert!(err.contains("/overall/pixel_accuracy"), "{err}");
+        assert_eq!(super::cell("a | b\nc"), "a \\| b c");
+    }
+}
