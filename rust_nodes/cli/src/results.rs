@@ -81,14 +81,14 @@ const ROWS: &[Row] = &[
     },
     Row { what: "One TEB optimisation, 50 poses", record: "bench_teb.json", fields: &[f("/teb_ms", 2, " ms")], goal: "< 10 ms" },
     Row {
-        what: "Whole missions, short course, camera 5 Hz: success, cross-track RMS, the UAV's stack in cores per simulated s",
-        record: "batch_short_a27279a_1-8_5hz.json",
+        what: "Whole missions, short course, camera 5 Hz: success, worlds, cross-track RMS, the UAV's stack in cores per simulated s",
+        record: "batch_short_1-20.json",
         fields: &[pct("/success_rate"), f("/n_runs", 0, " worlds"), f("/cross_track_rms_m", 3, " m"), f("/uav_stack_cores_per_sim_s", 2, "")],
         goal: ">= 95 %; 0.6 cores at 10 Hz: not met",
     },
     Row {
         what: "The radio link's bytes saved against streaming full grids (the batch's first world)",
-        record: "batch_short_a27279a_1-8_5hz.json",
+        record: "batch_short_1-20.json",
         fields: &[pct("/runs/0/link/saving")],
         goal: "",
     },
