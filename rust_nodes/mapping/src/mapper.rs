@@ -432,7 +432,7 @@ impl Mapper {
         }
         // the rise rule (rise.rs): risen and rising cells, the zone, then the references
         if c.cost.rise_lethal_m as f32 > 0.0 {
-            self.update_rise(fine, outer, RiseWindow { fill: &w0, data, dw, dh, r, fpc });
+            self.update_rise(&c, fine, outer, RiseWindow { fill: &w0, data, dw, dh, r, fpc });
         }
         for oy in 0..oh {
             for ox in 0..ow {

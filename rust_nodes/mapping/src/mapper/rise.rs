@@ -4,7 +4,7 @@
 //! lethal by its height; round a risen crest on the road, the rise zone. Only under the camera
 //! (`rise_range_m` of the point under it) and not next to the tracked UGV. Design and the
 //! measurements behind the defaults: docs/mapping.md ("Drifts forming on the road").
-use super::{semantic, GridSpec, Mapper, Rect};
+use super::{semantic, GridSpec, Mapper, MapperConfig, Rect};
 
 /// Grid updates averaged into a cell's reference height (then it follows with rise_follow_s),
 /// and the least filled fraction of the ground fit's window for a reference to be taken.
@@ -73,9 +73,9 @@ impl RiseWindow<'_> {
 impl Mapper {
     /// One grid update of the rule over the fine cells `fine` (the zone marked within `outer`):
     /// risen and rising cells against the references as they were, the zone, then the
-    /// references. Called after the ground model of `fine` is brought up to date.
-    pub(super) fn update_rise(&mut self, fine: Rect, outer: Rect, win: RiseWindow) {
-        let c = self.cfg.clone();
+    /// references. Called after the ground model of `fine` is brought up to date; `c` is the
+    /// update's copy of the configuration.
+    pub(super) fn update_rise(&mut self, c: &MapperConfig, fine: Rect, outer: Rect, win: RiseWindow) {
         let by = c.cost.rise_lethal_m as f32;
         let fpc = win.fpc;
         let sup = win.support();
