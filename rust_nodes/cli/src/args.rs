@@ -104,6 +104,25 @@ pub enum Cmd {
         #[arg(long)]
         check: bool,
     },
+    /// The bad-input matrix: every node that subscribes to anything, started as a user starts
+    /// it under a private roscore and fed good data, gets every class of bad input that applies
+    /// to each of its topics; a case passes when the node stays alive, puts out only sound
+    /// values, logs a line naming the problem and puts out good output again within its
+    /// recovery time. Prints the counts and the failing cases (--json: one JSON object).
+    Fuzz {
+        /// Only these nodes (ekf, segmentation, tracker, mapper, planner, pure_pursuit, link,
+        /// mission); repeatable. Default: all.
+        #[arg(long = "node")]
+        nodes: Vec<String>,
+        /// The bag whose middle camera frame (and the poses at it) is the good data.
+        #[arg(long, default_value = "tests/fixtures/track_3s.bag")]
+        fixture: PathBuf,
+        #[arg(long)]
+        json: bool,
+        /// No progress lines.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Regenerate the fixture bags of tests/fixtures (or --check them).
     Fixtures {
         #[arg(long, default_value = "tests/fixtures")]

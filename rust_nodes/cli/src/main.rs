@@ -21,6 +21,7 @@ mod eval_seg;
 mod eval_track;
 mod eval_track_at;
 mod args;
+mod fuzz;
 mod cmd_bench;
 mod cmd_eval;
 mod cmd_sim;
@@ -113,6 +114,21 @@ fn main() -> Result<()> {
             };
             graph::draw(&dir.join("graph.dot"), &out)?;
             eprintln!("[graph] {} (and {})", out.display(), out.with_extension("dot").display());
+        }
+        Cmd::Fuzz { nodes, fixture, json, quiet } => {
+            let r = fuzz::run(&fuzz::FuzzOpts { nodes, fixture, quiet })?;
+            keep(&r)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                for f in r["failing"].as_array().into_iter().flatten() {
+                    eprintln!("[fuzz] failing: {}", f.as_str().unwrap_or(""));
+                }
+                eprintln!(
+                    "[fuzz] {} cases: {} survived, {} finite, {} logged, {} recovered; {} passed",
+                    r["cases"], r["survived"], r["finite"], r["logged"], r["recovered"], r["passed"]
+                );
+            }
         }
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
         Cmd::Config { what, scenario } => print_config(&what, &scenario)?,

@@ -410,16 +410,22 @@ pub fn cross_track(path: &[Pose2], p: &Pose2) -> f64 {
     path.windows(2).map(|w| point_segment(p, &w[0], &w[1])).fold(f64::INFINITY, f64::min)
 }
 
-/// The safety watchdog: the command is zero when any input is stale (older than `timeout`) or
-/// the track is reported lost.
+/// The safety watchdog: the command is zero when an input that streams is stale (the UGV's
+/// odometry, the link's heartbeat: older than `timeout`), there is no path yet, or the track is
+/// reported lost. A path is a plan, published on change (latched): it holds until the next one
+/// however old it is.
 #[derive(Clone, Debug)]
 pub struct Watchdog {
     pub timeout: f64,
+    /// The time between two checks (s; the command period): an input is judged stale when it
+    /// will be older than `timeout` by the next check, so that the stop comes within `timeout`
+    /// of the last message received, not up to a period after.
+    pub period: f64,
     /// Last time (s) each input was heard: odometry, trajectory/path, link heartbeat.
     pub odom: Option<f64>,
     pub path: Option<f64>,
     pub link: Option<f64>,
-    /// The link is required (a heartbeat topic exists); without it only odometry and path count.
+    /// The link is required (a heartbeat topic exists); without it only odometry counts.
     pub need_link: bool,
     pub tracking: bool,
 }
@@ -429,7 +435,6 @@ pub enum StopReason {
     NoOdometry,
     StaleOdometry,
     NoPath,
-    StalePath,
     LinkDown,
     TrackLost,
     /// The path just ahead crosses an obstacle or lethal snow on the costmap (the collision guard).
@@ -437,12 +442,12 @@ pub enum StopReason {
 }
 
 impl Watchdog {
-    pub fn new(timeout: f64, need_link: bool) -> Watchdog {
-        Watchdog { timeout, odom: None, path: None, link: None, need_link, tracking: true }
+    pub fn new(timeout: f64, period: f64, need_link: bool) -> Watchdog {
+        Watchdog { timeout, period, odom: None, path: None, link: None, need_link, tracking: true }
     }
     /// None: drive; Some(reason): stop.
     pub fn check(&self, now: f64) -> Option<StopReason> {
-        let stale = |t: Option<f64>| t.map(|t| now - t > self.timeout);
+        let stale = |t: Option<f64>| t.map(|t| now + self.period - t > self.timeout);
         match stale(self.odom) {
             None => return Some(StopReason::NoOdometry),
             Some(true) => return Some(StopReason::StaleOdometry),
@@ -451,10 +456,8 @@ impl Watchdog {
         if !self.tracking {
             return Some(StopReason::TrackLost);
         }
-        match stale(self.path) {
-            None => return Some(StopReason::NoPath),
-            Some(true) => return Some(StopReason::StalePath),
-            _ => {}
+        if self.path.is_none() {
+            return Some(StopReason::NoPath);
         }
         if self.need_link && stale(self.link) != Some(false) {
             return Some(StopReason::LinkDown);
@@ -769,7 +772,7 @@ mod tests {
 
     #[test]
     fn watchdog_stops_on_stale_or_lost_inputs() {
-        let mut w = Watchdog::new(0.5, true);
+        let mut w = Watchdog::new(0.5, 0.1, true);
         assert_eq!(w.check(0.0), Some(StopReason::NoOdometry));
         w.odom = Some(1.0);
         assert_eq!(w.check(1.0), Some(StopReason::NoPath));
@@ -777,17 +780,18 @@ mod tests {
         assert_eq!(w.check(1.0), Some(StopReason::LinkDown));
         w.link = Some(1.0);
         assert_eq!(w.check(1.2), None);
-        assert_eq!(w.check(1.6), Some(StopReason::StaleOdometry));
+        // checked every 0.1 s: the check at 1.45 s stops it, as the next (1.55 s) is too late
+        assert_eq!(w.check(1.35), None);
+        assert_eq!(w.check(1.45), Some(StopReason::StaleOdometry));
         w.odom = Some(1.6);
-        assert_eq!(w.check(1.6), Some(StopReason::StalePath));
-        w.path = Some(1.6);
-        assert_eq!(w.check(1.6), Some(StopReason::LinkDown));
-        w.link = Some(1.6);
+        assert_eq!(w.check(1.6), Some(StopReason::LinkDown), "a path, however old, holds; the heartbeat does not");
+        (w.odom, w.link) = (Some(60.0), Some(60.0));
+        assert_eq!(w.check(60.0), None, "the path received at 1 s still holds at 60 s");
         w.tracking = false;
-        assert_eq!(w.check(1.6), Some(StopReason::TrackLost));
-        let mut nl = Watchdog::new(0.5, false);
+        assert_eq!(w.check(60.0), Some(StopReason::TrackLost));
+        let mut nl = Watchdog::new(0.5, 0.1, false);
         nl.odom = Some(0.0);
         nl.path = Some(0.0);
-        assert_eq!(nl.check(0.4), None);
+        assert_eq!(nl.check(0.3), None);
     }
 }

@@ -30,10 +30,21 @@ pub struct GpsMeasurement {
     pub status: i8,
 }
 
+/// Magnitudes no sensor of a flying or driving robot reports: an encoding or unit error.
+/// Accelerations (m/s^2; a 16 g accelerometer reads up to 157), rates (rad/s; a 2000 deg/s
+/// gyroscope up to 35), variances (a huge covariance is no measurement), GPS altitude (m).
+pub const MAX_ACCELERATION: f64 = 1000.0;
+pub const MAX_RATE: f64 = 40.0;
+pub const MAX_VARIANCE: f64 = 1e12;
+pub const MAX_ALTITUDE: f64 = 1e5;
+
 #[derive(Clone, Debug, PartialEq)]
 pub enum Rejection {
     NonFinite { sensor: &'static str, what: &'static str },
+    /// A value out of any sensor's range (the limits above).
+    Implausible { sensor: &'static str, what: &'static str, value: f64 },
     NoFix,
+    /// Older than the filter, or stamped as the sensor's newest message (a repeat).
     Late { sensor: &'static str, stamp: f64, filter_time: f64 },
     Gated { sensor: &'static str, part: &'static str, sigma: f64 },
     Singular { sensor: &'static str, part: &'static str },
@@ -44,15 +55,47 @@ impl fmt::Display for Rejection {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Rejection::NonFinite { sensor, what } => write!(f, "dropping {sensor} message: non-finite {what}"),
+            Rejection::Implausible { sensor, what, value } => write!(f, "dropping {sensor} message: implausible {what} ({value:.3e})"),
             Rejection::NoFix => write!(f, "dropping GPS message: status says no fix"),
             Rejection::Late { sensor, stamp, filter_time } => {
-                write!(f, "dropping {sensor} message stamped {stamp:.3} s: older than the filter ({filter_time:.3} s)")
+                write!(f, "dropping {sensor} message stamped {stamp:.3} s: older than the filter, or a repeat of the sensor's newest stamp ({filter_time:.3} s)")
             }
             Rejection::Gated { sensor, part, sigma } => write!(f, "rejecting {sensor} {part}: {sigma:.1} sigma from the estimate"),
             Rejection::Singular { sensor, part } => write!(f, "rejecting {sensor} {part}: singular innovation covariance"),
             Rejection::BadQuaternion => write!(f, "dropping IMU orientation: not a unit quaternion"),
         }
     }
+}
+
+impl Rejection {
+    /// The kind of problem, for rate-limited logging: a line per kind and sensor.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Rejection::NonFinite { sensor: "IMU", .. } => "ekf: IMU non-finite",
+            Rejection::NonFinite { .. } => "ekf: GPS non-finite",
+            Rejection::Implausible { sensor: "IMU", .. } => "ekf: IMU implausible",
+            Rejection::Implausible { .. } => "ekf: GPS implausible",
+            Rejection::NoFix => "ekf: no fix",
+            Rejection::Late { sensor: "IMU", .. } => "ekf: IMU late",
+            Rejection::Late { .. } => "ekf: GPS late",
+            Rejection::Gated { .. } => "ekf: gated",
+            Rejection::Singular { .. } => "ekf: singular",
+            Rejection::BadQuaternion => "ekf: quaternion",
+        }
+    }
+}
+
+/// A value's magnitude within `max`, or the rejection naming it.
+fn plausible(sensor: &'static str, what: &'static str, v: &[f64], max: f64) -> Result<(), Rejection> {
+    match v.iter().find(|x| x.abs() > max) {
+        Some(&value) => Err(Rejection::Implausible { sensor, what, value }),
+        None => Ok(()),
+    }
+}
+
+/// The diagonal of a row-major 3x3 covariance within MAX_VARIANCE.
+fn plausible_cov(sensor: &'static str, what: &'static str, c: &[f64; 9]) -> Result<(), Rejection> {
+    plausible(sensor, what, &[c[0], c[4], c[8]], MAX_VARIANCE)
 }
 
 #[derive(Clone, Debug)]
@@ -100,6 +143,9 @@ pub struct Fuser {
     newest: f64,
     enu: Option<EnuFrame>,
     last_orientation: Option<UnitQuaternion<f64>>,
+    /// Stamps of the newest IMU and GPS messages admitted (s).
+    newest_imu: f64,
+    newest_gps: f64,
     pub last_imu: Option<f64>,
     pub last_gps: Option<f64>,
     pub stats: Stats,
@@ -152,7 +198,7 @@ fn fuse_subset(
 impl Fuser {
     pub fn new(cfg: EkfConfig) -> Fuser {
         let enu = (cfg.datum.len() == 3).then(|| EnuFrame::new(Geodetic { lat_deg: cfg.datum[0], lon_deg: cfg.datum[1], alt_m: cfg.datum[2] }));
-        Fuser { cfg, ekf: None, t: f64::NEG_INFINITY, queue: Vec::new(), newest: f64::NEG_INFINITY, enu, last_orientation: None, last_imu: None, last_gps: None, stats: Stats::default() }
+        Fuser { cfg, ekf: None, t: f64::NEG_INFINITY, queue: Vec::new(), newest: f64::NEG_INFINITY, enu, last_orientation: None, newest_imu: f64::NEG_INFINITY, newest_gps: f64::NEG_INFINITY, last_imu: None, last_gps: None, stats: Stats::default() }
     }
 
     pub fn initialized(&self) -> bool {
@@ -174,11 +220,20 @@ impl Fuser {
         if !s.is_finite() {
             return Err(Rejection::NonFinite { sensor, what: "stamp" });
         }
-        if self.ekf.is_some() && s < self.t - self.cfg.reset_on_time_jump_back {
+        let newest_of_sensor = if matches!(m, Meas::Imu(_)) { self.newest_imu } else { self.newest_gps };
+        // far behind the filter or the sensor's last message: time itself went back (the node
+        // drops stamps far from its clock before they come here)
+        let jump = self.cfg.reset_on_time_jump_back;
+        if (self.ekf.is_some() && s < self.t - jump) || s < newest_of_sensor - jump {
             self.reset();
-        } else if self.ekf.is_some() && s < self.t {
+        } else if (self.ekf.is_some() && s < self.t) || s == newest_of_sensor {
             self.stats.rejected += 1;
-            return Err(Rejection::Late { sensor, stamp: s, filter_time: self.t });
+            return Err(Rejection::Late { sensor, stamp: s, filter_time: self.t.max(newest_of_sensor) });
+        }
+        if matches!(m, Meas::Imu(_)) {
+            self.newest_imu = self.newest_imu.max(s);
+        } else {
+            self.newest_gps = self.newest_gps.max(s);
         }
         self.newest = self.newest.max(s);
         let pos = self.queue.partition_point(|q| q.stamp() <= s);
@@ -192,6 +247,8 @@ impl Fuser {
         self.t = f64::NEG_INFINITY;
         self.queue.clear();
         self.newest = f64::NEG_INFINITY;
+        self.newest_imu = f64::NEG_INFINITY;
+        self.newest_gps = f64::NEG_INFINITY;
         self.stats.resets += 1;
         if self.cfg.datum.len() != 3 {
             self.enu = None;
@@ -209,14 +266,27 @@ impl Fuser {
             }
         }
         if let Some((v, c)) = &m.angular_velocity {
-            if v.iter().chain(c.iter()).any(|x| !x.is_finite()) {
+            if v.iter().any(|x| !x.is_finite()) {
                 return bad("angular velocity");
             }
+            if c.iter().any(|x| !x.is_finite()) {
+                return bad("angular velocity covariance");
+            }
+            plausible("IMU", "angular velocity", v.as_slice(), MAX_RATE)?;
+            plausible_cov("IMU", "angular velocity covariance", c)?;
         }
         if let Some((v, c)) = &m.linear_acceleration {
-            if v.iter().chain(c.iter()).any(|x| !x.is_finite()) {
+            if v.iter().any(|x| !x.is_finite()) {
                 return bad("linear acceleration");
             }
+            if c.iter().any(|x| !x.is_finite()) {
+                return bad("linear acceleration covariance");
+            }
+            plausible("IMU", "linear acceleration", v.as_slice(), MAX_ACCELERATION)?;
+            plausible_cov("IMU", "linear acceleration covariance", c)?;
+        }
+        if let Some((_, c)) = &m.orientation {
+            plausible_cov("IMU", "orientation covariance", c)?;
         }
         self.admit(Meas::Imu(m))
     }
@@ -232,6 +302,10 @@ impl Fuser {
         if m.covariance.iter().any(|v| !v.is_finite()) {
             return Err(Rejection::NonFinite { sensor: "GPS", what: "covariance" });
         }
+        plausible("GPS", "latitude", &[m.latitude], 90.0)?;
+        plausible("GPS", "longitude", &[m.longitude], 180.0)?;
+        plausible("GPS", "altitude", &[m.altitude], MAX_ALTITUDE)?;
+        plausible_cov("GPS", "covariance", &m.covariance)?;
         self.admit(Meas::Gps(m))
     }
 

@@ -207,11 +207,11 @@ impl Mapper {
         }
         if let Some(m) = mask {
             if (m.width, m.height) != (depth.width, depth.height) || m.data.len() != w * h {
-                return Err(format!("road mask {}x{} does not match depth {}x{}", m.width, m.height, w, h));
+                return Err(format!("sizes differ: road mask {}x{}, depth {}x{}", m.width, m.height, w, h));
             }
         }
         if (cam.width, cam.height) != (depth.width, depth.height) {
-            return Err(format!("camera_info {}x{} does not match depth {}x{}", cam.width, cam.height, w, h));
+            return Err(format!("sizes differ: camera_info {}x{}, depth {}x{}", cam.width, cam.height, w, h));
         }
         if !stamp.is_finite() || !odom_from_optical.translation.vector.iter().all(|v| v.is_finite()) {
             return Err("camera pose or stamp is not finite".into());

@@ -17,13 +17,28 @@ impl fmt::Display for ImageError {
         match self {
             ImageError::Encoding { got, expected } => write!(f, "unsupported encoding '{got}' (expected {expected})"),
             ImageError::Size { width, height, step, len } => {
-                write!(f, "inconsistent image: {width}x{height}, step {step}, {len} bytes of data")
+                write!(f, "image size does not match its data: {width}x{height}, step {step}, {len} bytes (step x height expected)")
             }
             ImageError::Empty => write!(f, "empty image (0 width or height)"),
         }
     }
 }
 impl std::error::Error for ImageError {}
+
+impl ImageError {
+    /// The kind of problem, for rate-limited logging (`crate::log`).
+    pub fn kind(&self) -> &'static str {
+        ["image: encoding", "image: size", "image: empty"][self.kind_index()]
+    }
+    /// 0 encoding, 1 size, 2 empty: for a node's own kinds per image (rgb, depth, mask).
+    pub fn kind_index(&self) -> usize {
+        match self {
+            ImageError::Encoding { .. } => 0,
+            ImageError::Size { .. } => 1,
+            ImageError::Empty => 2,
+        }
+    }
+}
 
 fn check(msg: &Image, bpp: u32) -> Result<(), ImageError> {
     if msg.width == 0 || msg.height == 0 {
@@ -32,7 +47,7 @@ fn check(msg: &Image, bpp: u32) -> Result<(), ImageError> {
     let size_err = || ImageError::Size { width: msg.width, height: msg.height, step: msg.step, len: msg.data.len() };
     let row = msg.width.checked_mul(bpp).ok_or_else(size_err)?;
     let need = (msg.step as u64) * (msg.height as u64);
-    if msg.step < row || (msg.data.len() as u64) < need {
+    if msg.step < row || (msg.data.len() as u64) != need {
         return Err(size_err());
     }
     Ok(())

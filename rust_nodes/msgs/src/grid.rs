@@ -22,6 +22,7 @@ pub fn occupancy_grid(spec: &GridSpec, data: &[i8], header: Header) -> Occupancy
 
 /// The grid geometry of a message; Err when it is not an axis-aligned grid we can use.
 pub fn spec_of(g: &OccupancyGrid) -> Result<GridSpec, String> {
+    crate::valid::occupancy_grid(g)?;
     let i = &g.info;
     let q = &i.origin.orientation;
     if !(i.resolution > 0.0 && i.resolution.is_finite()) || i.width == 0 || i.height == 0 {
@@ -93,6 +94,9 @@ impl GridMirror {
             if u.revision != r + 1 && u.revision > r {
                 self.gaps += 1;
             }
+        }
+        if let Some(v) = u.cost.iter().chain(&u.semantic).find(|&&v| !(-1..=100).contains(&v)) {
+            return Err(format!("update value {v} outside -1..=100"));
         }
         self.revision = Some(u.revision);
         for (i, &k) in u.cells.iter().enumerate() {

@@ -5,7 +5,10 @@ pub mod bag;
 pub mod convert;
 pub mod diagnostics;
 pub mod grid;
+pub mod log;
+pub mod roscore;
 pub mod sync;
+pub mod valid;
 pub mod tf;
 
 /// Generated message types, one module per ROS package (`msg::sensor_msgs::Image`, ...).
@@ -33,6 +36,7 @@ rosrust::rosmsg_include!(
     visualization_msgs / Marker,
     visualization_msgs / MarkerArray,
     rosgraph_msgs / Clock,
+    rosgraph_msgs / Log,
     diagnostic_msgs / DiagnosticArray,
     diagnostic_msgs / DiagnosticStatus,
     diagnostic_msgs / KeyValue,
@@ -102,7 +106,7 @@ where
             let add = add.clone();
             rosrust::subscribe(topic, 100, move |m: msg::tf2_msgs::TFMessage| {
                 for e in add(&m, is_static) {
-                    rosrust::ros_warn_throttle!(5.0, "{e}");
+                    log::warn("tf: invalid", e);
                 }
             })
             .expect("subscribe /tf")

@@ -32,8 +32,9 @@ pub enum TfError {
     NotConnected(String, String),
     /// `t` is outside a link's history.
     Extrapolation { child: String, t_ns: u64, oldest_ns: u64, newest_ns: u64 },
-    /// A transform with NaN/inf or a zero quaternion was dropped.
-    Invalid(String),
+    /// A transform for this child frame was dropped: non-finite, not a unit quaternion, or an
+    /// implausible translation (`crate::valid`'s words).
+    Invalid(String, String),
 }
 
 impl std::fmt::Display for TfError {
@@ -47,7 +48,7 @@ impl std::fmt::Display for TfError {
                 *oldest_ns as f64 * 1e-9,
                 *newest_ns as f64 * 1e-9
             ),
-            TfError::Invalid(c) => write!(f, "invalid transform for '{c}' (NaN/inf or zero quaternion) dropped"),
+            TfError::Invalid(c, why) => write!(f, "dropping the transform of '{c}': {why}"),
         }
     }
 }
@@ -108,7 +109,11 @@ impl TfBuffer {
 
     pub fn add(&mut self, t: &TransformStamped, is_static: bool) -> Result<(), TfError> {
         let child = strip(&t.child_frame_id).to_string();
-        let iso = iso_from_msg(t).ok_or_else(|| TfError::Invalid(child.clone()))?;
+        let (tr, r) = (&t.transform.translation, &t.transform.rotation);
+        crate::valid::point("translation", &crate::msg::geometry_msgs::Point { x: tr.x, y: tr.y, z: tr.z })
+            .and_then(|_| crate::valid::quaternion("rotation", r))
+            .map_err(|why| TfError::Invalid(child.clone(), why))?;
+        let iso = iso_from_msg(t).ok_or_else(|| TfError::Invalid(child.clone(), "zero quaternion".into()))?;
         let stamp = t.header.stamp.sec as u64 * 1_000_000_000 + t.header.stamp.nsec as u64;
         let link = self.links.entry(child).or_insert_with(|| Link { parent: String::new(), history: BTreeMap::new(), is_static });
         link.parent = strip(&t.header.frame_id).to_string();
@@ -234,10 +239,12 @@ mod tests {
     fn invalid_transforms_are_dropped() {
         let mut b = TfBuffer::new();
         let mut bad = tf("odom", "x", 0, f64::NAN, 0.0);
-        assert_eq!(b.add(&bad, false), Err(TfError::Invalid("x".into())));
+        assert!(matches!(b.add(&bad, false), Err(TfError::Invalid(c, why)) if c == "x" && why.contains("non-finite")));
         bad.transform.translation.x = 0.0;
         bad.transform.rotation = Q { x: 0.0, y: 0.0, z: 0.0, w: 0.0 };
         assert!(b.add(&bad, false).is_err());
+        bad.transform.rotation = Q { x: 0.0, y: 0.0, z: 0.0, w: 2.0 };
+        assert!(matches!(b.add(&bad, false), Err(TfError::Invalid(_, why)) if why.contains("not a unit quaternion")));
         assert!(b.lookup("odom", "x", 0).is_err());
         let m = TFMessage { transforms: vec![tf("odom", "a", 0, 1.0, 0.0), bad] };
         assert_eq!(b.add_message(&m, false).len(), 1);

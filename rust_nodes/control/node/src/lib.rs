@@ -21,7 +21,9 @@ pub struct PursuitNodeSettings {
     pub odom_frame: String,
     /// Command rate (Hz).
     pub rate_hz: f64,
-    /// Inputs older than this stop the UGV (s).
+    /// The UGV's odometry (and, with need_link, the link's heartbeat) older than this stops the
+    /// UGV, within this time of the last message received (s). The path is a plan and holds
+    /// until the next one.
     pub timeout_s: f64,
     /// Require the link's heartbeat (/link/heartbeat) as well.
     pub need_link: bool,
@@ -39,6 +41,7 @@ pub struct ControllerNode {
     pub watchdog: Watchdog,
     pub map: GridMirror,
     pose: Option<([f64; 3], f64)>,
+    odom_input: snow_msgs::valid::OdometryInput,
     pub done: bool,
     /// The caution's speed limit holds until then (s; PursuitConfig::caution_hold_s).
     caution_until: f64,
@@ -48,7 +51,8 @@ impl ControllerNode {
     pub fn new(params: PursuitParams) -> ControllerNode {
         ControllerNode {
             pursuit: Pursuit::new(params.pursuit.clone()),
-            watchdog: Watchdog::new(params.node.timeout_s, params.node.need_link),
+            watchdog: Watchdog::new(params.node.timeout_s, 1.0 / params.node.rate_hz.max(1.0), params.node.need_link),
+            odom_input: snow_msgs::valid::OdometryInput::new(&params.node.odom_frame),
             params,
             map: GridMirror::default(),
             pose: None,
@@ -60,8 +64,9 @@ impl ControllerNode {
     /// A new path (received at `now`, s); an empty path stops the UGV (goal cancelled).
     pub fn on_path(&mut self, p: &Path, now: f64) -> Result<(), String> {
         if p.header.frame_id != self.params.node.odom_frame {
-            return Err(format!("path in '{}', not '{}': ignored", p.header.frame_id, self.params.node.odom_frame));
+            return Err(format!("path in frame '{}', not '{}': ignored", p.header.frame_id, self.params.node.odom_frame));
         }
+        snow_msgs::valid::path(p).map_err(|e| format!("path ignored: {e}"))?;
         let poses = path_poses(p)?;
         self.pursuit.set_path(&poses);
         self.done = poses.is_empty();
@@ -69,17 +74,15 @@ impl ControllerNode {
         Ok(())
     }
 
+    /// The UGV's odometry received at `now` (s, the node's clock): taken when it is sound, in
+    /// the odom frame, newer than the last and stamped near the clock.
     pub fn on_odometry(&mut self, o: &Odometry, now: f64) -> Result<(), String> {
+        self.odom_input.check(o, (now.max(0.0) * 1e9) as u64).map_err(|e| format!("UGV {e}"))?;
         let p = &o.pose.pose.position;
-        let v = o.twist.twist.linear.x;
-        match yaw_of(&o.pose.pose.orientation) {
-            Some(yaw) if p.x.is_finite() && p.y.is_finite() && v.is_finite() && o.header.frame_id == self.params.node.odom_frame => {
-                self.pose = Some(([p.x, p.y, yaw], v));
-                self.watchdog.odom = Some(now);
-                Ok(())
-            }
-            _ => Err(format!("UGV odometry not finite or not in '{}': ignored", self.params.node.odom_frame)),
-        }
+        let yaw = yaw_of(&o.pose.pose.orientation).ok_or("UGV odometry ignored: zero quaternion")?;
+        self.pose = Some(([p.x, p.y, yaw], o.twist.twist.linear.x));
+        self.watchdog.odom = Some(now);
+        Ok(())
     }
 
     pub fn on_tracking(&mut self, tracking: bool) {
@@ -89,6 +92,9 @@ impl ControllerNode {
         self.watchdog.link = Some(now);
     }
     pub fn on_costmap(&mut self, g: &OccupancyGrid) -> Result<(), String> {
+        if g.header.frame_id != self.params.node.odom_frame {
+            return Err(format!("costmap in frame '{}', not '{}': ignored", g.header.frame_id, self.params.node.odom_frame));
+        }
         self.map.full(g, false)
     }
     pub fn on_update(&mut self, u: &MapUpdate) -> Result<(), String> {

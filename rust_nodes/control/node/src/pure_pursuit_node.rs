@@ -27,14 +27,14 @@ fn main() {
     let n1 = node.clone();
     let _p = rosrust::subscribe("path", 1, move |m: Path| {
         if let Err(e) = n1.lock().unwrap().on_path(&m, now()) {
-            ros_warn_throttle!(5.0, "pure_pursuit: {e}");
+            snow_msgs::log::warn("pure_pursuit: path", format!("pure_pursuit: {e}"));
         }
     })
     .unwrap();
     let n2 = node.clone();
     let _o = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
         if let Err(e) = n2.lock().unwrap().on_odometry(&m, now()) {
-            ros_warn_throttle!(5.0, "pure_pursuit: {e}");
+            snow_msgs::log::warn("pure_pursuit: odometry", format!("pure_pursuit: {e}"));
         }
     })
     .unwrap();
@@ -45,13 +45,15 @@ fn main() {
     let n5 = node.clone();
     let _c = rosrust::subscribe("/map/costmap", 1, move |m: OccupancyGrid| {
         if let Err(e) = n5.lock().unwrap().on_costmap(&m) {
-            ros_warn_throttle!(5.0, "pure_pursuit: costmap: {e}");
+            snow_msgs::log::warn("pure_pursuit: costmap", format!("pure_pursuit: costmap: {e}"));
         }
     })
     .unwrap();
     let n6 = node.clone();
     let _u = rosrust::subscribe("/map/updates", 20, move |m: MapUpdate| {
-        let _ = n6.lock().unwrap().on_update(&m);
+        if let Err(e) = n6.lock().unwrap().on_update(&m) {
+            snow_msgs::log::warn("pure_pursuit: map update", format!("pure_pursuit: map update ignored: {e}"));
+        }
     })
     .unwrap();
     ros_info!("pure_pursuit: {} Hz, watchdog {} s{}", params.node.rate_hz, params.node.timeout_s, if params.node.need_link { ", link required" } else { "" });

@@ -25,6 +25,22 @@ pub fn imu_from_msg(m: &sensor_msgs::Imu) -> ImuMeasurement {
     }
 }
 
+/// What is odd in an IMU message that is taken anyway: a part whose covariance is all zeros
+/// ("unknown" in sensor_msgs/Imu's words) is fused with the filter's floor variance instead.
+pub fn imu_note(m: &sensor_msgs::Imu) -> Option<String> {
+    let zero: Vec<&str> = [("orientation", &m.orientation_covariance), ("angular velocity", &m.angular_velocity_covariance), ("linear acceleration", &m.linear_acceleration_covariance)]
+        .iter()
+        .filter(|(_, c)| c[0] != -1.0 && c.iter().all(|v| *v == 0.0))
+        .map(|(n, _)| *n)
+        .collect();
+    (!zero.is_empty()).then(|| format!("IMU {} covariance all zero (unknown): fused with the floor variance (min_variance)", zero.join(", ")))
+}
+
+/// The same for a GPS fix's position covariance.
+pub fn gps_note(m: &sensor_msgs::NavSatFix) -> Option<String> {
+    (m.position_covariance.iter().all(|v| *v == 0.0)).then(|| "GPS position covariance all zero (unknown): fused with the floor variance (min_variance)".to_string())
+}
+
 pub fn gps_from_msg(m: &sensor_msgs::NavSatFix) -> GpsMeasurement {
     GpsMeasurement {
         stamp: m.header.stamp.seconds(),

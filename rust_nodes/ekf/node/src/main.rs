@@ -4,9 +4,9 @@
 //!
 //! Parameters: ~config, a YAML file with robot_localization-like names (default: the package's
 //! config/ekf.yaml, which documents every default); fields left out keep their defaults.
-use rosrust::{ros_err_throttle, ros_info, ros_warn_throttle};
+use rosrust::{ros_info, ros_warn_throttle};
 use snow_ekf::{EkfConfig, Fuser, Rejection};
-use snow_ekf_node::{gps_from_msg, imu_from_msg, odometry, transform};
+use snow_ekf_node::{gps_from_msg, gps_note, imu_from_msg, imu_note, odometry, transform};
 use snow_msgs::msg::{nav_msgs, sensor_msgs, tf2_msgs};
 use std::sync::mpsc;
 use std::time::Duration;
@@ -17,22 +17,21 @@ enum In {
 }
 
 fn log_rejection(r: &Rejection) {
-    // one rate-limited site per kind, so one kind of problem cannot hide another
+    // rate-limited per kind, so one kind of problem cannot hide another
     match r {
-        Rejection::NonFinite { .. } => {
-            ros_err_throttle!(2.0, "{r}");
-        }
-        Rejection::NoFix => {
-            ros_warn_throttle!(5.0, "{r}");
-        }
-        Rejection::Late { .. } => {
-            ros_warn_throttle!(2.0, "{r}");
-        }
-        Rejection::Gated { .. } => {
-            ros_warn_throttle!(2.0, "{r}");
-        }
-        Rejection::Singular { .. } | Rejection::BadQuaternion => {
-            ros_err_throttle!(2.0, "{r}");
+        Rejection::NonFinite { .. } | Rejection::Implausible { .. } | Rejection::Singular { .. } | Rejection::BadQuaternion => snow_msgs::log::error(r.kind(), r),
+        Rejection::NoFix | Rejection::Late { .. } | Rejection::Gated { .. } => snow_msgs::log::warn(r.kind(), r),
+    }
+}
+
+/// A message's stamp against the node's clock: zero, far ahead or stale ones are dropped here
+/// (taken as the filter's time they would reset it, or make every good message late).
+fn stamp_ok(sensor: &str, h: &snow_msgs::msg::std_msgs::Header) -> bool {
+    match snow_msgs::sync::against_clock(h.stamp.nanos().max(0) as u64, snow_msgs::sync::now_ns()) {
+        Ok(()) => true,
+        Err(e) => {
+            snow_msgs::log::error(&format!("ekf: {sensor} {}", e.kind()), format!("{sensor}: {e}"));
+            false
         }
     }
 }
@@ -82,8 +81,26 @@ fn main() {
         for m in rx.try_iter() {
             taken += 1;
             let r = match m {
-                In::Imu(i) => fuser.push_imu(imu_from_msg(&i)),
-                In::Gps(g) => fuser.push_gps(gps_from_msg(&g)),
+                In::Imu(i) if !stamp_ok("IMU", &i.header) => {
+                    rejected += 1;
+                    continue;
+                }
+                In::Gps(g) if !stamp_ok("GPS", &g.header) => {
+                    rejected += 1;
+                    continue;
+                }
+                In::Imu(i) => {
+                    if let Some(n) = imu_note(&i) {
+                        snow_msgs::log::warn("ekf: IMU zero covariance", &n);
+                    }
+                    fuser.push_imu(imu_from_msg(&i))
+                }
+                In::Gps(g) => {
+                    if let Some(n) = gps_note(&g) {
+                        snow_msgs::log::warn("ekf: GPS zero covariance", &n);
+                    }
+                    fuser.push_gps(gps_from_msg(&g))
+                }
             };
             if let Err(e) = r {
                 rejected += 1;

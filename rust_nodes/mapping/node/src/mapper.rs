@@ -20,8 +20,26 @@ pub enum Drop {
     BadCameraInfo(String),
     Stamp(StampError),
     Tf(TfError),
+    /// Not one usable return in the depth image (all NaN, infinite, negative or too far).
+    NoValidDepth(String),
     /// Sizes that do not match, non-finite poses (the mapper's own checks).
     Frame(String),
+}
+
+impl Drop {
+    /// The kind of problem, for rate-limited logging (`snow_msgs::log`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Drop::BadImage("depth", e) => ["mapper: depth encoding", "mapper: depth size", "mapper: depth empty"][e.kind_index()],
+            Drop::BadImage(_, e) => ["mapper: mask encoding", "mapper: mask size", "mapper: mask empty"][e.kind_index()],
+            Drop::NoCameraInfo => "mapper: no camera_info",
+            Drop::BadCameraInfo(_) => "mapper: camera_info",
+            Drop::Stamp(e) => e.kind(),
+            Drop::Tf(_) => "mapper: tf",
+            Drop::NoValidDepth(_) => "mapper: no valid depth",
+            Drop::Frame(_) => "mapper: frame",
+        }
+    }
 }
 
 impl fmt::Display for Drop {
@@ -32,6 +50,7 @@ impl fmt::Display for Drop {
             Drop::BadCameraInfo(s) => write!(f, "ignoring camera_info: {s}"),
             Drop::Stamp(e) => write!(f, "{e}"),
             Drop::Tf(e) => write!(f, "dropping frame: {e}"),
+            Drop::NoValidDepth(s) => write!(f, "dropping frame: {s}"),
             Drop::Frame(s) => write!(f, "dropping frame: {s}"),
         }
     }
@@ -45,6 +64,7 @@ pub struct MapperNode {
     cam: Option<(PinholeCamera, String)>,
     pairs: Pairer,
     stamps: StampGuard,
+    ugv_input: snow_msgs::valid::OdometryInput,
     /// Last UGV track: (x, y, stamp ns).
     ugv: Option<(f64, f64, u64)>,
     /// The last frame integrated had the UGV's disc left out.
@@ -60,6 +80,7 @@ pub struct MapperNode {
 impl MapperNode {
     pub fn new(cfg: NodeConfig) -> Result<MapperNode, String> {
         let odom_frame = cfg.node.odom_frame.clone();
+        let ugv_input = snow_msgs::valid::OdometryInput::new(&odom_frame);
         Ok(MapperNode {
             mapper: Mapper::new(cfg.mapper.clone())?,
             pairs: Pairer::new(cfg.node.sync_slop_s),
@@ -68,6 +89,7 @@ impl MapperNode {
             odom_frame,
             cam: None,
             stamps: StampGuard::default(),
+            ugv_input,
             ugv: None,
             excluding: false,
             forgotten: 0,
@@ -76,7 +98,14 @@ impl MapperNode {
         })
     }
 
+    /// The node's clock (ns; `snow_msgs::sync::now_ns()`), for frames stamped far from it to be
+    /// dropped; offline evaluations leave it at 0 (order checks only).
+    pub fn set_clock(&mut self, now_ns: u64) {
+        self.stamps.now_ns = now_ns;
+    }
+
     pub fn on_camera_info(&mut self, m: &CameraInfo) -> Result<(), Drop> {
+        snow_msgs::valid::camera_info(m).map_err(Drop::BadCameraInfo)?;
         let cam = PinholeCamera::from_k(m.width, m.height, &m.K).ok_or_else(|| Drop::BadCameraInfo(format!("K {:?} with {}x{} is not a pinhole camera", m.K, m.width, m.height)))?;
         self.cam = Some((cam, m.header.frame_id.clone()));
         Ok(())
@@ -84,13 +113,8 @@ impl MapperNode {
 
     /// The tracked UGV, whose returns are left out of the map (a moving vehicle is not terrain).
     pub fn on_ugv(&mut self, m: &Odometry) -> Result<(), String> {
+        self.ugv_input.check(m, self.stamps.now_ns).map_err(|e| format!("UGV {e}"))?;
         let p = &m.pose.pose.position;
-        if !(p.x.is_finite() && p.y.is_finite()) {
-            return Err("UGV odometry is not finite: ignored".into());
-        }
-        if m.header.frame_id != self.odom_frame {
-            return Err(format!("UGV odometry in '{}', not '{}': ignored", m.header.frame_id, self.odom_frame));
-        }
         self.ugv = Some((p.x, p.y, m.header.stamp.nanos() as u64));
         Ok(())
     }
@@ -113,6 +137,7 @@ impl MapperNode {
         }
         let (cam, cam_frame) = self.cam.clone().ok_or(Drop::NoCameraInfo)?;
         let depth = depth_from_msg(depth_msg).map_err(|e| Drop::BadImage("depth", e))?;
+        snow_msgs::valid::depth_returns(&depth.data).map_err(Drop::NoValidDepth)?;
         let mask = match mask_msg {
             Some(m) => Some(mono_from_msg(m).map_err(|e| Drop::BadImage("mask", e))?),
             None => None,

@@ -10,7 +10,7 @@
 //! the process's CPU).
 //!
 //! Parameters: config/mapper.yaml (every field with its default).
-use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
+use rosrust::{ros_info, ros_info_throttle};
 use snow_common::latest::Latest;
 use snow_map::NodeConfig;
 use snow_map_node::{Drop, MapperNode};
@@ -21,29 +21,10 @@ use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 fn log_drop(e: &Drop) {
-    // one log site per kind, so that one kind cannot throttle another away
+    // rate-limited per kind, so that one kind cannot hide another
     match e {
-        Drop::BadImage(..) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::NoCameraInfo => {
-            ros_warn_throttle!(5.0, "{e}");
-        }
-        Drop::BadCameraInfo(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::Stamp(snow_msgs::sync::StampError::Zero) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::Stamp(_) => {
-            ros_warn_throttle!(2.0, "{e}");
-        }
-        Drop::Tf(_) => {
-            ros_warn_throttle!(2.0, "{e}");
-        }
-        Drop::Frame(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
+        Drop::NoCameraInfo | Drop::Tf(_) | Drop::Stamp(snow_msgs::sync::StampError::OutOfOrder { .. }) => snow_msgs::log::warn(e.kind(), e),
+        _ => snow_msgs::log::error(e.kind(), e),
     }
 }
 
@@ -96,8 +77,10 @@ fn main() {
     .unwrap();
     let n4 = node.clone();
     let _ugv = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
-        if let Err(e) = n4.lock().unwrap().on_ugv(&m) {
-            ros_warn_throttle!(5.0, "{e}");
+        let mut n = n4.lock().unwrap();
+        n.set_clock(snow_msgs::sync::now_ns());
+        if let Err(e) = n.on_ugv(&m) {
+            snow_msgs::log::warn("mapper: UGV odometry", e);
         }
     })
     .unwrap();
@@ -127,6 +110,7 @@ fn main() {
                 n = node.lock().unwrap();
             }
             let (forgotten, body) = (n.forgotten, n.forgotten_body);
+            n.set_clock(snow_msgs::sync::now_ns());
             match n.process(&depth, mask.as_ref()) {
                 Ok(st) => {
                     if n.forgotten > forgotten {

@@ -30,30 +30,25 @@ impl Default for MissionParams {
 }
 
 /// (x, y, z) of an odometry message in `frame`, or why not.
-pub fn odom_position(o: &Odometry, frame: &str) -> Result<[f64; 3], String> {
+/// The position of odometry taken (`snow_msgs::valid::OdometryInput` checked it).
+pub fn odom_position(o: &Odometry) -> [f64; 3] {
     let p = &o.pose.pose.position;
-    if o.header.frame_id != frame {
-        return Err(format!("odometry in '{}', not '{frame}': ignored", o.header.frame_id));
-    }
-    if !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()) {
-        return Err("odometry is not finite: ignored".into());
-    }
-    Ok([p.x, p.y, p.z])
+    [p.x, p.y, p.z]
 }
 
-/// (x, y, yaw) of an odometry message in `frame`.
-pub fn odom_pose2(o: &Odometry, frame: &str) -> Result<[f64; 3], String> {
-    let p = odom_position(o, frame)?;
-    let yaw = snow_msgs::grid::yaw_of(&o.pose.pose.orientation).ok_or("odometry orientation is not a rotation: ignored")?;
-    Ok([p[0], p[1], yaw])
+/// (x, y, yaw) of odometry taken.
+pub fn odom_pose2(o: &Odometry) -> [f64; 3] {
+    let p = odom_position(o);
+    [p[0], p[1], snow_msgs::grid::yaw_of(&o.pose.pose.orientation).unwrap_or(0.0)]
 }
 
 /// (x, y, yaw) of a goal message in `frame`, or why not.
 pub fn goal_of(g: &PoseStamped, frame: &str) -> Result<[f64; 3], String> {
     let p = &g.pose.position;
     if g.header.frame_id != frame {
-        return Err(format!("goal in '{}', not '{frame}': ignored", g.header.frame_id));
+        return Err(format!("goal in frame '{}', not '{frame}': ignored", g.header.frame_id));
     }
+    snow_msgs::valid::pose(&g.pose).map_err(|e| format!("goal ignored: {e}"))?;
     match snow_msgs::grid::yaw_of(&g.pose.orientation) {
         Some(yaw) if p.x.is_finite() && p.y.is_finite() => Ok([p.x, p.y, yaw]),
         _ => Err("goal is not finite: ignored".into()),
@@ -173,18 +168,26 @@ mod tests {
         o.header.frame_id = "odom".into();
         o.pose.pose.orientation.w = 1.0;
         o.pose.pose.position.x = 3.0;
-        assert_eq!(odom_pose2(&o, "odom").unwrap(), [3.0, 0.0, 0.0]);
-        assert!(odom_position(&o, "map").is_err());
+        o.header.stamp = rosrust::Time::from_nanos(5_000_000_000);
+        let mut input = snow_msgs::valid::OdometryInput::new("odom");
+        assert!(input.check(&o, 0).is_ok());
+        assert_eq!(odom_pose2(&o), [3.0, 0.0, 0.0]);
+        o.header.stamp = rosrust::Time::from_nanos(6_000_000_000);
+        assert!(snow_msgs::valid::OdometryInput::new("map").check(&o, 0).is_err());
         o.pose.pose.orientation.w = 0.0;
-        assert!(odom_pose2(&o, "odom").is_err(), "zero quaternion");
+        assert!(input.check(&o, 0).is_err(), "zero quaternion");
+        o.pose.pose.orientation.w = 1.0;
         o.pose.pose.position.y = f64::NAN;
-        assert!(odom_position(&o, "odom").is_err());
+        assert!(input.check(&o, 0).is_err());
         let mut g = pose_stamped(5.0, 6.0, 0.0, 0.5, rosrust::Time::default(), "odom");
         let q = goal_of(&g, "odom").unwrap();
         assert!((q[0] - 5.0).abs() < 1e-12 && (q[2] - 0.5).abs() < 1e-12);
         assert!(goal_of(&g, "map").is_err());
         g.pose.position.x = f64::NAN;
         assert!(goal_of(&g, "odom").is_err());
+        g.pose.position.x = 5.0;
+        g.pose.orientation.w = 3.0;
+        assert!(goal_of(&g, "odom").unwrap_err().contains("quaternion"));
         let mut v = MapView::default();
         assert_eq!(v.known(0.0, 0.0), None, "no grid yet");
         let spec = GridSpec::square(10.0, 0.5);

@@ -28,14 +28,68 @@ struct State {
 
 type Deliver = Box<dyn Fn(&[u8]) + Send + Sync>;
 
+/// What a channel's messages must be to cross: unsound ones are dropped (and logged) before
+/// they take the radio's bandwidth or reach the UGV.
+type Check<T> = Box<dyn FnMut(&T) -> Result<(), String> + Send>;
+
+fn any<T>() -> Check<T> {
+    Box::new(|_| Ok(()))
+}
+
+/// Odometry: sound, stamped near the clock, newer than the last on its channel.
+fn odometry_check() -> Check<Odometry> {
+    let mut stamps = snow_msgs::sync::StampGuard::default();
+    Box::new(move |o: &Odometry| {
+        snow_msgs::valid::odometry(o)?;
+        let ns = o.header.stamp.nanos().max(0) as u64;
+        stamps.now_ns = snow_msgs::sync::now_ns();
+        stamps.check(ns).map_err(|e| e.to_string())?;
+        stamps.accept(ns);
+        Ok(())
+    })
+}
+
+/// The size of the last costmap that crossed (an update for another grid is dropped).
+static GRID_SIZE: Mutex<Option<(u32, u32)>> = Mutex::new(None);
+
+fn costmap_check(g: &OccupancyGrid) -> Result<(), String> {
+    snow_msgs::valid::occupancy_grid(g)?;
+    *GRID_SIZE.lock().unwrap() = Some((g.info.width, g.info.height));
+    Ok(())
+}
+
+fn update_check(u: &MapUpdate) -> Result<(), String> {
+    if let Some((w, h)) = *GRID_SIZE.lock().unwrap() {
+        if (u.width, u.height) != (w, h) {
+            return Err(format!("update for a {}x{} grid, the costmap is {w}x{h}", u.width, u.height));
+        }
+    }
+    if u.semantic.len() != u.cells.len() || u.cost.len() != u.cells.len() {
+        return Err(format!("update with {} cells, {} semantic and {} cost values", u.cells.len(), u.semantic.len(), u.cost.len()));
+    }
+    let n = u.width as u64 * u.height as u64;
+    if let Some(k) = u.cells.iter().find(|&&k| k as u64 >= n) {
+        return Err(format!("update cell {k} outside the {}x{} grid", u.width, u.height));
+    }
+    if let Some(v) = u.cost.iter().chain(&u.semantic).find(|&&v| !(-1..=100).contains(&v)) {
+        return Err(format!("update value {v} outside -1..=100"));
+    }
+    Ok(())
+}
+
 /// Subscribe channel `i` on the UAV side and make its UGV-side publisher.
-fn bridge<T: rosrust::Message>(i: usize, st: Arc<Mutex<State>>, prefix: &str, latch: bool) -> (Option<rosrust::Subscriber>, Deliver) {
+fn bridge<T: rosrust::Message>(i: usize, st: Arc<Mutex<State>>, prefix: &str, latch: bool, check: Check<T>) -> (Option<rosrust::Subscriber>, Deliver) {
+    let check = Mutex::new(check);
     let (topic, class, latest) = CHANNELS[i];
     let out = if topic == "/link/heartbeat" { topic.to_string() } else { format!("{prefix}{topic}") };
     let mut publ = rosrust::publish::<T>(&out, 10).unwrap();
     publ.set_latching(latch);
     let sub = (topic != "/link/heartbeat").then(|| {
         rosrust::subscribe(topic, 20, move |m: T| {
+            if let Err(e) = (check.lock().unwrap())(&m) {
+                snow_msgs::log::warn(topic, format!("link: dropping a message of {topic}: {e}"));
+                return;
+            }
             let bytes = match m.encode_vec() {
                 Ok(b) => b,
                 Err(e) => {
@@ -83,13 +137,13 @@ fn main() {
     let mut deliver: Vec<Deliver> = Vec::new();
     for (i, (topic, _, _)) in CHANNELS.iter().enumerate() {
         let (s, d) = match *topic {
-            "/link/heartbeat" | "/ugv/tracking" => bridge::<Bool>(i, st.clone(), p, false),
-            "/ugv/local_trajectory" => bridge::<Path>(i, st.clone(), p, false),
-            "/ugv/global_path" => bridge::<Path>(i, st.clone(), p, true),
-            "/ugv/odometry" | "/uav/odometry/filtered" => bridge::<Odometry>(i, st.clone(), p, false),
-            "/map/updates" => bridge::<MapUpdate>(i, st.clone(), p, false),
-            "/map/costmap" => bridge::<OccupancyGrid>(i, st.clone(), p, true),
-            "/mission/state" => bridge::<RosString>(i, st.clone(), p, true),
+            "/link/heartbeat" | "/ugv/tracking" => bridge::<Bool>(i, st.clone(), p, false, any()),
+            "/ugv/local_trajectory" => bridge::<Path>(i, st.clone(), p, false, Box::new(snow_msgs::valid::path)),
+            "/ugv/global_path" => bridge::<Path>(i, st.clone(), p, true, Box::new(snow_msgs::valid::path)),
+            "/ugv/odometry" | "/uav/odometry/filtered" => bridge::<Odometry>(i, st.clone(), p, false, odometry_check()),
+            "/map/updates" => bridge::<MapUpdate>(i, st.clone(), p, false, Box::new(update_check)),
+            "/map/costmap" => bridge::<OccupancyGrid>(i, st.clone(), p, true, Box::new(costmap_check)),
+            "/mission/state" => bridge::<RosString>(i, st.clone(), p, true, any()),
             other => {
                 ros_warn!("link: no message type for {other}");
                 continue;

@@ -14,6 +14,8 @@
 use rosrust::{ros_info, ros_warn_throttle};
 use snow_mission::{Behaviour, Phase};
 use snow_mission_node::{goal_of, odom_pose2, odom_position, pose_stamped, MapView, MissionParams};
+use snow_msgs::sync::now_ns;
+use snow_msgs::valid::OdometryInput;
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
@@ -35,47 +37,43 @@ fn main() {
     let mut state_pub = rosrust::publish::<RosString>("/mission/state", 1).unwrap();
     state_pub.set_latching(true);
 
-    let (b1, f1) = (b.clone(), frame.clone());
-    let _u = rosrust::subscribe("/uav/odometry/filtered", 5, move |m: Odometry| match odom_position(&m, &f1) {
+    let (b1, in1) = (b.clone(), Mutex::new(OdometryInput::new(&frame)));
+    let _u = rosrust::subscribe("/uav/odometry/filtered", 5, move |m: Odometry| match in1.lock().unwrap().check(&m, now_ns()).map(|_| odom_position(&m)) {
         Ok(p) => b1.lock().unwrap().on_uav(p),
-        Err(e) => {
-            ros_warn_throttle!(5.0, "mission: UAV {e}");
-        }
+        Err(e) => snow_msgs::log::warn("mission: UAV odometry", format!("mission: UAV {e}")),
     })
     .unwrap();
-    let (b2, f2) = (b.clone(), frame.clone());
-    let _g = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| match odom_pose2(&m, &f2) {
+    let (b2, in2) = (b.clone(), Mutex::new(OdometryInput::new(&frame)));
+    let _g = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| match in2.lock().unwrap().check(&m, now_ns()).map(|_| odom_pose2(&m)) {
         Ok(p) => b2.lock().unwrap().on_ugv(p, rosrust::now().seconds()),
-        Err(e) => {
-            ros_warn_throttle!(5.0, "mission: UGV {e}");
-        }
+        Err(e) => snow_msgs::log::warn("mission: UGV odometry", format!("mission: UGV {e}")),
     })
     .unwrap();
     let (b3, f3) = (b.clone(), frame.clone());
     let _p = rosrust::subscribe("/ugv/global_path", 1, move |m: Path| {
         if m.header.frame_id != f3 {
-            ros_warn_throttle!(5.0, "mission: path in '{}', not '{f3}': ignored", m.header.frame_id);
+            snow_msgs::log::warn("mission: path", format!("mission: path in frame '{}', not '{f3}': ignored", m.header.frame_id));
             return;
         }
-        match snow_msgs::grid::path_poses(&m) {
+        match snow_msgs::valid::path(&m).and_then(|_| snow_msgs::grid::path_poses(&m)) {
             Ok(p) => b3.lock().unwrap().on_path(p),
-            Err(e) => {
-                ros_warn_throttle!(5.0, "mission: path ignored: {e}");
-            }
+            Err(e) => snow_msgs::log::warn("mission: path", format!("mission: path ignored: {e}")),
         }
     })
     .unwrap();
-    let m1 = map.clone();
+    let (m1, f5) = (map.clone(), frame.clone());
     let _s = rosrust::subscribe("/map/semantic_grid", 1, move |g: OccupancyGrid| {
-        if let Err(e) = m1.lock().unwrap().on_grid(&g) {
-            ros_warn_throttle!(5.0, "mission: semantic grid ignored: {e}");
+        if g.header.frame_id != f5 {
+            snow_msgs::log::warn("mission: semantic grid", format!("mission: semantic grid in frame '{}', not '{f5}': ignored", g.header.frame_id));
+        } else if let Err(e) = m1.lock().unwrap().on_grid(&g) {
+            snow_msgs::log::warn("mission: semantic grid", format!("mission: semantic grid ignored: {e}"));
         }
     })
     .unwrap();
     let m2 = map.clone();
     let _m = rosrust::subscribe("/map/updates", 20, move |u: MapUpdate| {
         if let Err(e) = m2.lock().unwrap().on_update(&u) {
-            ros_warn_throttle!(5.0, "mission: map update ignored: {e}");
+            snow_msgs::log::warn("mission: map update", format!("mission: map update ignored: {e}"));
         }
     })
     .unwrap();
@@ -86,13 +84,16 @@ fn main() {
             ros_info!("mission: goal ({:.1}, {:.1}, yaw {:.2}) from /mission/goal", g[0], g[1], g[2]);
             *gl.lock().unwrap() = Some(g);
         }
-        Err(e) => {
-            ros_warn_throttle!(5.0, "mission: /mission/goal: {e}");
-        }
+        Err(e) => snow_msgs::log::warn("mission: goal", format!("mission: /mission/goal: {e}")),
     })
     .unwrap();
     let (ph, sp1) = (phase.clone(), sp_pub.clone());
+    let f6 = frame.clone();
     let _e = rosrust::subscribe("/explore/setpoint", 2, move |m: PoseStamped| {
+        if let Err(e) = goal_of(&m, &f6) {
+            snow_msgs::log::warn("mission: explore setpoint", format!("mission: explorer's setpoint: {}", e.replacen("goal", "setpoint", 1)));
+            return;
+        }
         if *ph.lock().unwrap() == Phase::Explore {
             let _ = sp1.send(m);
         }

@@ -66,7 +66,7 @@ impl PlannerNode {
 
     pub fn on_costmap(&mut self, g: &OccupancyGrid) -> Result<(), String> {
         if g.header.frame_id != self.params.node.odom_frame {
-            return Err(format!("costmap in '{}', not '{}': ignored", g.header.frame_id, self.params.node.odom_frame));
+            return Err(format!("costmap in frame '{}', not '{}': ignored", g.header.frame_id, self.params.node.odom_frame));
         }
         self.map.full(g, false)
     }
@@ -75,6 +75,10 @@ impl PlannerNode {
     /// off, the re-connection from it (planner.cusp_reconnect_rad); when it is off the path by
     /// more than planner.offpath_replan_m, a re-plan from it (at most one a second).
     pub fn on_odometry(&mut self, o: &Odometry) -> Result<Option<OdomEvent>, String> {
+        if o.header.frame_id != self.params.node.odom_frame {
+            return Err(format!("UGV odometry in frame '{}', not '{}': ignored", o.header.frame_id, self.params.node.odom_frame));
+        }
+        snow_msgs::valid::odometry(o).map_err(|e| format!("UGV odometry ignored: {e}"))?;
         let p = &o.pose.pose.position;
         let yaw = yaw_of(&o.pose.pose.orientation);
         match yaw {
@@ -99,16 +103,16 @@ impl PlannerNode {
                 }
                 Ok(out.map(|(off, out)| OdomEvent::OffPath(off, out)))
             }
-            Some(_) if o.header.frame_id != self.params.node.odom_frame => Err(format!("UGV odometry in '{}': ignored", o.header.frame_id)),
-            _ => Err("UGV odometry is not finite: ignored".into()),
+            _ => Err("UGV odometry ignored: zero quaternion".into()),
         }
     }
 
     /// A goal: plan at once (Err: why not).
     pub fn on_goal(&mut self, g: &PoseStamped) -> Result<PlanOutcome, String> {
         if g.header.frame_id != self.params.node.odom_frame {
-            return Err(format!("goal in '{}', not '{}': ignored", g.header.frame_id, self.params.node.odom_frame));
+            return Err(format!("goal in frame '{}', not '{}': ignored", g.header.frame_id, self.params.node.odom_frame));
         }
+        snow_msgs::valid::pose(&g.pose).map_err(|e| format!("goal ignored: {e}"))?;
         let p = &g.pose.position;
         let yaw = yaw_of(&g.pose.orientation).filter(|_| p.x.is_finite() && p.y.is_finite()).ok_or("goal is not finite: ignored")?;
         let from = self.ugv.ok_or("no UGV odometry yet: goal ignored")?;

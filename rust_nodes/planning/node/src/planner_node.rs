@@ -9,7 +9,7 @@
 //! the stretch after the cusp is re-connected from its pose by a one-way (Dubins) curve.
 //!
 //! Parameters: config/planner.yaml (every field with its default).
-use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn, ros_warn_throttle};
+use rosrust::{ros_info, ros_info_throttle, ros_warn, ros_warn_throttle};
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
@@ -28,7 +28,7 @@ fn main() {
     let n1 = node.clone();
     let _c = rosrust::subscribe("/map/costmap", 1, move |m: OccupancyGrid| {
         if let Err(e) = n1.lock().unwrap().on_costmap(&m) {
-            ros_warn_throttle!(5.0, "planner: costmap: {e}");
+            snow_msgs::log::warn("planner: costmap", format!("planner: costmap: {e}"));
         }
     })
     .unwrap();
@@ -71,7 +71,7 @@ fn main() {
             },
             Ok(None) => {}
             Err(e) => {
-                ros_warn_throttle!(5.0, "planner: map update ignored: {e}");
+                snow_msgs::log::warn("planner: map update", format!("planner: map update ignored: {e}"));
             }
         }
     })
@@ -102,7 +102,7 @@ fn main() {
             },
             Ok(None) => {}
             Err(e) => {
-                ros_warn_throttle!(5.0, "planner: {e}");
+                snow_msgs::log::warn("planner: odometry", format!("planner: {e}"));
             }
         }
     })
@@ -124,11 +124,11 @@ fn main() {
                     ros_warn!("planner: no path to ({:.1}, {:.1}) in {} s", g.pose.position.x, g.pose.position.y, n.params.planner.planning_time_s);
                 }
                     Err(e) => {
-                        ros_err_throttle!(2.0, "planner: {e}");
+                        snow_msgs::log::error("planner: plan", format!("planner: {e}"));
                     }
                 },
                 Err(e) => {
-                    ros_err_throttle!(2.0, "planner: {e}");
+                    snow_msgs::log::error("planner: goal", format!("planner: {e}"));
                 }
             }
         }

@@ -32,22 +32,28 @@ impl Default for SegParams {
 #[derive(Debug, PartialEq)]
 pub enum Drop {
     BadImage(ImageError),
-    /// Stamp older than (or equal to) the last processed one.
-    OutOfOrder { stamp_ns: u64, last_ns: u64 },
-    /// A stamp of zero (unset) under sim time.
-    ZeroStamp,
+    /// A zero stamp, one not newer than the last processed, or one far from the node's clock.
+    Stamp(StampError),
     /// The segmenter failed on a valid image (an inference error).
     Segmenter(String),
+}
+
+impl Drop {
+    /// The kind of problem, for rate-limited logging (`snow_msgs::log`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Drop::BadImage(e) => e.kind(),
+            Drop::Stamp(e) => e.kind(),
+            Drop::Segmenter(_) => "segmenter",
+        }
+    }
 }
 
 impl fmt::Display for Drop {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Drop::BadImage(e) => write!(f, "dropping image: {e}"),
-            Drop::OutOfOrder { stamp_ns, last_ns } => {
-                write!(f, "dropping image stamped {:.3} s: not newer than the last one ({:.3} s)", *stamp_ns as f64 * 1e-9, *last_ns as f64 * 1e-9)
-            }
-            Drop::ZeroStamp => write!(f, "dropping image with a zero stamp"),
+            Drop::Stamp(e) => write!(f, "{e}"),
             Drop::Segmenter(e) => write!(f, "dropping image: segmentation failed: {e}"),
         }
     }
@@ -101,6 +107,12 @@ impl<S: Segmenter> SegFilter<S> {
         SegFilter { segmenter, stamps: StampGuard::default() }
     }
 
+    /// The node's clock (ns; `snow_msgs::sync::now_ns()`), for stamps far from it to be
+    /// dropped; offline evaluations leave it at 0 (order checks only).
+    pub fn set_clock(&mut self, now_ns: u64) {
+        self.stamps.now_ns = now_ns;
+    }
+
     pub fn process(&mut self, msg: &Image) -> Result<Image, Drop> {
         self.process_full(msg).map(|o| o.mask)
     }
@@ -110,11 +122,7 @@ impl<S: Segmenter> SegFilter<S> {
         let ns = msg.header.stamp.nanos() as u64;
         // a jump back of more than TIME_JUMP_BACK_NS is a restart of time (a bag played
         // again, a simulator reset), not a late frame: start over from it
-        match self.stamps.check(ns) {
-            Err(StampError::Zero) => return Err(Drop::ZeroStamp),
-            Err(StampError::OutOfOrder { stamp_ns, last_ns }) => return Err(Drop::OutOfOrder { stamp_ns, last_ns }),
-            Ok(_) => {}
-        }
+        self.stamps.check(ns).map_err(Drop::Stamp)?;
         let rgb = rgb_from_msg(msg).map_err(Drop::BadImage)?;
         let (mask, model_ms) = self.segmenter.segment(&rgb).map_err(Drop::Segmenter)?;
         self.stamps.accept(ns);
@@ -123,26 +131,12 @@ impl<S: Segmenter> SegFilter<S> {
     }
 }
 
-/// Log why a frame was dropped: rate-limited, one log site per kind of problem, so that one
-/// kind cannot hide another.
+/// Log why a frame was dropped: rate-limited per kind of problem, so that one kind cannot hide
+/// another; late frames are a warning, the rest errors.
 pub fn log_drop(e: &Drop) {
-    use rosrust::{ros_err_throttle, ros_warn_throttle};
     match e {
-        Drop::BadImage(ImageError::Encoding { .. }) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::BadImage(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::OutOfOrder { .. } => {
-            ros_warn_throttle!(2.0, "{e}");
-        }
-        Drop::ZeroStamp => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::Segmenter(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
+        Drop::Stamp(StampError::OutOfOrder { .. }) => snow_msgs::log::warn(e.kind(), e),
+        _ => snow_msgs::log::error(e.kind(), e),
     }
 }
 
@@ -193,14 +187,15 @@ mod tests {
         let mut f = OtsuFilter::otsu(Polarity::Dark);
         assert!(matches!(f.process(&img(5, "mono16", 24)), Err(Drop::BadImage(ImageError::Encoding { .. }))));
         assert!(matches!(f.process(&img(5, "rgb8", 7)), Err(Drop::BadImage(ImageError::Size { .. }))));
-        assert_eq!(f.process(&img(0, "rgb8", 24)), Err(Drop::ZeroStamp));
+        assert_eq!(f.process(&img(0, "rgb8", 24)), Err(Drop::Stamp(StampError::Zero)));
         assert!(f.process(&img(5, "rgb8", 24)).is_ok());
-        assert!(matches!(f.process(&img(4, "rgb8", 24)), Err(Drop::OutOfOrder { .. })), "older stamp");
-        assert!(matches!(f.process(&img(5, "rgb8", 24)), Err(Drop::OutOfOrder { .. })), "repeated stamp");
+        assert!(matches!(f.process(&img(4, "rgb8", 24)), Err(Drop::Stamp(StampError::OutOfOrder { .. }))), "older stamp");
+        assert!(matches!(f.process(&img(5, "rgb8", 24)), Err(Drop::Stamp(StampError::OutOfOrder { .. }))), "repeated stamp");
         assert!(f.process(&img(9, "rgb8", 24)).is_ok(), "a jump forward is accepted");
-        assert!(matches!(f.process(&img(8, "rgb8", 24)), Err(Drop::OutOfOrder { .. })), "1 s late: out of order");
+        assert!(matches!(f.process(&img(8, "rgb8", 24)), Err(Drop::Stamp(StampError::OutOfOrder { .. }))), "1 s late: out of order");
         assert!(f.process(&img(6, "rgb8", 24)).is_ok(), "3 s back: time restarted, accepted");
         assert!(f.process(&img(7, "rgb8", 24)).is_ok(), "and it goes on from there");
+        assert!(matches!(f.process(&img(11, "rgb8", 25)), Err(Drop::BadImage(ImageError::Size { .. }))), "a byte too many");
         let mut empty = img(10, "rgb8", 0);
         empty.width = 0;
         assert!(matches!(f.process(&empty), Err(Drop::BadImage(ImageError::Empty))));

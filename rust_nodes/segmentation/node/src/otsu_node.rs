@@ -21,7 +21,10 @@ fn main() {
     let filter = Mutex::new(OtsuFilter::otsu(polarity));
     // queue of 1: when segmentation is slower than the camera, only the newest frame is kept
     let _sub = rosrust::subscribe("image", 1, move |msg: Image| {
-        let r = filter.lock().unwrap().process(&msg);
+        let mut f = filter.lock().unwrap();
+        f.set_clock(snow_msgs::sync::now_ns());
+        let r = f.process(&msg);
+        drop(f);
         match r {
             Ok(mask) => {
                 if let Err(e) = publisher.send(mask) {

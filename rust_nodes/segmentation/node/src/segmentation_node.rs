@@ -57,6 +57,7 @@ fn main() {
         stats.publish_due();
         let Some((msg, skipped)) = inbox.take(Duration::from_millis(200)) else { continue };
         stats.skipped += skipped;
+        filter.set_clock(snow_msgs::sync::now_ns());
         match filter.process_full(&msg) {
             Ok(out) => {
                 stats.processed(out.timing.total_ms);

@@ -62,6 +62,8 @@ pub enum Drop {
     BadImage(&'static str, ImageError),
     /// RGB and depth (or camera_info) of different sizes.
     SizeMismatch(String),
+    /// Not one usable return in the depth image (all NaN, infinite, negative or too far).
+    NoValidDepth(String),
     NoCameraInfo,
     BadCameraInfo(String),
     /// Zero, late or repeated stamp.
@@ -70,11 +72,29 @@ pub enum Drop {
     Detector(String),
 }
 
+impl Drop {
+    /// The kind of problem, for rate-limited logging (`snow_msgs::log`).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Drop::BadImage("rgb", e) => ["tracker: rgb encoding", "tracker: rgb size", "tracker: rgb empty"][e.kind_index()],
+            Drop::BadImage(_, e) => ["tracker: depth encoding", "tracker: depth size", "tracker: depth empty"][e.kind_index()],
+            Drop::SizeMismatch(_) => "tracker: sizes differ",
+            Drop::NoValidDepth(_) => "tracker: no valid depth",
+            Drop::NoCameraInfo => "tracker: no camera_info",
+            Drop::BadCameraInfo(_) => "tracker: camera_info",
+            Drop::Stamp(e) => e.kind(),
+            Drop::Tf(_) => "tracker: tf",
+            Drop::Detector(_) => "tracker: detector",
+        }
+    }
+}
+
 impl fmt::Display for Drop {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Drop::BadImage(which, e) => write!(f, "dropping frame: {which} image: {e}"),
-            Drop::SizeMismatch(s) => write!(f, "dropping frame: {s}"),
+            Drop::SizeMismatch(s) => write!(f, "dropping frame: sizes differ: {s}"),
+            Drop::NoValidDepth(s) => write!(f, "dropping frame: {s}"),
             Drop::NoCameraInfo => write!(f, "dropping frame: no camera_info yet"),
             Drop::BadCameraInfo(s) => write!(f, "ignoring camera_info: {s}"),
             Drop::Stamp(e) => write!(f, "{e}"),
@@ -138,7 +158,14 @@ impl Tracker {
         Tracker { track: Track::new(params.track), pairs: Pairer::new(params.sync_slop), params, detector, tf: TfBuffer::new(), cam: None, stamps: StampGuard::default(), ground_z: 0.0 }
     }
 
+    /// The node's clock (ns; `snow_msgs::sync::now_ns()`), for frames stamped far from it to be
+    /// dropped; offline evaluations leave it at 0 (order checks only).
+    pub fn set_clock(&mut self, now_ns: u64) {
+        self.stamps.now_ns = now_ns;
+    }
+
     pub fn on_camera_info(&mut self, m: &CameraInfo) -> Result<(), Drop> {
+        snow_msgs::valid::camera_info(m).map_err(Drop::BadCameraInfo)?;
         let cam = PinholeCamera::from_k(m.width, m.height, &m.K).ok_or_else(|| Drop::BadCameraInfo(format!("K {:?} with {}x{} is not a pinhole camera", m.K, m.width, m.height)))?;
         self.cam = Some((cam, m.header.frame_id.clone()));
         Ok(())
@@ -168,6 +195,7 @@ impl Tracker {
         if (rgb.width, rgb.height) != (depth.width, depth.height) || (rgb.width, rgb.height) != (cam.width, cam.height) {
             return Err(Drop::SizeMismatch(format!("rgb {}x{}, depth {}x{}, camera_info {}x{}", rgb.width, rgb.height, depth.width, depth.height, cam.width, cam.height)));
         }
+        snow_msgs::valid::depth_returns(&depth.data).map_err(Drop::NoValidDepth)?;
         let odom_from_optical = self.camera_pose(&rgb_msg.header, &cam_frame)?;
         let dets = self.detector.detect(&rgb).map_err(Drop::Detector)?;
         self.stamps.accept(ns);

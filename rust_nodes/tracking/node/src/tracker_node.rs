@@ -14,7 +14,7 @@
 //! goes on /diagnostics once a second (frame pairs processed, dropped, skipped; mean ms; CPU).
 //!
 //! Parameters: config/tracker.yaml (every field with its default).
-use rosrust::{ros_err_throttle, ros_info, ros_info_throttle, ros_warn_throttle};
+use rosrust::{ros_info, ros_info_throttle, ros_warn_throttle};
 use snow_common::latest::Latest;
 use snow_msgs::msg::nav_msgs::Odometry;
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
@@ -28,32 +28,10 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 fn log_drop(e: &Drop) {
+    // rate-limited per kind, so that one kind cannot hide another
     match e {
-        // one log site per kind, so that one kind cannot throttle another away
-        Drop::BadImage(..) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::SizeMismatch(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::NoCameraInfo => {
-            ros_warn_throttle!(5.0, "{e}");
-        }
-        Drop::BadCameraInfo(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::Stamp(snow_msgs::sync::StampError::Zero) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
-        Drop::Stamp(snow_msgs::sync::StampError::OutOfOrder { .. }) => {
-            ros_warn_throttle!(2.0, "{e}");
-        }
-        Drop::Tf(_) => {
-            ros_warn_throttle!(2.0, "{e}");
-        }
-        Drop::Detector(_) => {
-            ros_err_throttle!(2.0, "{e}");
-        }
+        Drop::NoCameraInfo | Drop::Tf(_) | Drop::Stamp(snow_msgs::sync::StampError::OutOfOrder { .. }) => snow_msgs::log::warn(e.kind(), e),
+        _ => snow_msgs::log::error(e.kind(), e),
     }
 }
 
@@ -144,6 +122,7 @@ fn main() {
                     std::thread::sleep(Duration::from_millis(10));
                     tr = tracker.lock().unwrap();
                 }
+                tr.set_clock(snow_msgs::sync::now_ns());
                 match tr.process(&rgb, &depth) {
                     Ok(r) => {
                         stats.processed(r.ms);
