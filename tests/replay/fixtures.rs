@@ -48,6 +48,18 @@ fn truncated_bag_is_a_clear_error_not_a_panic() {
 }
 
 #[test]
+fn a_truncated_bag_does_not_play_as_if_it_were_whole() {
+    let src = std::fs::read(fixture("imu_gps_40s.bag")).unwrap();
+    let ros = snow_nav_tests::Ros::start().unwrap();
+    let cut = ros.dir.join("cut.bag");
+    std::fs::write(&cut, &src[..src.len() / 2]).unwrap();
+    let e = ros.play(&cut, &["-r", "50"]).unwrap_err();
+    assert!(format!("{e:#}").contains("truncated"), "{e:#}");
+    let whole = ros.play(&fixture("imu_gps_40s.bag"), &["-r", "50"]).unwrap();
+    assert_eq!(whole, read_messages(&fixture("imu_gps_40s.bag"), None).unwrap().len());
+}
+
+#[test]
 fn fixtures_decode_in_python_rosbag_as_in_rust() {
     use snow_msgs::msg::sensor_msgs::{Image, Imu};
     let bag = fixture("camera_10s.bag");

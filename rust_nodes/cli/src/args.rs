@@ -110,8 +110,8 @@ pub enum Cmd {
     /// values, logs a line naming the problem and puts out good output again within its
     /// recovery time. Prints the counts and the failing cases (--json: one JSON object).
     Fuzz {
-        /// Only these nodes (ekf, segmentation, tracker, mapper, planner, pure_pursuit, link,
-        /// mission); repeatable. Default: all.
+        /// Only these nodes (ekf, segmentation, tracker, mapper, planner, teb, pure_pursuit,
+        /// link, mission); repeatable. Default: all.
         #[arg(long = "node")]
         nodes: Vec<String>,
         /// The bag whose middle camera frame (and the poses at it) is the good data.

@@ -33,6 +33,7 @@ mod render;
 mod report;
 mod results;
 mod run_record;
+mod shutdown;
 
 pub fn progress(n: u64, what: &str, quiet: bool) -> ProgressBar {
     if quiet {
@@ -60,6 +61,7 @@ fn dataset_cfg(weather: &str, fps: u32, cam: &CameraArgs) -> Result<DatasetConfi
 
 fn main() -> Result<()> {
     let cli = Cli::parse();
+    shutdown::install();
     if cli.record.is_some() && matches!(cli.cmd, Cmd::Sim(_) | Cmd::Graph { .. } | Cmd::Fixtures { .. } | Cmd::Config { .. } | Cmd::Results { .. }) {
         bail!("--record: this command has no JSON result to record");
     }

@@ -17,7 +17,8 @@ use snow_seg::metrics::Confusion;
 use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
+use std::os::unix::process::CommandExt;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod batch;
@@ -108,19 +109,7 @@ fn deaths(roslaunch_output: &str) -> Vec<(String, String)> {
     out
 }
 
-fn stop(child: &mut Child, grace: Duration) {
-    let pid = child.id() as i32;
-    let _ = Command::new("kill").args(["-INT", &pid.to_string()]).status();
-    let t0 = Instant::now();
-    while t0.elapsed() < grace {
-        if let Ok(Some(_)) = child.try_wait() {
-            return;
-        }
-        std::thread::sleep(Duration::from_millis(200));
-    }
-    let _ = child.kill();
-    let _ = child.wait();
-}
+use crate::shutdown::stop_group as stop;
 
 /// Run one mission and write its report into `o.out`; returns the report.
 pub fn run(o: &MissionOpts) -> Result<Value> {
@@ -134,6 +123,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let ros_home = o.out.join("ros");
     let log = |name: &str| -> Result<std::fs::File> { Ok(std::fs::File::create(o.out.join(name))?) };
     let mut core = Command::new("roscore")
+        .process_group(0)
         .args(["-p", &port.to_string()])
         .env("ROS_MASTER_URI", &master)
         .env("ROS_HOME", &ros_home)
@@ -156,8 +146,11 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let bag = o.out.join("mission.bag");
     let _ = std::fs::remove_file(&bag);
     let outages = serde_json::to_string(&o.link_outages)?;
+    // a node that does not stop on SIGINT gets SIGTERM after 2 s and SIGKILL 1 s later
     let mut args = vec![
-        "snow_nav".to_string(),
+        "--sigint-timeout=2".to_string(),
+        "--sigterm-timeout=1".into(),
+        "snow_nav".into(),
         "mission.launch".into(),
         format!("seed:={}", o.seed),
         format!("scenario:={}", o.scenario),
@@ -174,6 +167,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     }
     args.extend(o.launch_args.iter().cloned());
     let mut launch = Command::new("roslaunch")
+        .process_group(0)
         .args(&args)
         .env("ROS_MASTER_URI", &master)
         .env("ROS_HOME", &ros_home)
@@ -242,6 +236,16 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
             eprintln!("[mission] seed {}: {:.0} s wall, phase {}", o.seed, el, last_phase(&o.out.join("roslaunch.log")).unwrap_or_else(|| "starting".into()));
             last_print = Instant::now();
         }
+        if let Some(sig) = crate::shutdown::requested() {
+            eprintln!("[mission] seed {}: {}: stopping the launch and the roscore", o.seed, crate::shutdown::name(sig));
+            stop(&mut launch, Duration::from_secs(6));
+            stop(&mut core, Duration::from_secs(3));
+            let left = crate::shutdown::kill_rest_of_run(&ros_home);
+            if left > 0 {
+                eprintln!("[mission] seed {}: {left} processes of the run were still up: killed", o.seed);
+            }
+            bail!("stopped by {}", crate::shutdown::name(sig));
+        }
         if start.elapsed() > limit {
             eprintln!("[mission] seed {}: over {:.0} s of wall time: stopping the launch", o.seed, limit.as_secs_f64());
             stop(&mut launch, Duration::from_secs(20));
@@ -253,6 +257,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let running_s = running_since.map_or(wall_s, |t| t.elapsed().as_secs_f64());
     pace = sim_pace(&master).or(pace);
     stop(&mut core, Duration::from_secs(10));
+    crate::shutdown::kill_rest_of_run(&ros_home);
     // rosbag record writes the .bag when it stops; a killed one leaves .bag.active
     let active = bag.with_extension("bag.active");
     if !bag.exists() && active.exists() {

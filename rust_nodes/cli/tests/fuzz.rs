@@ -48,6 +48,11 @@ fn pure_pursuit_node_logs_drops_and_recovers_from_every_bad_input() {
 }
 
 #[test]
+fn teb_node_logs_drops_and_recovers_from_every_bad_input() {
+    fuzz("teb");
+}
+
+#[test]
 fn link_node_logs_drops_and_recovers_from_every_bad_input() {
     fuzz("link");
 }

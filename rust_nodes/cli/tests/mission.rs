@@ -116,3 +116,58 @@ fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     assert!(num(&r, "path_length_m") > 5.0, "the UGV drove");
     assert_eq!(r["collided"], false);
 }
+
+/// PIDs of processes whose environment says `ROS_HOME=<ros_home>`: those of one run.
+fn processes_with_ros_home(ros_home: &Path) -> Vec<String> {
+    let want = format!("ROS_HOME={}", ros_home.display()).into_bytes();
+    std::fs::read_dir("/proc")
+        .unwrap()
+        .filter_map(|e| e.ok()?.file_name().to_str().map(String::from))
+        .filter(|p| p.parse::<u32>().is_ok())
+        .filter(|p| std::fs::read(format!("/proc/{p}/environ")).is_ok_and(|env| env.split(|&b| b == 0).any(|v| v == want.as_slice())))
+        .map(|p| {
+            let cmd = std::fs::read(format!("/proc/{p}/cmdline")).unwrap_or_default();
+            format!("{p} {}", String::from_utf8_lossy(&cmd).replace('\0', " "))
+        })
+        .collect()
+}
+
+#[test]
+fn a_mission_stopped_by_sigterm_leaves_no_process_of_its_run() {
+    let _one = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let out = std::env::temp_dir().join(format!("snow_nav_test_sigterm_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(&out).unwrap();
+    let out = out.canonicalize().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_snow_nav"))
+        .args(["mission", "--seed", "3", "--duration", "120", "--out", &out.display().to_string()])
+        .current_dir(root())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .expect("snow_nav runs");
+    // mid-mission: every node up (pure_pursuit is the launch's last)
+    let t0 = std::time::Instant::now();
+    while !std::fs::read_to_string(out.join("roslaunch.log")).unwrap_or_default().contains("process[pure_pursuit") {
+        assert!(t0.elapsed().as_secs() < 90, "the mission did not start");
+        std::thread::sleep(std::time::Duration::from_millis(500));
+    }
+    std::thread::sleep(std::time::Duration::from_secs(10));
+    let ros_home = out.join("ros");
+    assert!(processes_with_ros_home(&ros_home).len() >= 10, "the run's processes are found by their ROS_HOME");
+    Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    let t1 = std::time::Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        assert!(t1.elapsed().as_secs() < 30, "snow_nav did not exit within 30 s of SIGTERM");
+        std::thread::sleep(std::time::Duration::from_millis(200));
+    };
+    eprintln!("snow_nav exited {:.1} s after SIGTERM ({status})", t1.elapsed().as_secs_f64());
+    assert!(!status.success(), "a stopped mission is not a success");
+    std::thread::sleep(std::time::Duration::from_secs(5));
+    let left = processes_with_ros_home(&ros_home);
+    assert!(left.is_empty(), "left running 5 s after the CLI exited:\n{}", left.join("\n"));
+    let _ = std::fs::remove_dir_all(&out);
+}

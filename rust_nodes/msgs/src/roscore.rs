@@ -155,12 +155,22 @@ impl Ros {
         self.procs.iter().rev().find(|p| p.name == "record").map(|p| p.child.id()).expect("no recorder started")
     }
 
-    /// `rosbag play --clock -q` (blocks until the bag has played).
-    pub fn play(&self, bag: &Path, extra: &[&str]) -> Result<()> {
+    /// `rosbag play --clock -q` (blocks until the bag has played); the number of messages in
+    /// the bag. The bag is read whole first (`crate::bag`), and a play that printed an error
+    /// fails: Debian's rosbag play exits 0 after a fatal read error on a truncated bag.
+    pub fn play(&self, bag: &Path, extra: &[&str]) -> Result<usize> {
+        let n = crate::bag::read_messages(bag, None).with_context(|| format!("{} before playing it", bag.display()))?.len();
+        if n == 0 {
+            bail!("{} holds no messages", bag.display());
+        }
         let b = bag.display().to_string();
         let mut a = vec!["play", "--clock", "-q", b.as_str()];
         a.extend_from_slice(extra);
-        self.run("rosbag", &a, Duration::from_secs(300)).map(|_| ())
+        let out = self.run("rosbag", &a, Duration::from_secs(300))?;
+        if let Some(l) = out.lines().find(|l| l.contains("ERROR") || l.contains("Exception") || l.contains("rror reading")) {
+            bail!("rosbag play {}: {l}", bag.display());
+        }
+        Ok(n)
     }
 
     /// How many processes were started so far (for `stop_from`).

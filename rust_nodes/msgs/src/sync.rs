@@ -71,15 +71,15 @@ pub fn now_ns() -> u64 {
 impl std::fmt::Display for StampError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            StampError::Zero => write!(f, "dropping frame with a zero stamp"),
+            StampError::Zero => write!(f, "dropping a message with a zero stamp"),
             StampError::OutOfOrder { stamp_ns, last_ns } => {
-                write!(f, "dropping frame stamped {:.3} s: not newer than the last one ({:.3} s)", *stamp_ns as f64 * 1e-9, *last_ns as f64 * 1e-9)
+                write!(f, "dropping a message stamped {:.3} s: not newer than the last one ({:.3} s)", *stamp_ns as f64 * 1e-9, *last_ns as f64 * 1e-9)
             }
             StampError::Ahead { stamp_ns, now_ns } => {
-                write!(f, "dropping frame stamped {:.3} s: {:.3} s ahead of the clock", *stamp_ns as f64 * 1e-9, (stamp_ns - now_ns) as f64 * 1e-9)
+                write!(f, "dropping a message stamped {:.3} s: {:.3} s ahead of the clock", *stamp_ns as f64 * 1e-9, (stamp_ns - now_ns) as f64 * 1e-9)
             }
             StampError::Stale { stamp_ns, now_ns } => {
-                write!(f, "dropping frame stamped {:.3} s: stale, {:.3} s behind the clock", *stamp_ns as f64 * 1e-9, (now_ns - stamp_ns) as f64 * 1e-9)
+                write!(f, "dropping a message stamped {:.3} s: stale, {:.3} s behind the clock", *stamp_ns as f64 * 1e-9, (now_ns - stamp_ns) as f64 * 1e-9)
             }
         }
     }

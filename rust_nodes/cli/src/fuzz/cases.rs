@@ -27,7 +27,7 @@ const QUAT: &[&str] = &["quaternion"];
 const COV: &[&str] = &["covariance"];
 const IMPLAUSIBLE: &[&str] = &["implausible"];
 const SIZE: &[&str] = &["size", "empty"];
-const FRAME: &[&str] = &["frame"];
+const FRAME: &[&str] = &["in frame"];
 
 fn with(good: &Msg, f: impl FnOnce(&mut Msg)) -> Vec<Msg> {
     let mut m = good.clone();

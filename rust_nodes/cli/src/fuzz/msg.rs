@@ -78,23 +78,26 @@ impl Msg {
         }
     }
 
-    /// Its ROS serialisation.
+    /// Its ROS serialisation (without the length prefix that `encode_vec` puts first: the
+    /// raw publisher adds its own).
     fn encode(&self) -> Vec<u8> {
         use rosrust::RosMsg;
+        let mut v = Vec::new();
         let r = match self {
-            Msg::Image(m) => m.encode_vec(),
-            Msg::Info(m) => m.encode_vec(),
-            Msg::Imu(m) => m.encode_vec(),
-            Msg::Fix(m) => m.encode_vec(),
-            Msg::Odom(m) => m.encode_vec(),
-            Msg::Pose(m) => m.encode_vec(),
-            Msg::Path(m) => m.encode_vec(),
-            Msg::Grid(m) => m.encode_vec(),
-            Msg::Update(m) => m.encode_vec(),
-            Msg::Tf(m) => m.encode_vec(),
-            Msg::Bool(m) => m.encode_vec(),
+            Msg::Image(m) => m.encode(&mut v),
+            Msg::Info(m) => m.encode(&mut v),
+            Msg::Imu(m) => m.encode(&mut v),
+            Msg::Fix(m) => m.encode(&mut v),
+            Msg::Odom(m) => m.encode(&mut v),
+            Msg::Pose(m) => m.encode(&mut v),
+            Msg::Path(m) => m.encode(&mut v),
+            Msg::Grid(m) => m.encode(&mut v),
+            Msg::Update(m) => m.encode(&mut v),
+            Msg::Tf(m) => m.encode(&mut v),
+            Msg::Bool(m) => m.encode(&mut v),
         };
-        r.expect("encoding into a vector does not fail")
+        r.expect("encoding into a vector does not fail");
+        v
     }
 }
 

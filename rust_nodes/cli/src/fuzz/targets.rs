@@ -154,6 +154,15 @@ pub fn all() -> Vec<Target> {
             start: |ros, _| launch(ros, "pure_pursuit", "pure_pursuit.launch", &[]),
         },
         Target {
+            node: "/teb",
+            inputs: vec![input("/ugv/global_path", Path, 0.0), input("/ugv/odometry", Odom(true), 0.05), input("/map/costmap", Grid, 0.0), input("/map/updates", Update, 0.5)],
+            output: ("/ugv/local_trajectory", OutKind::Path),
+            recovery_s: 1.0,
+            kick: None,
+            skip: &[],
+            start: |ros, _| launch(ros, "teb", "teb.launch", &[]),
+        },
+        Target {
             node: "/link",
             inputs: vec![
                 input("/ugv/odometry", Odom(true), 0.05),

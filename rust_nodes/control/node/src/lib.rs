@@ -144,7 +144,8 @@ mod tests {
 
     fn odom(x: f64, now: f64) -> Odometry {
         let mut o = Odometry::default();
-        o.header = Header { seq: 0, stamp: rosrust::Time::from_nanos((now * 1e9) as i64), frame_id: "odom".into() };
+        // 1 ns on: a stamp of 0 is "unset"
+        o.header = Header { seq: 0, stamp: rosrust::Time::from_nanos((now * 1e9) as i64 + 1), frame_id: "odom".into() };
         o.pose.pose.position.x = x;
         o.pose.pose.orientation.w = 1.0;
         o

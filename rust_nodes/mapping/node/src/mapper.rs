@@ -324,11 +324,11 @@ mod tests {
         // unknown frame: TF error
         let other = depth_to_msg(&d, hdr(1_000_000_000, "elsewhere"));
         assert!(matches!(n.process(&other, None), Err(Drop::Tf(_))));
-        // NaN depth everywhere: accepted, nothing mapped
+        // NaN depth everywhere: no valid return, dropped
         let nan = DepthImage { data: vec![f32::NAN; 320 * 240], ..d.clone() };
-        let st = n.process(&depth_to_msg(&nan, hdr(1_000_000_000, frames::UAV_CAMERA_OPTICAL)), None).unwrap();
-        assert_eq!(st.dropped, st.rays);
+        assert!(matches!(n.process(&depth_to_msg(&nan, hdr(1_000_000_000, frames::UAV_CAMERA_OPTICAL)), None), Err(Drop::NoValidDepth(_))));
         // a repeated or older stamp: out of order; far older: a restart, accepted
+        n.process(&ok, None).unwrap();
         assert!(matches!(n.process(&ok, None), Err(Drop::Stamp(StampError::OutOfOrder { .. }))));
         n.process(&depth_to_msg(&d, hdr(5_000_000_000, frames::UAV_CAMERA_OPTICAL)), None).unwrap();
         n.process(&depth_to_msg(&d, hdr(1_500_000_000, frames::UAV_CAMERA_OPTICAL)), None).unwrap();
@@ -361,6 +361,7 @@ mod tests {
         // a 1 m box where the UGV is
         let d = synthetic_depth(&cam, 25.0, Some((2.0, 2.0, 1.0, 1.0)), &nadir_camera(0.0, 0.0, 25.0));
         let mut o = Odometry::default();
+        o.pose.pose.orientation.w = 1.0;
         o.header = hdr(1_000_000_000, "odom");
         o.pose.pose.position.x = 2.0;
         o.pose.pose.position.y = 2.0;
@@ -394,6 +395,7 @@ mod tests {
             };
             let track = |n: &mut MapperNode, s: f64| {
                 let mut o = Odometry::default();
+                o.pose.pose.orientation.w = 1.0;
                 o.header = hdr((s * 1e9) as u64, "odom");
                 o.pose.pose.position.x = 2.0;
                 o.pose.pose.position.y = 2.0;
@@ -446,6 +448,7 @@ mod tests {
             let k = n.mapper.grid.index(2.0, 2.0).unwrap();
             let step = |n: &mut MapperNode, s: f64, at: (f64, f64), d: &DepthImage| {
                 let mut o = Odometry::default();
+                o.pose.pose.orientation.w = 1.0;
                 o.header = hdr((s * 1e9) as u64, "odom");
                 o.pose.pose.position.x = at.0;
                 o.pose.pose.position.y = at.1;

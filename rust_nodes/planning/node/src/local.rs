@@ -32,33 +32,37 @@ pub struct TebNode {
     progress: usize,
     pub ugv: Option<Pose2>,
     pub map: GridMirror,
+    odom_input: snow_msgs::valid::OdometryInput,
 }
 
 impl TebNode {
     pub fn new(params: TebParams) -> TebNode {
-        TebNode { params, path: Vec::new(), progress: 0, ugv: None, map: GridMirror::default() }
+        let odom_input = snow_msgs::valid::OdometryInput::new(&params.odom_frame);
+        TebNode { params, path: Vec::new(), progress: 0, ugv: None, map: GridMirror::default(), odom_input }
     }
     pub fn on_path(&mut self, p: &Path) -> Result<(), String> {
         if p.header.frame_id != self.params.odom_frame {
-            return Err(format!("path in '{}', not '{}': ignored", p.header.frame_id, self.params.odom_frame));
+            return Err(format!("path in frame '{}', not '{}': ignored", p.header.frame_id, self.params.odom_frame));
         }
+        snow_msgs::valid::path(p).map_err(|e| format!("path ignored: {e}"))?;
         self.path = path_poses(p)?;
         self.progress = 0;
         Ok(())
     }
-    pub fn on_odometry(&mut self, o: &Odometry) -> Result<(), String> {
+    /// The UGV's odometry at the node's clock `now_ns` (0: order checks only).
+    pub fn on_odometry(&mut self, o: &Odometry, now_ns: u64) -> Result<(), String> {
+        self.odom_input.check(o, now_ns).map_err(|e| format!("UGV {e}"))?;
         let p = &o.pose.pose.position;
-        match yaw_of(&o.pose.pose.orientation) {
-            Some(yaw) if p.x.is_finite() && p.y.is_finite() && o.header.frame_id == self.params.odom_frame => {
-                let u = [p.x, p.y, yaw];
-                self.ugv = Some(u);
-                self.progress = snow_plan::advance(&self.path, self.progress, u, o.twist.twist.linear.x);
-                Ok(())
-            }
-            _ => Err(format!("UGV odometry not finite or not in '{}': ignored", self.params.odom_frame)),
-        }
+        let yaw = yaw_of(&o.pose.pose.orientation).ok_or("UGV odometry ignored: zero quaternion")?;
+        let u = [p.x, p.y, yaw];
+        self.ugv = Some(u);
+        self.progress = snow_plan::advance(&self.path, self.progress, u, o.twist.twist.linear.x);
+        Ok(())
     }
     pub fn on_costmap(&mut self, g: &OccupancyGrid) -> Result<(), String> {
+        if g.header.frame_id != self.params.odom_frame {
+            return Err(format!("costmap in frame '{}', not '{}': ignored", g.header.frame_id, self.params.odom_frame));
+        }
         self.map.full(g, false)
     }
     pub fn on_update(&mut self, u: &MapUpdate) -> Result<(), String> {
@@ -138,8 +142,9 @@ mod tests {
         n.on_path(&path_msg(&path, h.clone())).unwrap();
         let mut o = Odometry::default();
         o.header = h.clone();
+        o.header.stamp = rosrust::Time::from_nanos(1_000_000_000);
         o.pose.pose.orientation.w = 1.0;
-        n.on_odometry(&o).unwrap();
+        n.on_odometry(&o, 0).unwrap();
         let (p, st) = n.step(rosrust::Time::from_nanos(10_000_000_000)).unwrap();
         assert!(st.is_some(), "a band, not the raw path");
         assert!(p.poses.len() > 10);

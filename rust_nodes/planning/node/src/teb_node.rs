@@ -5,7 +5,7 @@
 //! to be there). Near cusps and when backing up it passes the global path's piece on.
 //!
 //! Parameters: config/teb.yaml (every field with its default).
-use rosrust::{ros_info, ros_info_throttle, ros_warn_throttle};
+use rosrust::{ros_info, ros_info_throttle};
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
 use snow_plan_node::local::{TebNode, TebParams};
@@ -21,28 +21,28 @@ fn main() {
     let n1 = node.clone();
     let _p = rosrust::subscribe("/ugv/global_path", 1, move |m: Path| {
         if let Err(e) = n1.lock().unwrap().on_path(&m) {
-            ros_warn_throttle!(5.0, "teb: {e}");
+            snow_msgs::log::warn("teb: path", format!("teb: {e}"));
         }
     })
     .unwrap();
     let n2 = node.clone();
     let _o = rosrust::subscribe("/ugv/odometry", 5, move |m: Odometry| {
-        if let Err(e) = n2.lock().unwrap().on_odometry(&m) {
-            ros_warn_throttle!(5.0, "teb: {e}");
+        if let Err(e) = n2.lock().unwrap().on_odometry(&m, snow_msgs::sync::now_ns()) {
+            snow_msgs::log::warn("teb: odometry", format!("teb: {e}"));
         }
     })
     .unwrap();
     let n3 = node.clone();
     let _c = rosrust::subscribe("/map/costmap", 1, move |m: OccupancyGrid| {
         if let Err(e) = n3.lock().unwrap().on_costmap(&m) {
-            ros_warn_throttle!(5.0, "teb: costmap: {e}");
+            snow_msgs::log::warn("teb: costmap", format!("teb: costmap: {e}"));
         }
     })
     .unwrap();
     let n4 = node.clone();
     let _u = rosrust::subscribe("/map/updates", 20, move |m: MapUpdate| {
         if let Err(e) = n4.lock().unwrap().on_update(&m) {
-            ros_warn_throttle!(5.0, "teb: map update ignored: {e}");
+            snow_msgs::log::warn("teb: map update", format!("teb: map update ignored: {e}"));
         }
     })
     .unwrap();
