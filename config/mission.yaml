@@ -13,6 +13,9 @@
 #   behaviour.goal_tolerance_m, goal_settle_s  done when the tracked UGV has been this close to
 #                                  the goal for this long (s), tracked all along...
 #   behaviour.goal_still_m         ...moving less than this (m) meanwhile (not driving through)
+#   behaviour.stall_progress_m, stall_timeout_s  escorting, the UGV must come this much closer
+#                                  to the goal along the path (m) in this long (s), else the goal
+#                                  is sent again (a re-plan from the UGV); <= 0: off
 #   goal_from_topic                take the goal from /mission/goal (sim_node publishes the
 #                                  scenario's; an operator may too) and wait for it; false: behaviour.goal
 #   odom_frame, rate_hz            frame of everything; behaviour steps per second
@@ -34,6 +37,8 @@ behaviour:
   goal_tolerance_m: 1.0
   goal_settle_s: 2.0
   goal_still_m: 0.5
+  stall_progress_m: 1.0
+  stall_timeout_s: 30.0
 goal_from_topic: true
 odom_frame: odom
 rate_hz: 5.0

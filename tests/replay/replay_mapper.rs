@@ -41,9 +41,10 @@ fn survey_bag_through_the_mapper() {
     ros.play(&bag, &[]).unwrap();
     // let the last frames through, a grid update and a full grid go out (every 5 s)
     std::thread::sleep(Duration::from_secs(7));
-    // bad input after the bag: a depth image in the wrong encoding, one stamped zero
-    ros.publish_once("/uav/camera/depth/image_raw", "sensor_msgs/Image", &BAD_IMAGE_ENCODING.replace("secs: 1,", "secs: 100,")).unwrap();
-    ros.publish_once("/uav/road_mask", "sensor_msgs/Image", &BAD_IMAGE_ENCODING.replace("secs: 1,", "secs: 100,").replace("'mono16'", "'mono8'").replace("step: 4", "step: 2").replace("[0,0,0,0,0,0,0,0]", "[0,0,0,0]")).unwrap();
+    // bad input after the bag (stamped 1 s after its end: data far from the clock is dropped for
+    // its stamp): a depth image in the wrong encoding, one stamped zero
+    ros.publish_once("/uav/camera/depth/image_raw", "sensor_msgs/Image", &BAD_IMAGE_ENCODING.replace("secs: 1,", "secs: 16,")).unwrap();
+    ros.publish_once("/uav/road_mask", "sensor_msgs/Image", &BAD_IMAGE_ENCODING.replace("secs: 1,", "secs: 16,").replace("'mono16'", "'mono8'").replace("step: 4", "step: 2").replace("[0,0,0,0,0,0,0,0]", "[0,0,0,0]")).unwrap();
     std::thread::sleep(Duration::from_millis(800));
     assert!(ros.is_running(node), "mapper_node exited: {}", ros.log_tail("mapper"));
     let log = ros.log_tail("mapper");

@@ -32,7 +32,7 @@ fn camera_bag_through_otsu_node() {
     ros.stop(rec);
     let log = ros.log_tail("otsu");
     assert!(log.contains("unsupported encoding 'mono16'"), "no clear error for the bad encoding:\n{log}");
-    assert!(log.contains("inconsistent image"), "no clear error for the bad size:\n{log}");
+    assert!(log.contains("image size does not match"), "no clear error for the bad size:\n{log}");
 
     let inputs: Vec<(u64, Image)> = read_topic(&bag, "/uav/camera/rgb/image_raw").unwrap();
     let truth: Vec<(u64, Image)> = read_topic(&bag, "/sim/road_mask").unwrap();

@@ -44,11 +44,12 @@ fn track_bag_through_tracker_node() {
     ros.play(&bag, &[]).unwrap();
     std::thread::sleep(Duration::from_secs(2));
     // after: a depth image in the wrong encoding, and a frame of the wrong size, stamped later
-    let later = |s: &str| s.replace("secs: 1,", "secs: 100,");
+    // (stamped 1 s after the bag's end: data far from the clock is dropped for its stamp)
+    let later = |s: &str| s.replace("secs: 1,", "secs: 5,");
     ros.publish_once("/uav/camera/depth/image_raw", "sensor_msgs/Image", &later(BAD_IMAGE_ENCODING).replace("frame_id", "frame_id")).unwrap();
     ros.publish_once("/uav/camera/rgb/image_raw", "sensor_msgs/Image", &later(RGB_2X2)).unwrap();
-    ros.publish_once("/uav/camera/depth/image_raw", "sensor_msgs/Image", &later(DEPTH_2X2).replace("secs: 100,", "secs: 101,")).unwrap();
-    ros.publish_once("/uav/camera/rgb/image_raw", "sensor_msgs/Image", &later(RGB_2X2).replace("secs: 100,", "secs: 101,")).unwrap();
+    ros.publish_once("/uav/camera/depth/image_raw", "sensor_msgs/Image", &later(DEPTH_2X2).replace("nsecs: 0", "nsecs: 500000000")).unwrap();
+    ros.publish_once("/uav/camera/rgb/image_raw", "sensor_msgs/Image", &later(RGB_2X2).replace("nsecs: 0", "nsecs: 500000000")).unwrap();
     std::thread::sleep(Duration::from_millis(800));
     assert!(ros.is_running(node), "tracker_node exited: {}", ros.log_tail("tracker"));
     let rec = ros.record_pid();

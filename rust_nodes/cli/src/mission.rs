@@ -400,6 +400,41 @@ fn in_drive(t: f64, drive_start: Option<f64>, done: Option<f64>) -> bool {
     drive_start.is_some_and(|d| t >= d) && done.is_none_or(|d| t <= d)
 }
 
+/// A standing UGV is stalled when it stands at least this long (s): shorter stands are the
+/// planned stops of driving (a cusp, a re-plan's wait).
+pub const STALL_MIN_S: f64 = 5.0;
+/// Standing: slower than this (m/s, from the truth over 0.5 s).
+const STANDING_M_S: f64 = 0.05;
+
+/// Time (s) the UGV stood for STALL_MIN_S or longer more than GOAL_TOLERANCE_M from `goal`
+/// while a global path was in force during the drive, outside the stops that are asked for
+/// (`excused`: the link down, the track lost).
+pub(crate) fn stalled_s(ugv_truth: &[(f64, [f64; 3])], goal: [f64; 2], paths: &[(f64, Vec<[f64; 3]>)], drive_start: Option<f64>, done: Option<f64>, excused: impl Fn(f64) -> bool) -> f64 {
+    let (mut total, mut since) = (0.0, None::<f64>);
+    let close = |since: &mut Option<f64>, t: f64, total: &mut f64| {
+        if let Some(a) = since.take() {
+            if t - a >= STALL_MIN_S {
+                *total += t - a;
+            }
+        }
+    };
+    for (i, &(t, p)) in ugv_truth.iter().enumerate() {
+        let back = ugv_truth[..i].iter().rev().find(|(s, _)| t - s >= 0.5);
+        let standing = back.is_some_and(|(s, q)| (p[0] - q[0]).hypot(p[1] - q[1]) / (t - s) < STANDING_M_S);
+        let planned = in_force(paths, t).is_some_and(|(_, path)| !path.is_empty());
+        let away = (p[0] - goal[0]).hypot(p[1] - goal[1]) > GOAL_TOLERANCE_M;
+        if standing && planned && away && in_drive(t, drive_start, done) && !excused(t) {
+            since.get_or_insert(t);
+        } else {
+            close(&mut since, t, &mut total);
+        }
+    }
+    if let Some(&(t, _)) = ugv_truth.last() {
+        close(&mut since, t, &mut total);
+    }
+    total
+}
+
 pub(crate) fn cross_track_split(ugv_truth: &[(f64, [f64; 3])], paths: &[(f64, Vec<[f64; 3]>)], locals: &[(f64, Vec<[f64; 3]>)], drive_start: Option<f64>, done: Option<f64>) -> CrossTrackSplit {
     let mut out = CrossTrackSplit { global: Vec::new(), local: Vec::new() };
     for w in ugv_truth.windows(2) {
@@ -572,6 +607,13 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
             u += 0.5;
         }
     }
+    let link_down = |t: f64| link.iter().rev().find(|(s, _)| *s <= t).is_some_and(|(_, x)| !x.up);
+    let untracked = |t: f64| tracking.iter().rev().find(|(s, _)| *s <= t).is_some_and(|(_, ok)| !ok);
+    let stalled = stalled_s(&ugv_truth, g, &paths, drive_start, done, |t| link_down(t) || untracked(t));
+    // the longest gap in the tracker's odometry during the drive (a respawned tracker's
+    // start-up shows here)
+    let odom_t: Vec<f64> = ugv_tracked.iter().map(|o| o.header.stamp.seconds()).filter(|&t| in_drive(t, drive_start, done)).collect();
+    let odom_gap = odom_t.windows(2).map(|w| w[1] - w[0]).fold(0.0f64, f64::max);
     let cmds: Vec<(f64, f64)> = decode_timed::<Twist>(&msgs, "/ugv/cmd_vel").into_iter().map(|(t, c)| (t, c.linear.x)).collect();
     let driving: Vec<(f64, f64)> = cmds.iter().copied().filter(|&(t, _)| in_drive(t, drive_start, done)).collect();
     let drifts = decode_all::<DriftArray>(&msgs, "/sim/drifts").pop();
@@ -610,6 +652,9 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         "speed_while_untracked_max": lost_speed,
         "node_work": node_work(&decode_all::<DiagnosticArray>(&msgs, snow_msgs::diagnostics::TOPIC)),
     });
+    let mut r = r;
+    r["stalled_s"] = json!(stalled);
+    r["ugv_odometry_max_gap_s"] = json!(odom_gap);
     // the figures must not be lost to a plotting problem (a missing font, say)
     if let Err(e) = plots(&msgs, &r, &ugv_truth, &plans, &[("cross-track (m)", &xt_series), ("EKF position error (m)", &ekf_series), ("UGV track error (m)", &track_series)], &link, out) {
         eprintln!("[mission] plots not written: {e:#}");
@@ -629,6 +674,24 @@ mod tests {
         assert_eq!(super::nearest_sample(&v, 3.6, 0.5), None, "beyond the tolerance");
         assert_eq!(super::nearest_sample::<char>(&[], 1.0, 0.5), None);
         assert_eq!(super::nearest(&v, 2.1, 0.2), Some(&'b'));
+    }
+
+    #[test]
+    fn a_ugv_standing_away_from_its_goal_with_a_plan_in_force_is_stalled_and_planned_stops_are_not() {
+        // 10 Hz truth: drives 0..10 s at 1 m/s, stands 10..30 s at x = 10, drives on
+        let truth: Vec<(f64, [f64; 3])> = (0..500).map(|i| {
+            let t = i as f64 * 0.1;
+            let x = if t < 10.0 { t } else if t < 30.0 { 10.0 } else { 10.0 + (t - 30.0) };
+            (t, [x, 0.0, 0.0])
+        }).collect();
+        let paths = vec![(0.0, vec![[0.0, 0.0, 0.0], [40.0, 0.0, 0.0]])];
+        let s = super::stalled_s(&truth, [40.0, 0.0], &paths, Some(0.0), None, |_| false);
+        assert!((s - 20.0).abs() < 0.7, "{s}");
+        assert_eq!(super::stalled_s(&truth, [40.0, 0.0], &paths, Some(0.0), None, |t| (10.0..30.0).contains(&t)), 0.0, "the link down: asked for");
+        assert_eq!(super::stalled_s(&truth, [10.0, 0.5], &paths, Some(0.0), None, |_| false), 0.0, "at the goal");
+        assert_eq!(super::stalled_s(&truth, [40.0, 0.0], &[], Some(0.0), None, |_| false), 0.0, "no plan");
+        let short: Vec<(f64, [f64; 3])> = truth.iter().map(|&(t, p)| (t, if (10.0..30.0).contains(&t) && t > 13.0 { [10.0 + (t - 13.0), 0.0, 0.0] } else { p })).collect();
+        assert_eq!(super::stalled_s(&short, [40.0, 0.0], &paths, Some(0.0), None, |_| false), 0.0, "a 3 s stop is a planned one");
     }
 
     #[test]

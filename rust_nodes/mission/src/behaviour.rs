@@ -8,6 +8,9 @@
 //!    the UAV flies `escort_ahead_m` ahead of the UGV along the global path, so that the camera
 //!    sees the UGV and the road it is about to drive (the mapper re-routes on what it sees). If
 //!    the track is lost the UAV goes back over the UGV's last position.
+//!    While escorting, a UGV that makes no progress along the path (`stall_progress_m` in
+//!    `stall_timeout_s`, tracked, away from the goal) is stalled: the goal is sent again, so
+//!    that the planner plans anew from where the UGV stands.
 //! 4. `Done`: the tracked UGV has stayed within `goal_tolerance_m` of the goal for
 //!    `goal_settle_s`; the UAV holds above it.
 //!
@@ -44,6 +47,10 @@ pub struct BehaviourConfig {
     /// UGV that drove through the goal at 1 m/s on its path's last manoeuvre was 2 s within 1 m
     /// of it, and the mission ended with it 2.5 m away).
     pub goal_still_m: f64,
+    /// Escorting, the UGV must come this much closer to the goal along the path (m) within
+    /// stall_timeout_s (s), else the goal is sent again (a re-plan from the UGV); <= 0: off.
+    pub stall_progress_m: f64,
+    pub stall_timeout_s: f64,
 }
 
 impl Default for BehaviourConfig {
@@ -61,6 +68,8 @@ impl Default for BehaviourConfig {
             goal_tolerance_m: 1.0,
             goal_settle_s: 2.0,
             goal_still_m: 0.5,
+            stall_progress_m: 1.0,
+            stall_timeout_s: 30.0,
         }
     }
 }
@@ -93,6 +102,9 @@ pub struct Actions {
     pub send_goal: bool,
     /// The phase changed to this one in this step.
     pub entered: Option<Phase>,
+    /// The UGV made no progress along the path for stall_timeout_s: the goal is sent again
+    /// (with `send_goal`); the path length it had left (m).
+    pub stalled: Option<f64>,
 }
 
 #[derive(Clone, Debug)]
@@ -115,11 +127,13 @@ pub struct Behaviour {
     /// Since when, and from where, every tracked pose of the UGV has been within the goal
     /// tolerance and within goal_still_m of that first one.
     at_goal_since: Option<(f64, [f64; 2])>,
+    /// The least path length left to the goal while escorting (m), and since when.
+    progress: Option<(f64, f64)>,
 }
 
 impl Behaviour {
     pub fn new(cfg: BehaviourConfig) -> Behaviour {
-        Behaviour { cfg, phase: Phase::Explore, since: None, uav: None, start_z: None, ugv: None, path: Vec::new(), path_answered: false, goal_sent: None, goal_seen: 0.0, at_goal_since: None }
+        Behaviour { cfg, phase: Phase::Explore, since: None, uav: None, start_z: None, ugv: None, path: Vec::new(), path_answered: false, goal_sent: None, goal_seen: 0.0, at_goal_since: None, progress: None }
     }
 
     pub fn on_uav(&mut self, p: [f64; 3]) {
@@ -229,6 +243,11 @@ impl Behaviour {
                     a.send_goal = true;
                     self.goal_sent = Some(t);
                 }
+                if let Some(left) = self.stalled(t) {
+                    a.send_goal = true;
+                    a.stalled = Some(left);
+                    self.goal_sent = Some(t);
+                }
                 a.setpoint = match self.ugv {
                     Some((g, _)) if self.tracked(t) && !self.path.is_empty() => {
                         let p = ahead_on_path(&self.path, [g[0], g[1]], self.cfg.escort_ahead_m);
@@ -244,6 +263,41 @@ impl Behaviour {
         }
         a
     }
+}
+
+impl Behaviour {
+    /// The progress watch (escorting): Some(path length left) when the UGV has not come
+    /// stall_progress_m closer along the path in stall_timeout_s; the watch starts over then.
+    fn stalled(&mut self, t: f64) -> Option<f64> {
+        let c = &self.cfg;
+        let away = self.ugv.is_some_and(|(g, _)| (g[0] - c.goal[0]).hypot(g[1] - c.goal[1]) > c.goal_tolerance_m);
+        if c.stall_progress_m <= 0.0 || self.path.is_empty() || !self.tracked(t) || !away {
+            self.progress = None;
+            return None;
+        }
+        let (g, _) = self.ugv?;
+        let left = length_left(&self.path, [g[0], g[1]]);
+        match self.progress {
+            Some((best, _)) if left <= best - c.stall_progress_m => self.progress = Some((left, t)),
+            Some((_, since)) if t - since >= c.stall_timeout_s => {
+                self.progress = Some((left, t));
+                return Some(left);
+            }
+            Some(_) => {}
+            None => self.progress = Some((left, t)),
+        }
+        None
+    }
+}
+
+/// The path's length (m) from its point nearest `p` to its end.
+pub fn length_left(path: &[[f64; 3]], p: [f64; 2]) -> f64 {
+    let near = path
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1[0] - p[0]).hypot(a.1[1] - p[1]).total_cmp(&(b.1[0] - p[0]).hypot(b.1[1] - p[1])))
+        .map_or(0, |(i, _)| i);
+    path[near..].windows(2).map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1])).sum()
 }
 
 /// The point `ahead` metres along `path` (arc length) from the path point nearest `p`, with the
@@ -273,6 +327,36 @@ mod tests {
 
     fn cfg() -> BehaviourConfig {
         BehaviourConfig { goal: [50.0, 0.0, 0.0], ..Default::default() }
+    }
+
+    #[test]
+    fn a_ugv_making_no_progress_along_the_path_gets_its_goal_sent_again() {
+        let mut b = Behaviour::new(BehaviourConfig { stall_timeout_s: 10.0, ..cfg() });
+        b.phase = Phase::Escort;
+        b.since = Some(0.0);
+        b.on_path((0..=50).map(|i| [i as f64, 0.0, 0.0]).collect());
+        // it drives for 20 s, then stands at x = 20
+        let mut sent = Vec::new();
+        for k in 0..600 {
+            let t = k as f64 * 0.1;
+            b.on_ugv([t.min(20.0), 0.0, 0.0], t);
+            let a = b.step(t);
+            if a.stalled.is_some() {
+                assert!(a.send_goal);
+                sent.push((t, a.stalled.unwrap()));
+            }
+        }
+        // the last metre of progress ended at 19.6 s (x = 19.6 of the path's 1 m points: 30 m
+        // left from x = 20); then every 10 s of standing
+        assert_eq!(sent.len(), 4, "{sent:?}");
+        assert!((sent[0].0 - 29.6).abs() < 0.15 && (sent[0].1 - 30.0).abs() < 1e-9, "{sent:?}");
+        assert!(sent.windows(2).all(|w| (w[1].0 - w[0].0 - 10.0).abs() < 0.15), "{sent:?}");
+        // not while it is not tracked, nor at the goal, nor with the watch off
+        let mut off = Behaviour::new(BehaviourConfig { stall_progress_m: 0.0, ..cfg() });
+        off.phase = Phase::Escort;
+        off.on_path(b.path.clone());
+        off.on_ugv([20.0, 0.0, 0.0], 0.0);
+        assert!((0..400).all(|k| { off.on_ugv([20.0, 0.0, 0.0], k as f64 * 0.1); off.step(k as f64 * 0.1).stalled.is_none() }));
     }
 
     #[test]

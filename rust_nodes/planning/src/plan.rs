@@ -165,19 +165,20 @@ mod tests {
         let map = Costmap { grid: g, data: &d };
         let cfg = cfg();
         let (start, goal) = road_ends();
-        let a = plan(&map, start, goal, 0.3, &cfg).unwrap();
+        // 1 s plans: the count, not the time cap (3 s), ends them on a busy machine too
+        let a = plan(&map, start, goal, 1.0, &cfg).unwrap();
         assert!(a.exact);
-        assert_eq!(a.iterations, (0.3f64.sqrt() * TEST_ITERATIONS_1S).round() as u64, "the count decided, not the time");
-        let b = plan(&map, start, goal, 0.3, &cfg).unwrap();
+        assert_eq!(a.iterations, TEST_ITERATIONS_1S.round() as u64, "the count decided, not the time");
+        let b = plan(&map, start, goal, 1.0, &cfg).unwrap();
         assert_eq!(a.poses, b.poses, "the same request, the same path");
-        let c = plan(&map, start, goal, 0.3, &PlannerConfig { seed: 2, ..cfg.clone() }).unwrap();
+        let c = plan(&map, start, goal, 1.0, &PlannerConfig { seed: 2, ..cfg.clone() }).unwrap();
         assert_ne!(a.poses, c.poses, "another seed, another path");
         // a cell on the road between start and goal costing a little more: another path (the
         // map is part of the plan's seed)
         let mut d2 = d.clone();
         let k = (0..g.len()).find(|&k| d[k] == 1 && g.center_of(k).0 > 30.0).unwrap();
         d2[k] = 2;
-        let e = plan(&Costmap { grid: g, data: &d2 }, start, goal, 0.3, &cfg).unwrap();
+        let e = plan(&Costmap { grid: g, data: &d2 }, start, goal, 1.0, &cfg).unwrap();
         assert_ne!(a.poses, e.poses);
     }
 

@@ -126,13 +126,15 @@ pub fn all() -> Vec<Target> {
             node: "/planner",
             inputs: vec![input("/map/costmap", Grid, 0.0), input("/map/updates", Update, 0.5), input("/ugv/odometry", Odom(false), 0.1), input("/ugv/goal", Pose, 0.0)],
             output: ("/ugv/global_path", OutKind::Path),
-            // a new goal's plan: planning_time_s of the matrix's planner config, and margin
-            recovery_s: 2.0,
+            // a new goal's plan: counted (200 RRT* iterations in 1 s, as eval drive counts
+            // them), ended by the count or by the time cap of 3 s on a busy machine
+            recovery_s: 4.0,
             kick: Some("/ugv/goal"),
             skip: &[],
             start: |ros, dir| {
                 let mut p = snow_plan_node::PlannerParams::default();
-                p.planner.planning_time_s = 0.5;
+                p.planner.planning_time_s = 1.0;
+                p.planner.iterations_1s = 200.0;
                 let cfg = dir.join("planner.yaml");
                 std::fs::write(&cfg, serde_yaml::to_string(&p)?)?;
                 launch(ros, "planner", "planner.launch", &[&format!("config:={}", cfg.display())])

@@ -76,7 +76,7 @@ fn main() {
         }
         let done = node.lock().unwrap().done;
         if done && !was_done {
-            ros_info!("pure_pursuit: goal reached");
+            ros_info!("pure_pursuit: end of the path: stopped (the mission's goal only where the plan ends there)");
         }
         was_done = done;
         rate.sleep();

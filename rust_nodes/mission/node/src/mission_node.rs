@@ -11,7 +11,7 @@
 //! goal) with goal_from_topic, else behaviour.goal; nothing is flown before there is one.
 //!
 //! Parameters: config/mission.yaml (every field with its default).
-use rosrust::{ros_info, ros_warn_throttle};
+use rosrust::{ros_info, ros_warn, ros_warn_throttle};
 use snow_mission::{Behaviour, Phase};
 use snow_mission_node::{goal_of, odom_pose2, odom_position, pose_stamped, MapView, MissionParams};
 use snow_msgs::sync::now_ns;
@@ -138,7 +138,14 @@ fn main() {
         }
         if a.send_goal {
             let _ = goal_pub.send(pose_stamped(g[0], g[1], 0.0, g[2], now, &frame));
-            ros_info!("mission: goal sent to the planner");
+            match a.stalled {
+                Some(left) => {
+                    ros_warn!("mission: the UGV made no progress along its path for {} s ({left:.1} m left): the goal sent again, to re-plan from where it stands", bh.cfg.stall_timeout_s);
+                }
+                None => {
+                    ros_info!("mission: goal sent to the planner");
+                }
+            }
         }
         if let Some(s) = a.setpoint {
             let _ = sp_pub.send(pose_stamped(s[0], s[1], s[2], s[3], now, &frame));
