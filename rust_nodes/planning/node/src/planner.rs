@@ -209,15 +209,24 @@ mod tests {
         Pose { position: Point { x, y, z: 0.0 }, orientation: Quaternion { x: 0.0, y: 0.0, z: 0.0, w: 1.0 } }
     }
 
+    /// The logic under test, not the speed: every plan (planning, re-planning) of 200 RRT*
+    /// iterations (about 1 s alone), counted, under a time cap of 30 s that a loaded machine
+    /// does not reach, so that every run plans the same paths (`PlannerConfig::iterations_1s`,
+    /// `COUNTED_TIME_CAP`).
+    fn counted() -> PlannerParams {
+        let mut params = PlannerParams::default();
+        params.planner.planning_time_s = 10.0;
+        params.planner.replanning_time_s = 10.0;
+        params.planner.iterations_1s = 200.0 / 10f64.sqrt();
+        params
+    }
+
     #[test]
     fn goal_path_update_replan_and_bad_input() {
         // a straight 4 m wide road along y = 0 through costly powder, 60 m long
         let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
         let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 2.0 { 1 } else { 40 }).collect();
-        // the logic under test, not the speed: time enough for a re-plan while other tests run
-        let mut params = PlannerParams::default();
-        params.planner.replanning_time_s = 1.0;
-        let mut n = PlannerNode::new(params);
+        let mut n = PlannerNode::new(counted());
         let goal = PoseStamped { header: header("odom"), pose: pose(55.0, 0.0) };
         assert!(n.on_goal(&goal).is_err(), "no odometry, no costmap yet");
         let mut o = Odometry::default();
@@ -299,7 +308,7 @@ mod tests {
     fn a_cusp_reached_with_the_heading_off_publishes_a_path_reconnected_from_the_ugv() {
         let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
         let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 3.0 { 1 } else { 40 }).collect();
-        let mut n = PlannerNode::new(PlannerParams::default());
+        let mut n = PlannerNode::new(counted());
         n.on_costmap(&occupancy_grid(&g, &cost, header("odom"))).unwrap();
         // forward 5 m along the road to a cusp at x = 5, then backing up straight 10 m
         let mut path: Vec<Pose2> = (0..=20).map(|i| [i as f64 * 0.25, 0.0, 0.0]).collect();
@@ -333,7 +342,7 @@ mod tests {
     fn corridor(half_width: f64) -> (GridSpec, Vec<i8>, PlannerNode) {
         let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
         let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < half_width { 1 } else { 40 }).collect();
-        let mut n = PlannerNode::new(PlannerParams::default());
+        let mut n = PlannerNode::new(counted());
         let mut o = Odometry::default();
         o.header = header("odom");
         o.pose.pose = pose(0.0, 0.0);
@@ -366,7 +375,7 @@ mod tests {
     fn a_retry_path_blocked_by_an_update_meanwhile_is_not_taken() {
         let g = GridSpec { origin: [-5.0, -10.0], resolution: 0.25, width: 280, height: 80 };
         let cost: Vec<i8> = (0..g.len()).map(|k| if g.center_of(k).1.abs() < 3.0 { 1 } else { 40 }).collect();
-        let mut n = PlannerNode::new(PlannerParams::default());
+        let mut n = PlannerNode::new(counted());
         let mut o = Odometry::default();
         o.header = header("odom");
         o.pose.pose = pose(0.0, 0.0);
