@@ -1,108 +1,56 @@
-# ekf_node parameters (robot_localization-like names); every field with its default
-# (`snow_nav config ekf` prints them). State order: x y z, roll pitch yaw, vx vy vz (body),
-# vroll vpitch vyaw (body), ax ay az (body).
-#   frequency               output rate of /uav/odometry/filtered and TF (Hz)
-#   sensor_timeout          a sensor silent longer than this is reported (s); the filter predicts on
-#   imu0_config, gps0_config  which state variables each sensor measures
-#   *_rejection_threshold   Mahalanobis gate in standard deviations (.inf = none); GPS gating
-#                           rejects multipath outliers
-#   datum                   [lat, lon, alt] of the odom origin ([] = the first fix); the simulator's
-#   yaw_offset              added to the IMU heading to make it ENU (rad)
-#   imu0_gravity_from_estimate  remove gravity with the filter's attitude (robot_localization:
-#                           the message's own; false gives its behaviour)
-#   coriolis                include w x v in the body-velocity model (robot_localization: false)
-#   reorder_window          measurements wait this long (s) and are fused in stamp order; older
-#                           ones are rejected as late
-#   reset_on_time_jump_back a stamp this far (s) behind the filter resets it (bag restarted)
-#   min_variance            zero or unset variances are raised to this
-#   estimate_accel_bias     3 accelerometer-bias states after the 15 (internal, not published);
-#                           accel_bias_initial_covariance, accel_bias_process_noise (per second)
+# ekf_node on the UAV: robot_localization's ekf_localization_node parameters (names and
+# meanings as its documentation gives them; a parameter left out takes its default) and this
+# project's additions, turned on here. launch/ekf.launch loads this file into the node's
+# private namespace (<rosparam command="load">); `snow_nav eval ekf` flies with it too.
+# docs/ekf.md lists every parameter with its default; `snow_nav config ekf` prints this file
+# as parsed.
+# State order: x y z, roll pitch yaw, vx vy vz (body), vroll vpitch vyaw (body), ax ay az (body).
 frequency: 30.0
 sensor_timeout: 0.1
+two_d_mode: false
+publish_tf: true
+map_frame: map
 odom_frame: odom
 base_link_frame: uav/base_link
+world_frame: odom
+
+# The UAV's IMU (orientation, rates, specific force). Gravity is removed with the filter's
+# attitude (imu0_gravity_from_estimate, this project's: the message's own orientation
+# leaks its noise into the acceleration).
 imu0: /uav/imu/data
-imu0_config:
-- false
-- false
-- false
-- true
-- true
-- true
-- false
-- false
-- false
-- true
-- true
-- true
-- true
-- true
-- true
+imu0_config: [false, false, false,
+              true,  true,  true,
+              false, false, false,
+              true,  true,  true,
+              true,  true,  true]
+imu0_queue_size: 200
 imu0_remove_gravitational_acceleration: true
 imu0_gravity_from_estimate: true
-imu0_pose_rejection_threshold: .inf
-imu0_twist_rejection_threshold: .inf
-imu0_linear_acceleration_rejection_threshold: .inf
+
+# GPS (this project's gps0 input: NavSatFix to local ENU about datum, as navsat_transform
+# would); the gate rejects the simulator's multipath outliers (standard deviations).
 gps0: /uav/gps/fix
-gps0_config:
-- true
-- true
-- true
-- false
-- false
-- false
-- false
-- false
-- false
-- false
-- false
-- false
-- false
-- false
-- false
+gps0_config: [true,  true,  true,
+              false, false, false,
+              false, false, false,
+              false, false, false,
+              false, false, false]
+gps0_queue_size: 20
 gps0_pose_rejection_threshold: 4.0
-datum:
-- 46.55
-- 8.05
-- 2400.0
+datum: [46.55, 8.05, 2400.0]   # the simulator's; [] = the first fix
 yaw_offset: 0.0
-process_noise_covariance:
-- 0.0
-- 0.0
-- 0.0
-- 0.0001
-- 0.0001
-- 0.0001
-- 0.00001
-- 0.00001
-- 0.00001
-- 0.02
-- 0.02
-- 0.02
-- 4.0
-- 4.0
-- 4.0
-initial_estimate_covariance:
-- 1.0
-- 1.0
-- 1.0
-- 0.1
-- 0.1
-- 0.3
-- 1.0
-- 1.0
-- 1.0
-- 0.1
-- 0.1
-- 0.1
-- 1.0
-- 1.0
-- 1.0
-reorder_window: 0.02
-min_variance: 1e-6
-reset_on_time_jump_back: 1.0
-gravity: 9.80665
-estimate_accel_bias: true
+
+# Process noise per second (the diagonal; 225 values for the full matrix). Velocity noise is
+# low because the accelerometer biases are estimated (estimate_accel_bias).
+process_noise_covariance: [0.0, 0.0, 0.0, 1e-4, 1e-4, 1e-4, 1e-5, 1e-5, 1e-5, 0.02, 0.02, 0.02, 4.0, 4.0, 4.0]
+initial_estimate_covariance: [1.0, 1.0, 1.0, 0.1, 0.1, 0.3, 1.0, 1.0, 1.0, 0.1, 0.1, 0.1, 1.0, 1.0, 1.0]
+
+# This project's additions (all off in robot_localization's behaviour):
+coriolis: true                  # the w x v term of a body-frame velocity
+estimate_accel_bias: true       # 3 accelerometer-bias states after the 15 (not published)
 accel_bias_initial_covariance: 0.0025
 accel_bias_process_noise: 1e-6
-coriolis: true
+initialize_each_variable: true  # the first GPS fix sets the position, whatever came first
+reorder_window: 0.02            # measurements wait 20 ms and are fused in stamp order
+min_variance: 1e-6              # zero or unset variances raised to this
+reset_on_time_jump_back: 1.0    # a stamp 1 s behind the filter resets it (a bag restarted)

@@ -45,11 +45,12 @@ fn at(series: &[(f64, nalgebra::Vector3<f64>)], t: f64) -> Option<nalgebra::Vect
 fn imu_gps_bag_through_ekf_node() {
     let bag = fixture("imu_gps_40s.bag");
     let config = repo_root().join("config/ekf.yaml");
-    let cfg: EkfConfig = snow_common::config::load_yaml(&config).unwrap();
+    let cfg = EkfConfig::uav();
     let mut ros = Ros::start().unwrap();
     ros.set_param("/use_sim_time", "true").unwrap();
-    let cfg_arg = format!("_config:={}", config.display());
-    let node = ros.node("ekf", "snow_nav", "ekf_node", &[&cfg_arg]).unwrap();
+    // as robot_localization is configured: the parameters in the node's namespace
+    ros.run("rosparam", &["load", &config.display().to_string(), "/ekf_node"], Duration::from_secs(20)).unwrap();
+    let node = ros.node("ekf", "snow_nav", "ekf_node", &["odometry/filtered:=/uav/odometry/filtered"]).unwrap();
     let out = ros.dir.join("ekf.bag");
     ros.record(&out, &["/uav/odometry/filtered", "/tf"]).unwrap();
     ros.wait_for("/uav/imu/data", false, Some("/ekf_node"), Duration::from_secs(30)).unwrap();

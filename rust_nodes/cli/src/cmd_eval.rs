@@ -63,9 +63,16 @@ pub fn run(cmd: EvalCmd, keep: &dyn Fn(&serde_json::Value) -> Result<()>) -> Res
         }
         EvalCmd::Ekf { seeds: s, duration, warmup, config, json } => {
             let seeds = seeds(&s)?;
-            let cfg: snow_ekf::EkfConfig = match config {
-                Some(p) => snow_common::config::load_yaml(&p)?,
-                None => Default::default(),
+            let cfg = match config {
+                Some(p) => {
+                    let text = anyhow::Context::with_context(std::fs::read_to_string(&p),|| format!("reading {}", p.display()))?;
+                    let (c, warnings) = snow_ekf::params::from_yaml(&text).map_err(|e| anyhow::anyhow!("{}: {e}", p.display()))?;
+                    for w in warnings {
+                        eprintln!("{}: {w}", p.display());
+                    }
+                    c
+                }
+                None => snow_ekf::EkfConfig::uav(),
             };
             let r = eval_ekf::eval(&seeds, duration, warmup, &cfg, json)?;
             keep(&r)?;

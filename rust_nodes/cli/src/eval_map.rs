@@ -87,7 +87,7 @@ impl CameraFeed {
             "truth" | "none" => None,
             other => bail!("--mask must be unet, truth or none, not '{other}'"),
         };
-        Ok(CameraFeed { ekf, mask: mask.into(), fuser: crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default()), unet })
+        Ok(CameraFeed { ekf, mask: mask.into(), fuser: crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::uav()), unet })
     }
 
     /// The simulator's outputs of one step into the EKF.

@@ -214,7 +214,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         let mut sim = Sim::new(seed, sc).map_err(anyhow::Error::msg)?;
         let det = Detector::load(opt.model, opt.threads).map_err(anyhow::Error::msg)?;
         let mut tr = Tracker::new(det, opt.params.clone());
-        let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::default());
+        let mut fuser = crate::eval_ekf::fuser_for(&sim.cfg, &snow_ekf::EkfConfig::uav());
         tr.tf.add(&transform_msg("uav/base_link", frames::UAV_CAMERA_OPTICAL, 0, &frames::base_to_optical()), true).map_err(|e| anyhow::anyhow!("{e}"))?;
         while sim.time() < opt.duration {
             let steps = sim.step();

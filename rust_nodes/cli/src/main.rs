@@ -170,7 +170,8 @@ fn graph_mission() -> Result<PathBuf> {
 fn print_config(what: &str, scenario: &str) -> Result<()> {
     let yaml = match what {
         "sim" => serde_yaml::to_string(&snow_sim::scenario::ScenarioConfig::named(scenario).map_err(anyhow::Error::msg)?)?,
-        "ekf" => serde_yaml::to_string(&snow_ekf::EkfConfig::default())?,
+        // robot_localization's defaults, by its parameter names (no input: those are numbered)
+        "ekf" => serde_yaml::to_string(&snow_ekf::params::to_params(&snow_ekf::EkfConfig::default()))?,
         "mapper" => serde_yaml::to_string(&snow_map::NodeConfig::default())?,
         "planner" => serde_yaml::to_string(&snow_plan_node::PlannerParams::default())?,
         "pursuit" => serde_yaml::to_string(&snow_control_node::PursuitParams::default())?,

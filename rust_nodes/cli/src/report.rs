@@ -286,7 +286,7 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
 /// Predict + IMU update cycles per second on one core, with a GPS update every 20 cycles.
 pub fn bench_ekf(cycles: u32) -> Result<Value> {
     use snow_ekf::{EkfConfig, Fuser, GpsMeasurement, ImuMeasurement};
-    let cfg = EkfConfig::default();
+    let cfg = EkfConfig::uav();
     let mut f = Fuser::new(cfg.clone());
     let enu = snow_common::geodesy::EnuFrame::new(snow_common::geodesy::Geodetic { lat_deg: cfg.datum[0], lon_deg: cfg.datum[1], alt_m: cfg.datum[2] });
     let c = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4];

@@ -18,10 +18,19 @@ pub type Cov = SMatrix<f64, STATE, STATE>;
 pub struct Ekf {
     pub x: State,
     pub p: Cov,
-    /// Process noise diagonal, per second.
-    pub q: State,
+    /// Process noise per second.
+    pub q: Cov,
     pub coriolis: bool,
+    /// robot_localization's dynamic_process_noise_covariance: the pose block of the process
+    /// noise scaled by the squared norm of the twist (vx vy vz vroll vpitch vyaw).
+    pub dynamic_noise: bool,
+    /// robot_localization's two_d_mode: `EkfConfig::TWO_D_ZERO` held at zero, their variance
+    /// at `TWO_D_VARIANCE`, uncorrelated.
+    pub two_d: bool,
 }
+
+/// The variance two_d_mode holds its zeroed variables at (robot_localization's 1e-9).
+pub const TWO_D_VARIANCE: f64 = 1e-9;
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum UpdateOutcome {
@@ -68,7 +77,34 @@ pub fn transition(x: &State, dt: f64, coriolis: bool) -> State {
 
 impl Ekf {
     pub fn new(x0: State, p0_diag: &[f64; STATE], q_diag: &[f64; STATE]) -> Ekf {
-        Ekf { x: x0, p: Cov::from_diagonal(&State::from_column_slice(p0_diag)), q: State::from_column_slice(q_diag), coriolis: true }
+        Ekf::with_matrices(x0, Cov::from_diagonal(&State::from_column_slice(p0_diag)), Cov::from_diagonal(&State::from_column_slice(q_diag)))
+    }
+
+    pub fn with_matrices(x0: State, p0: Cov, q: Cov) -> Ekf {
+        Ekf { x: x0, p: p0, q, coriolis: true, dynamic_noise: false, two_d: false }
+    }
+
+    /// The process noise over `dt`.
+    fn noise(&self, dt: f64) -> Cov {
+        let mut q = self.q * dt;
+        if self.dynamic_noise {
+            let speed2 = self.x.fixed_rows::<6>(VX).norm_squared();
+            q.fixed_view_mut::<6, 6>(0, 0).scale_mut(speed2);
+        }
+        q
+    }
+
+    /// two_d_mode: the out-of-plane variables at zero, certain and uncorrelated.
+    pub fn force_two_d(&mut self) {
+        if !self.two_d {
+            return;
+        }
+        for i in crate::EkfConfig::TWO_D_ZERO {
+            self.x[i] = 0.0;
+            self.p.row_mut(i).fill(0.0);
+            self.p.column_mut(i).fill(0.0);
+            self.p[(i, i)] = TWO_D_VARIANCE;
+        }
     }
 
     /// Jacobian of `transition` at the current state (central differences).
@@ -97,8 +133,9 @@ impl Ekf {
         }
         let f = self.jacobian(dt);
         self.x = transition(&self.x, dt, self.coriolis);
-        self.p = f * self.p * f.transpose() + Cov::from_diagonal(&(self.q * dt));
+        self.p = f * self.p * f.transpose() + self.noise(dt);
         self.symmetrize();
+        self.force_two_d();
     }
 
     /// Predict over `dt` in sub-steps of at most 50 ms, so long gaps (a GPS-only stretch, an
@@ -174,6 +211,7 @@ impl Ekf {
         let pn = &ikh * &p * ikh.transpose() + &k * r * k.transpose();
         self.p = Cov::from_column_slice(pn.as_slice());
         self.symmetrize();
+        self.force_two_d();
         UpdateOutcome::Accepted
     }
 
@@ -293,7 +331,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
         let n = Normal::new(0.0, 1.0).unwrap();
         let mut q = [1e-6; STATE];
-        q[..15].copy_from_slice(&crate::EkfConfig::default().process_noise_covariance);
+        q[..15].copy_from_slice(&crate::config::RL_PROCESS_NOISE);
         let mut f = Ekf::new(State::zeros(), &[1.0; STATE], &q);
         for k in 0..60_000 {
             f.predict(0.01);

@@ -1,18 +1,20 @@
-//! snow_ekf: a 15-state extended Kalman filter for the UAV, in robot_localization's state
-//! order and with its kinematic model, fusing a 100 Hz IMU and GPS (NavSatFix turned into local
-//! ENU about a datum, as navsat_transform does). No ROS here: `ekf_node` adapts it.
+//! snow_ekf: a 15-state extended Kalman filter in robot_localization's state order, with its
+//! kinematic model and its parameters, fusing any number of odometry, pose, twist and IMU
+//! inputs (and NavSatFix, turned into local ENU about a datum as navsat_transform does). No
+//! ROS here: `ekf_node` adapts it.
 //!
-//! State: x y z (odom), roll pitch yaw, vx vy vz (body), vroll vpitch vyaw (body), ax ay az
-//! (body). Each sensor fuses the subset of the state its `*_config` vector selects. Three
+//! State: x y z (world frame), roll pitch yaw, vx vy vz (body), vroll vpitch vyaw (body), ax ay
+//! az (body). Each input fuses the subset of the state its `*_config` vector selects. Three
 //! accelerometer-bias states follow internally (`estimate_accel_bias`); they are not published.
 pub mod bound;
 pub mod config;
 pub mod filter;
 pub mod fuser;
+pub mod params;
 
-pub use config::EkfConfig;
+pub use config::{EkfConfig, SensorConfig, SensorKind};
 pub use filter::{Ekf, UpdateOutcome, STATE};
-pub use fuser::{Estimate, Fuser, GpsMeasurement, ImuMeasurement, Rejection};
+pub use fuser::{Estimate, Fuser, GpsMeasurement, ImuMeasurement, PoseMeasurement, Rejection, TwistMeasurement};
 
 /// State indices, robot_localization's order.
 pub mod idx {

@@ -28,6 +28,9 @@ rosrust::rosmsg_include!(
     geometry_msgs / PointStamped,
     geometry_msgs / Twist,
     geometry_msgs / TransformStamped,
+    geometry_msgs / PoseWithCovarianceStamped,
+    geometry_msgs / TwistWithCovarianceStamped,
+    geometry_msgs / AccelWithCovarianceStamped,
     nav_msgs / Odometry,
     nav_msgs / Path,
     nav_msgs / OccupancyGrid,
@@ -112,6 +115,31 @@ where
             .expect("subscribe /tf")
         })
         .collect()
+}
+
+/// An XML-RPC value as YAML: as `xml_to_json`, but a double keeps inf and NaN (a Mahalanobis
+/// gate of `.inf` is a number to robot_localization's parameters, JSON has no such number).
+pub fn xml_to_yaml(v: &xml_rpc::Value) -> serde_yaml::Value {
+    use serde_yaml::Value as Y;
+    use xml_rpc::Value as X;
+    match v {
+        X::Int(i) => Y::Number((*i as i64).into()),
+        X::Bool(b) => Y::Bool(*b),
+        X::String(s) | X::DateTime(s) => Y::String(s.clone()),
+        X::Double(d) => Y::Number((*d).into()),
+        X::Base64(b) => Y::Sequence(b.iter().map(|&x| Y::Number((x as u64).into())).collect()),
+        X::Array(a) => Y::Sequence(a.iter().map(xml_to_yaml).collect()),
+        X::Struct(m) => Y::Mapping(m.iter().map(|(k, v)| (Y::String(k.clone()), xml_to_yaml(v))).collect()),
+    }
+}
+
+/// A parameter, or a namespace of them, as YAML (`xml_to_yaml`); None when not set.
+pub fn param_yaml(name: &str) -> Option<Result<serde_yaml::Value, String>> {
+    let p = rosrust::param(name)?;
+    if !p.exists().unwrap_or(false) {
+        return None;
+    }
+    Some(p.get_raw().map(|v| xml_to_yaml(&v)).map_err(|e| format!("{name}: {e}")))
 }
 
 /// An XML-RPC value as JSON (integers and doubles as numbers, structs as objects).
