@@ -50,10 +50,14 @@ fn imu_gps_bag_through_ekf_node() {
     ros.set_param("/use_sim_time", "true").unwrap();
     // as robot_localization is configured: the parameters in the node's namespace
     ros.run("rosparam", &["load", &config.display().to_string(), "/ekf_node"], Duration::from_secs(20)).unwrap();
+    // the IMU's mounting, as a user publishes it (the bag's IMU messages are in uav/imu_link)
+    ros.node("imu_tf", "tf2_ros", "static_transform_publisher", &["0", "0", "0", "0", "0", "0", "uav/base_link", "uav/imu_link"]).unwrap();
     let node = ros.node("ekf", "snow_nav", "ekf_node", &["odometry/filtered:=/uav/odometry/filtered"]).unwrap();
     let out = ros.dir.join("ekf.bag");
     ros.record(&out, &["/uav/odometry/filtered", "/tf"]).unwrap();
-    ros.wait_for("/uav/imu/data", false, Some("/ekf_node"), Duration::from_secs(30)).unwrap();
+    if let Err(e) = ros.wait_for("/uav/imu/data", false, Some("/ekf_node"), Duration::from_secs(30)) {
+        panic!("{e}: {}", ros.log_tail("ekf"));
+    }
     ros.wait_for("/uav/odometry/filtered", true, None, Duration::from_secs(30)).unwrap();
     std::thread::sleep(Duration::from_secs(2));
     ros.play(&bag, &["-r", "2"]).unwrap();

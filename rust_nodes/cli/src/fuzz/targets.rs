@@ -85,7 +85,11 @@ pub fn all() -> Vec<Target> {
             recovery_s: 1.0,
             kick: None,
             skip: &[],
-            start: |ros, _| launch(ros, "ekf", "ekf.launch", &[]),
+            // with the sensor mounts: the IMU's messages are in uav/imu_link
+            start: |ros, _| {
+                launch(ros, "static_tf", "static_tf.launch", &[])?;
+                launch(ros, "ekf", "ekf.launch", &[])
+            },
         },
         Target {
             node: "/segmentation",
