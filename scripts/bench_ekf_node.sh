@@ -10,10 +10,13 @@ PORT=$(/usr/bin/python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1
 export ROS_MASTER_URI="http://127.0.0.1:${PORT}"
 TMP=$(mktemp -d); export ROS_HOME="$TMP"
 roscore -p "$PORT" > "$TMP/roscore.log" 2>&1 & CORE=$!
-trap 'kill -INT $NODE 2>/dev/null; sleep 1; kill -INT $CORE 2>/dev/null; wait 2>/dev/null; rm -rf "$TMP"' EXIT
+NODE=; TFP=
+trap 'kill -INT $NODE $TFP 2>/dev/null; sleep 1; kill -INT $CORE 2>/dev/null; wait 2>/dev/null; rm -rf "$TMP"' EXIT
 for _ in $(seq 100); do rosparam list >/dev/null 2>&1 && break; sleep 0.2; done
 rosparam set /use_sim_time true
-"$ROOT/catkin_ws/devel/lib/snow_nav/ekf_node" _config:="$ROOT/config/ekf.yaml" > "$TMP/ekf.log" 2>&1 & NODE=$!
+rosparam load "$ROOT/config/ekf.yaml" /ekf_node
+rosrun tf2_ros static_transform_publisher 0 0 0 0 0 0 uav/base_link uav/imu_link > /dev/null 2>&1 & TFP=$!
+"$ROOT/catkin_ws/devel/lib/snow_nav/ekf_node" odometry/filtered:=/uav/odometry/filtered > "$TMP/ekf.log" 2>&1 & NODE=$!
 sleep 2
 ticks() { awk '{print $14 + $15}' "/proc/$NODE/stat"; }
 t0=$(ticks); s0=$(date +%s.%N)

@@ -413,6 +413,13 @@ impl Fuser {
         if let Some((v, c)) = &m.linear_acceleration {
             sound(&sensor, "linear acceleration", "linear acceleration covariance", v.as_slice(), c, MAX_ACCELERATION)?;
         }
+        if self.cfg.sensors[id].relative {
+            // orientation relative to the input's first
+            if let Some((q, _)) = m.orientation.as_mut().filter(|(q, _)| is_unit(q)) {
+                let first = self.sensors[id].first.get_or_insert(Isometry3::from_parts(Translation3::identity(), *q)).rotation;
+                *q = first.inverse() * *q;
+            }
+        }
         if *mount != UnitQuaternion::identity() {
             let r = mount.to_rotation_matrix().into_inner();
             if let Some((q, c)) = m.orientation.as_mut() {

@@ -206,7 +206,12 @@ fn sensor_param(s: &mut SensorConfig, sub: &str, n: &str, v: &Value) -> Result<O
         (_, "_config") => s.config = config15(n, v)?,
         (_, "_queue_size") => s.queue_size = (num(n, v)?.max(1.0)) as usize,
         (_, "_nodelay") => s.nodelay = boolean(n, v)?,
-        (Odom | Pose | Imu, "_differential") => s.differential = boolean(n, v)?,
+        (Odom | Pose, "_differential") => s.differential = boolean(n, v)?,
+        (Imu, "_differential") => {
+            if boolean(n, v)? {
+                return Ok(Some(format!("{n}: a differential IMU orientation is not implemented by this node; fused as absolute")));
+            }
+        }
         (Odom | Pose | Imu, "_relative") => s.relative = boolean(n, v)?,
         (Twist, "_differential" | "_relative") => {
             boolean(n, v)?;
@@ -259,7 +264,9 @@ pub fn to_params(c: &EkfConfig) -> Mapping {
         put(&format!("{p}_nodelay"), Value::Bool(x.nodelay));
         match x.kind {
             SensorKind::Odom | SensorKind::Pose | SensorKind::Imu => {
-                put(&format!("{p}_differential"), Value::Bool(x.differential));
+                if x.kind != SensorKind::Imu {
+                    put(&format!("{p}_differential"), Value::Bool(x.differential));
+                }
                 put(&format!("{p}_relative"), Value::Bool(x.relative));
             }
             _ => {}
