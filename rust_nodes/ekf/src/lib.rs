@@ -10,6 +10,7 @@ pub mod bound;
 pub mod config;
 pub mod filter;
 pub mod fuser;
+pub mod navsat;
 pub mod params;
 
 pub use config::{EkfConfig, SensorConfig, SensorKind};

@@ -19,7 +19,7 @@ pub fn from_yaml(text: &str) -> Result<Parsed, String> {
     }
 }
 
-fn num(name: &str, v: &Value) -> Result<f64, String> {
+pub(crate) fn num(name: &str, v: &Value) -> Result<f64, String> {
     match v {
         Value::Number(n) => n.as_f64().ok_or_else(|| format!("{name}: not a number")),
         // YAML 1.1 reads 1e-9 (no dot) as a string; robot_localization reads it as a number
@@ -28,14 +28,14 @@ fn num(name: &str, v: &Value) -> Result<f64, String> {
     }
 }
 
-fn boolean(name: &str, v: &Value) -> Result<bool, String> {
+pub(crate) fn boolean(name: &str, v: &Value) -> Result<bool, String> {
     match v {
         Value::Bool(b) => Ok(*b),
         _ => Err(format!("{name}: expected true or false, got {v:?}")),
     }
 }
 
-fn string(name: &str, v: &Value) -> Result<String, String> {
+pub(crate) fn string(name: &str, v: &Value) -> Result<String, String> {
     match v {
         Value::String(s) => Ok(s.clone()),
         _ => Err(format!("{name}: expected a string, got {v:?}")),
@@ -49,7 +49,7 @@ fn list<'a>(name: &str, v: &'a Value) -> Result<&'a Vec<Value>, String> {
     }
 }
 
-fn numbers(name: &str, v: &Value) -> Result<Vec<f64>, String> {
+pub(crate) fn numbers(name: &str, v: &Value) -> Result<Vec<f64>, String> {
     list(name, v)?.iter().enumerate().map(|(i, x)| num(&format!("{name}[{i}]"), x)).collect()
 }
 
