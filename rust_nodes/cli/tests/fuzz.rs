@@ -23,6 +23,16 @@ fn ekf_node_logs_drops_and_recovers_from_every_bad_input() {
 }
 
 #[test]
+fn ekf_node_from_a_robot_localization_launch_file_logs_drops_and_recovers_from_every_bad_input() {
+    fuzz("ekf_se");
+}
+
+#[test]
+fn navsat_transform_node_logs_drops_and_recovers_from_every_bad_input() {
+    fuzz("navsat");
+}
+
+#[test]
 fn segmentation_node_logs_drops_and_recovers_from_every_bad_input() {
     fuzz("segmentation");
 }

@@ -473,12 +473,12 @@ impl Fuser {
         if m.orientation.coords.iter().any(|v| !v.is_finite()) {
             return Err(Rejection::NonFinite { sensor, what: "orientation" });
         }
+        if !is_unit(&m.orientation) {
+            return Err(Rejection::BadQuaternion { sensor });
+        }
         let sc = self.cfg.sensors[id].clone();
         if !sc.measures(0..6) {
             return Ok(Vec::new());
-        }
-        if !is_unit(&m.orientation) {
-            return Err(Rejection::BadQuaternion { sensor });
         }
         let q = UnitQuaternion::new_normalize(m.orientation.into_inner());
         let mut pose = world_from_frame * Isometry3::from_parts(Translation3::from(m.position), q);

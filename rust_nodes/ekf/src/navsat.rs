@@ -30,7 +30,8 @@ pub struct NavSatConfig {
     pub use_odometry_yaw: bool,
     /// Take the Cartesian origin and heading from `datum` instead of the first fix.
     pub wait_for_datum: bool,
-    /// [latitude deg, longitude deg, heading rad (0 = east)] (with `wait_for_datum`).
+    /// [latitude deg, longitude deg, heading rad (0 = east)] (with `wait_for_datum`), and (this
+    /// project's) a fourth value: the altitude of the world frame's origin (m; default 0).
     pub datum: Vec<f64>,
     /// A local tangent plane at the datum (or the first fix) instead of UTM.
     pub use_local_cartesian: bool,
@@ -90,8 +91,8 @@ pub fn parse(params: &Mapping) -> Result<(NavSatConfig, Vec<String>), String> {
     if !(c.frequency > 0.0) {
         return Err(format!("frequency must be positive, not {}", c.frequency));
     }
-    if c.wait_for_datum && c.datum.len() != 3 {
-        return Err("datum: [latitude, longitude, heading] with wait_for_datum (the datum service is not offered)".into());
+    if c.wait_for_datum && !(c.datum.len() == 3 || c.datum.len() == 4) {
+        return Err("datum: [latitude, longitude, heading] or [latitude, longitude, heading, altitude] with wait_for_datum (the datum service is not offered)".into());
     }
     if !c.utm_zone.is_empty() {
         parse_zone(&c.utm_zone)?;
@@ -267,9 +268,12 @@ impl NavSat {
     fn try_transform(&mut self, g: &Geodetic, stamp: f64) -> Result<(), String> {
         if self.cfg.wait_for_datum {
             let d = &self.cfg.datum;
-            let cart = self.cartesian_at(d[0], d[1], 0.0)?;
-            let mut p = cart.to_xyz(&Geodetic { lat_deg: d[0], lon_deg: d[1], alt_m: 0.0 });
-            p.z = 0.0;
+            let alt = d.get(3).copied().unwrap_or(0.0);
+            let cart = self.cartesian_at(d[0], d[1], alt)?;
+            let mut p = cart.to_xyz(&Geodetic { lat_deg: d[0], lon_deg: d[1], alt_m: alt });
+            if self.cfg.zero_altitude {
+                p.z = 0.0;
+            }
             let pose = Isometry3::from_parts(Translation3::from(p), UnitQuaternion::from_euler_angles(0.0, 0.0, d[2]));
             self.world_from_cart = Some(pose.inverse());
             self.cart = Some(cart);
@@ -418,11 +422,13 @@ mod tests {
 
     #[test]
     fn a_datum_fixes_the_world_origin_and_its_heading() {
-        let cfg = NavSatConfig { wait_for_datum: true, datum: vec![46.55, 8.05, 0.0], use_local_cartesian: true, ..Default::default() };
+        let cfg = NavSatConfig { wait_for_datum: true, datum: vec![46.55, 8.05, 0.0, 2400.0], use_local_cartesian: true, ..Default::default() };
         let mut n = NavSat::new(cfg);
-        let g = Geodetic { lat_deg: 46.55 + 1.0 / 60.0, lon_deg: 8.05, alt_m: 12.0 };
+        let g = Geodetic { lat_deg: 46.55 + 1.0 / 60.0, lon_deg: 8.05, alt_m: 2412.0 };
         let f = n.on_fix(1.0, &g, &[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]).unwrap().expect("no IMU or odometry needed with a datum");
-        assert!(f.position.x.abs() < 0.5 && (f.position.y - 1853.0).abs() < 5.0, "{}", f.position);
+        // the same local ENU as snow_common::geodesy's about that datum (what gps0 fuses)
+        let enu = EnuFrame::new(Geodetic { lat_deg: 46.55, lon_deg: 8.05, alt_m: 2400.0 }).to_enu(&g);
+        assert!((f.position - enu).norm() < 1e-9 && (f.position.y - 1853.0).abs() < 5.0 && (f.position.z - 12.0).abs() < 0.5, "{}", f.position);
         let (cfg, w) = parse(&serde_yaml::from_str("frequency: 30\ndelay: 3.0\nmagnetic_declination_radians: 0\nbroadcast_utm_transform: true\nutm_zone: 32N\nfoo: 1\n").unwrap()).unwrap();
         assert!(cfg.broadcast_cartesian_transform && cfg.delay == 3.0 && cfg.utm_zone == "32N");
         assert_eq!(w, vec!["foo: unknown parameter; ignored".to_string()]);

@@ -5,7 +5,7 @@
 //! node to log and drop the message.
 use crate::msg::geometry_msgs::{Point, Pose, Quaternion, Twist, Vector3};
 use crate::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
-use crate::msg::sensor_msgs::{CameraInfo, Image};
+use crate::msg::sensor_msgs::{CameraInfo, Image, Imu, NavSatFix};
 
 /// A quaternion whose norm is further than this from 1 is not a rotation (tf2 rejects such
 /// transforms with the same tolerance: TF_DENORMALIZED_QUATERNION).
@@ -84,6 +84,48 @@ pub fn odometry(o: &Odometry) -> Result<(), String> {
     twist(&o.twist.twist)?;
     covariance("pose", &o.pose.covariance, 6)?;
     covariance("twist", &o.twist.covariance, 6)
+}
+
+/// Accelerations beyond this are an encoding or unit error (m/s^2; a 16 g accelerometer reads
+/// up to 157).
+pub const MAX_ACCELERATION_M_S2: f64 = 1000.0;
+
+/// An IMU message: each part the message does not mark absent (covariance[0] = -1) finite,
+/// plausible, its orientation a unit quaternion, its covariance sound.
+pub fn imu(m: &Imu) -> Result<(), String> {
+    let v = |a: &Vector3| [a.x, a.y, a.z];
+    if m.orientation_covariance[0] != -1.0 {
+        quaternion("orientation", &m.orientation)?;
+        covariance("orientation", &m.orientation_covariance, 3)?;
+    }
+    if m.angular_velocity_covariance[0] != -1.0 {
+        finite("angular velocity", &v(&m.angular_velocity))?;
+        if norm(&m.angular_velocity) > MAX_RATE_RAD_S {
+            return Err(format!("implausible angular velocity: {:.3e} rad/s", norm(&m.angular_velocity)));
+        }
+        covariance("angular velocity", &m.angular_velocity_covariance, 3)?;
+    }
+    if m.linear_acceleration_covariance[0] != -1.0 {
+        finite("linear acceleration", &v(&m.linear_acceleration))?;
+        if norm(&m.linear_acceleration) > MAX_ACCELERATION_M_S2 {
+            return Err(format!("implausible linear acceleration: {:.3e} m/s^2", norm(&m.linear_acceleration)));
+        }
+        covariance("linear acceleration", &m.linear_acceleration_covariance, 3)?;
+    }
+    Ok(())
+}
+
+/// A GNSS fix: a fix (status >= 0), latitude and longitude on the Earth, a finite altitude
+/// within 100 km, a sound covariance.
+pub fn fix(m: &NavSatFix) -> Result<(), String> {
+    if m.status.status < 0 {
+        return Err("status says no fix".into());
+    }
+    finite("position", &[m.latitude, m.longitude, m.altitude])?;
+    if m.latitude.abs() > 90.0 || m.longitude.abs() > 180.0 || m.altitude.abs() > 1e5 {
+        return Err(format!("implausible position: latitude {:.3e}, longitude {:.3e}, altitude {:.3e}", m.latitude, m.longitude, m.altitude));
+    }
+    covariance("position", &m.position_covariance, 3)
 }
 
 /// The odometry a node takes from one stream: in its frame, sound (`odometry`), stamped near the

@@ -92,6 +92,33 @@ pub fn all() -> Vec<Target> {
             },
         },
         Target {
+            // ekf_node from a robot_localization launch file: wheel odometry and a rotated IMU
+            node: "/ekf_se",
+            inputs: vec![input("/wheel/odometry", Odom(true), 0.02), input("/imu/data", Imu, 0.02)],
+            output: ("/odometry/filtered", OutKind::Odometry),
+            recovery_s: 1.0,
+            kick: None,
+            skip: &[],
+            start: |ros, _| launch(ros, "ekf_se", "ekf_robot_localization_example.launch", &[]),
+        },
+        Target {
+            node: "/navsat",
+            inputs: vec![input("/uav/imu/data", Imu, 0.01), input("/uav/odometry/filtered", Odom(true), 0.033), input("/uav/gps/fix", Fix, 0.2)],
+            output: ("/uav/odometry/gps", OutKind::Odometry),
+            recovery_s: 1.0,
+            kick: None,
+            // navsat_transform takes its world frame from odometry/filtered's header, and of
+            // the IMU only its orientation (no covariance)
+            skip: &["wrong frame", "covariances all zero"],
+            start: |ros, _| {
+                let pkg = ros.run("rospack", &["find", "snow_nav"], std::time::Duration::from_secs(20))?;
+                let file = FsPath::new(pkg.trim()).join("config").join("navsat.yaml");
+                ros.run("rosparam", &["load", &file.display().to_string(), "/navsat"], std::time::Duration::from_secs(20))?;
+                let remaps = ["__name:=navsat", "imu/data:=/uav/imu/data", "gps/fix:=/uav/gps/fix", "odometry/filtered:=/uav/odometry/filtered", "odometry/gps:=/uav/odometry/gps"];
+                ros.node("navsat", "snow_nav", "navsat_transform_node", &remaps).map(|_| ())
+            },
+        },
+        Target {
             node: "/segmentation",
             inputs: vec![input(RGB, Rgb, 0.2)],
             output: (MASK, OutKind::Mask),
@@ -328,6 +355,26 @@ impl World {
                         transform: snow_msgs::msg::geometry_msgs::Transform { translation: Vector3 { x: p.x, y: p.y, z: p.z }, rotation: self.uav.orientation.clone() },
                     }],
                 })
+            }
+            "/imu/data" => {
+                // at rest, level, facing east, the IMU mounted as the example launch file's
+                // static transform says (base_link <- imu_link: yaw pi/2, roll pi)
+                let mount = nalgebra::UnitQuaternion::from_euler_angles(std::f64::consts::PI, 0.0, std::f64::consts::FRAC_PI_2);
+                let f = mount.inverse() * nalgebra::Vector3::new(0.0, 0.0, 9.80665);
+                let c = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4];
+                Msg::Imu(Imu {
+                    header: header("imu_link", ns),
+                    orientation: Quaternion { x: mount.i, y: mount.j, z: mount.k, w: mount.w },
+                    orientation_covariance: c,
+                    angular_velocity_covariance: c,
+                    linear_acceleration: Vector3 { x: f.x, y: f.y, z: f.z },
+                    linear_acceleration_covariance: c,
+                    ..Default::default()
+                })
+            }
+            "/wheel/odometry" => {
+                let p = Pose { position: Point { x: 0.0, y: 0.0, z: 0.0 }, orientation: yaw_quat(0.0) };
+                Msg::Odom(self.odometry(&p, "base_link", ns))
             }
             "/ugv/odometry" => Msg::Odom(self.odometry(&self.ugv, "ugv/base_link", ns)),
             "/uav/odometry/filtered" => Msg::Odom(self.odometry(&self.uav, "uav/base_link", ns)),

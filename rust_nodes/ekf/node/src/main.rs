@@ -80,7 +80,7 @@ fn lookup(tf: &Mutex<TfBuffer>, sensor: &str, target: &str, frame: &str, h: &Hea
     match tf.lock().unwrap().lookup(target, frame, h.stamp.nanos().max(0) as u64) {
         Ok(t) => Some(t),
         Err(e) => {
-            snow_msgs::log::error(&format!("ekf: {sensor} tf"), format!("dropping {sensor} message: no transform from '{frame}' to '{target}' ({e})"));
+            snow_msgs::log::error(&format!("ekf: {sensor} tf"), format!("dropping {sensor} message in frame '{frame}': no transform to '{target}' ({e})"));
             None
         }
     }
