@@ -27,18 +27,17 @@ imu0_queue_size: 200
 imu0_remove_gravitational_acceleration: true
 imu0_gravity_from_estimate: true
 
-# GPS (this project's gps0 input: NavSatFix to local ENU about datum, as navsat_transform
-# would); the gate rejects the simulator's multipath outliers (standard deviations).
-gps0: /uav/gps/fix
-gps0_config: [true,  true,  true,
-              false, false, false,
-              false, false, false,
-              false, false, false,
-              false, false, false]
-gps0_queue_size: 20
-gps0_pose_rejection_threshold: 4.0
-datum: [46.55, 8.05, 2400.0]   # the simulator's; [] = the first fix
-yaw_offset: 0.0
+# GPS, the standard way: navsat_transform_node (config/navsat.yaml) turns each fix into
+# odometry/gps in odom (local ENU at the simulator's datum); fused here as odometry of x, y, z.
+# The gate rejects the simulator's multipath outliers (standard deviations).
+odom0: /uav/odometry/gps
+odom0_config: [true,  true,  true,
+               false, false, false,
+               false, false, false,
+               false, false, false,
+               false, false, false]
+odom0_queue_size: 20
+odom0_pose_rejection_threshold: 4.0
 
 # Process noise per second (the diagonal; 225 values for the full matrix). Velocity noise is
 # low because the accelerometer biases are estimated (estimate_accel_bias).
@@ -50,7 +49,7 @@ coriolis: true                  # the w x v term of a body-frame velocity
 estimate_accel_bias: true       # 3 accelerometer-bias states after the 15 (not published)
 accel_bias_initial_covariance: 0.0025
 accel_bias_process_noise: 1e-6
-initialize_each_variable: true  # the first GPS fix sets the position, whatever came first
+initialize_each_variable: true  # the first GPS position sets the position, whatever came first
 reorder_window: 0.02            # measurements wait 20 ms and are fused in stamp order
 min_variance: 1e-6              # zero or unset variances raised to this
 reset_on_time_jump_back: 1.0    # a stamp 1 s behind the filter resets it (a bag restarted)

@@ -2,7 +2,9 @@
 //! fixture bag played with --clock under a private roscore, /uav/odometry/filtered recorded and
 //! compared with (a) the bag's ground truth and (b) the golden run of the same filter library
 //! over the same messages offline. Tolerances from run-to-run spread: see TOL_* below.
-use snow_ekf::{EkfConfig, Fuser};
+use snow_ekf::navsat::NavSatConfig;
+use snow_ekf::EkfConfig;
+use snow_ekf_node::uav::Localiser;
 use snow_msgs::msg::{nav_msgs::Odometry, sensor_msgs, tf2_msgs::TFMessage};
 use snow_nav_tests::{fixture, read_messages, read_topic, repo_root, Ros};
 use std::time::Duration;
@@ -19,14 +21,14 @@ const TOL_TRUTH_OVER_GOLDEN: f64 = 0.1;
 const MAX_GOLDEN_H: f64 = 0.6;
 const MAX_GOLDEN_V: f64 = 0.9;
 
-fn golden(bag: &std::path::Path, cfg: &EkfConfig) -> Vec<(f64, nalgebra::Vector3<f64>)> {
-    let mut f = Fuser::new(cfg.clone());
+fn golden(bag: &std::path::Path) -> Vec<(f64, nalgebra::Vector3<f64>)> {
+    let mut f = Localiser::new(EkfConfig::uav(), NavSatConfig::uav());
     let mut out = Vec::new();
     for m in read_messages(bag, Some(&["/uav/imu/data", "/uav/gps/fix"])).unwrap() {
         if m.topic == "/uav/imu/data" {
-            let _ = f.push_imu(snow_ekf_node::imu_from_msg(&m.decode::<sensor_msgs::Imu>().unwrap()));
+            let _ = f.on_imu(&m.decode::<sensor_msgs::Imu>().unwrap());
         } else {
-            let _ = f.push_gps(snow_ekf_node::gps_from_msg(&m.decode::<sensor_msgs::NavSatFix>().unwrap()));
+            let _ = f.on_fix(&m.decode::<sensor_msgs::NavSatFix>().unwrap());
         }
         f.process();
         if let Some(e) = f.estimate_at(f.time()) {
@@ -45,24 +47,25 @@ fn at(series: &[(f64, nalgebra::Vector3<f64>)], t: f64) -> Option<nalgebra::Vect
 fn imu_gps_bag_through_ekf_node() {
     let bag = fixture("imu_gps_40s.bag");
     let config = repo_root().join("config/ekf.yaml");
-    let cfg = EkfConfig::uav();
     let mut ros = Ros::start().unwrap();
     ros.set_param("/use_sim_time", "true").unwrap();
-    // as robot_localization is configured: the parameters in the node's namespace
-    ros.run("rosparam", &["load", &config.display().to_string(), "/ekf_node"], Duration::from_secs(20)).unwrap();
     // the IMU's mounting, as a user publishes it (the bag's IMU messages are in uav/imu_link)
     ros.node("imu_tf", "tf2_ros", "static_transform_publisher", &["0", "0", "0", "0", "0", "0", "uav/base_link", "uav/imu_link"]).unwrap();
-    let node = ros.node("ekf", "snow_nav", "ekf_node", &["odometry/filtered:=/uav/odometry/filtered"]).unwrap();
+    // navsat_transform_node and ekf_node as the mission starts them
+    let node = ros.launch("ekf", "snow_nav", "ekf.launch", &[&format!("config:={}", config.display())]).unwrap();
+
     let out = ros.dir.join("ekf.bag");
     ros.record(&out, &["/uav/odometry/filtered", "/tf"]).unwrap();
-    if let Err(e) = ros.wait_for("/uav/imu/data", false, Some("/ekf_node"), Duration::from_secs(30)) {
-        panic!("{e}: {}", ros.log_tail("ekf"));
+    for (topic, node) in [("/uav/gps/fix", "/navsat"), ("/uav/odometry/gps", "/ekf"), ("/uav/imu/data", "/ekf")] {
+        if let Err(e) = ros.wait_for(topic, false, Some(node), Duration::from_secs(60)) {
+            panic!("{e}: {}", ros.log_tail("ekf"));
+        }
     }
     ros.wait_for("/uav/odometry/filtered", true, None, Duration::from_secs(30)).unwrap();
     std::thread::sleep(Duration::from_secs(2));
     ros.play(&bag, &["-r", "2"]).unwrap();
     std::thread::sleep(Duration::from_secs(2));
-    assert!(ros.is_running(node), "ekf_node exited: {}", ros.log_tail("ekf"));
+    assert!(ros.is_running(node) && ros.node_pid("/ekf").is_some() && ros.node_pid("/navsat").is_some(), "a node exited: {}", ros.log_tail("ekf"));
     let rec = ros.record_pid();
     ros.stop(rec);
 
@@ -79,7 +82,7 @@ fn imu_gps_bag_through_ekf_node() {
     assert!(est.windows(2).all(|w| w[1].1.header.stamp.seconds() > w[0].1.header.stamp.seconds()));
 
     let p = |o: &Odometry| nalgebra::Vector3::new(o.pose.pose.position.x, o.pose.pose.position.y, o.pose.pose.position.z);
-    let gold = golden(&bag, &cfg);
+    let gold = golden(&bag);
     let (mut max_gold, mut max_h, mut max_v, mut n_cmp) = (0.0f64, 0.0f64, 0.0f64, 0);
     let t0 = est[0].1.header.stamp.seconds();
     for (_, o) in &est {

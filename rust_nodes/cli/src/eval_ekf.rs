@@ -4,7 +4,8 @@ use anyhow::Result;
 use nalgebra::Vector3;
 use serde_json::{json, Value};
 use snow_common::geodesy::{EnuFrame, Geodetic};
-use snow_ekf::{EkfConfig, Fuser};
+use snow_ekf::EkfConfig;
+use snow_ekf_node::uav::Localiser;
 use snow_sim::scenario::{Output, ScenarioConfig, Sim};
 use snow_sim_node::{to_ros, RosOut};
 
@@ -16,21 +17,25 @@ pub struct Flight {
     pub rejected: u64,
 }
 
-/// The EKF as ekf_node sets it up for a simulated scenario: datum = the simulator's.
-pub fn fuser_for(sc: &ScenarioConfig, cfg: &EkfConfig) -> Fuser {
+/// The UAV's localisation as ekf.launch sets it up for a simulated scenario (navsat_transform
+/// with the simulator's datum, the EKF with `cfg`).
+pub fn fuser_for(sc: &ScenarioConfig, cfg: &EkfConfig) -> Localiser {
     let d = sc.gps.datum;
-    Fuser::new(EkfConfig { datum: vec![d.lat_deg, d.lon_deg, d.alt_m], ..cfg.clone() })
+    let mut n = snow_ekf::navsat::NavSatConfig::uav();
+    n.datum = vec![d.lat_deg, d.lon_deg, 0.0, d.alt_m];
+    Localiser::new(cfg.clone(), n)
 }
 
-/// Give the EKF what ekf_node would get of one simulator message (IMU, GPS); true if it was one.
-pub fn feed(fuser: &mut Fuser, m: &RosOut) -> bool {
+/// Give the localisation what its nodes would get of one simulator message (IMU, GPS); true if
+/// it was one.
+pub fn feed(loc: &mut Localiser, m: &RosOut) -> bool {
     match m {
         RosOut::Imu(msg) => {
-            let _ = fuser.push_imu(snow_ekf_node::imu_from_msg(msg));
+            let _ = loc.on_imu(msg);
             true
         }
         RosOut::Fix(msg) => {
-            let _ = fuser.push_gps(snow_ekf_node::gps_from_msg(msg));
+            let _ = loc.on_fix(msg);
             true
         }
         _ => false,

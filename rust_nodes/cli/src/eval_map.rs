@@ -76,7 +76,7 @@ fn drift_depth_at(world: &World, x: f64, y: f64, t: f64) -> f64 {
 pub struct CameraFeed {
     ekf: bool,
     mask: String,
-    fuser: snow_ekf::Fuser,
+    fuser: snow_ekf_node::uav::Localiser,
     unet: Option<snow_seg::unet::UNet>,
 }
 

@@ -283,26 +283,34 @@ pub fn bag_report(bag: &Path, out: &Path, json_out: bool) -> Result<()> {
     Ok(())
 }
 
-/// Predict + IMU update cycles per second on one core, with a GPS update every 20 cycles.
+/// Predict + IMU update cycles per second on one core, with a GPS fix every 20 cycles through
+/// navsat_transform (the UAV's localisation as ekf.launch wires it, messages in).
 pub fn bench_ekf(cycles: u32) -> Result<Value> {
-    use snow_ekf::{EkfConfig, Fuser, GpsMeasurement, ImuMeasurement};
-    let cfg = EkfConfig::uav();
-    let mut f = Fuser::new(cfg.clone());
-    let enu = snow_common::geodesy::EnuFrame::new(snow_common::geodesy::Geodetic { lat_deg: cfg.datum[0], lon_deg: cfg.datum[1], alt_m: cfg.datum[2] });
+    use snow_msgs::msg::{geometry_msgs, sensor_msgs};
+    let datum = snow_common::geodesy::Geodetic { lat_deg: 46.55, lon_deg: 8.05, alt_m: 2400.0 };
+    let mut f = snow_ekf_node::uav::Localiser::uav(&datum);
+    let enu = snow_common::geodesy::EnuFrame::new(datum);
     let c = [1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4];
+    let stamp = |t: f64| snow_msgs::msg::std_msgs::Header { seq: 0, stamp: rosrust::Time::from_nanos((t * 1e9) as i64), frame_id: "uav/base_link".into() };
     let t0 = Instant::now();
     for k in 0..cycles {
         let t = 1.0 + k as f64 * 0.01;
         let s = (t * 0.3).sin();
-        let _ = f.push_imu(ImuMeasurement {
-            stamp: t,
-            orientation: Some((nalgebra::UnitQuaternion::from_euler_angles(0.01 * s, -0.01 * s, 0.2 * t), c)),
-            angular_velocity: Some((Vector3::new(0.0, 0.0, 0.2), c)),
-            linear_acceleration: Some((Vector3::new(0.3 * s, 0.0, 9.8), c)),
+        let q = nalgebra::UnitQuaternion::from_euler_angles(0.01 * s, -0.01 * s, 0.2 * t);
+        let _ = f.on_imu(&sensor_msgs::Imu {
+            header: stamp(t),
+            orientation: geometry_msgs::Quaternion { x: q.i, y: q.j, z: q.k, w: q.w },
+            orientation_covariance: c,
+            angular_velocity: geometry_msgs::Vector3 { x: 0.0, y: 0.0, z: 0.2 },
+            angular_velocity_covariance: c,
+            linear_acceleration: geometry_msgs::Vector3 { x: 0.3 * s, y: 0.0, z: 9.8 },
+            linear_acceleration_covariance: c,
         });
         if k % 20 == 0 {
             let g = enu.to_geodetic(&Vector3::new(s, t * 0.1, 25.0));
-            let _ = f.push_gps(GpsMeasurement { stamp: t, latitude: g.lat_deg, longitude: g.lon_deg, altitude: g.alt_m, covariance: [0.09, 0.0, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, 0.25], status: 0 });
+            let mut fix = sensor_msgs::NavSatFix { header: stamp(t), latitude: g.lat_deg, longitude: g.lon_deg, altitude: g.alt_m, ..Default::default() };
+            fix.position_covariance = [0.09, 0.0, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, 0.25];
+            let _ = f.on_fix(&fix);
         }
         f.process();
     }
@@ -311,3 +319,4 @@ pub fn bench_ekf(cycles: u32) -> Result<Value> {
     std::hint::black_box(f.estimate_at(f.time()));
     Ok(json!({"cycles_per_s": cycles as f64 / secs, "cycles": cycles, "us_per_cycle": secs * 1e6 / cycles as f64, "threads": 1}))
 }
+

@@ -203,11 +203,13 @@ struct SensorState {
     first: Option<Isometry3<f64>>,
     /// `_differential`: the previous message's stamp and world pose.
     previous: Option<(f64, Isometry3<f64>)>,
+    /// The input's interval between messages, smoothed (s).
+    period: Option<f64>,
 }
 
 impl SensorState {
     fn new() -> SensorState {
-        SensorState { newest: f64::NEG_INFINITY, last: None, first: None, previous: None }
+        SensorState { newest: f64::NEG_INFINITY, last: None, first: None, previous: None, period: None }
     }
 }
 
@@ -331,7 +333,12 @@ impl Fuser {
             self.stats.rejected += 1;
             return Err(Rejection::Late { sensor, stamp: s, filter_time: self.t.max(newest_of_sensor) });
         }
-        self.sensors[m.sensor].newest = s;
+        let st = &mut self.sensors[m.sensor];
+        if st.newest.is_finite() && s > st.newest {
+            let dt = s - st.newest;
+            st.period = Some(st.period.map_or(dt, |p| 0.9 * p + 0.1 * dt));
+        }
+        st.newest = s;
         self.newest = self.newest.max(s);
         let pos = self.queue.partition_point(|q| q.stamp <= s);
         self.queue.insert(pos, m);
@@ -726,12 +733,12 @@ impl Fuser {
         }
     }
 
-    /// Inputs silent for longer than `sensor_timeout` at time `now` (GPS: 1 s at least), by
-    /// parameter name.
+    /// Inputs silent at time `now` for longer than `sensor_timeout`, or than three of their own
+    /// intervals (a 5 Hz GPS is not late after 0.1 s), by parameter name.
     pub fn stale(&self, now: f64) -> Vec<String> {
         let mut v = Vec::new();
         for (s, st) in self.cfg.sensors.iter().zip(&self.sensors) {
-            let timeout = if s.kind == SensorKind::Gps { self.cfg.sensor_timeout.max(1.0) } else { self.cfg.sensor_timeout };
+            let timeout = self.cfg.sensor_timeout.max(3.0 * st.period.unwrap_or(0.0));
             if st.last.map_or(true, |t| now - t > timeout) {
                 v.push(s.name());
             }
@@ -794,6 +801,16 @@ mod tests {
         GpsMeasurement { stamp: t, latitude: g.lat_deg, longitude: g.lon_deg, altitude: g.alt_m, covariance: [0.09, 0.0, 0.0, 0.0, 0.09, 0.0, 0.0, 0.0, 0.25], status: 0 }
     }
 
+    /// The UAV's configuration with this project's gps0 input (NavSatFix, ENU about the
+    /// simulator's datum) in place of navsat_transform's odometry/gps.
+    fn gps_uav() -> EkfConfig {
+        let mut c = EkfConfig::uav();
+        c.sensors.retain(|s| s.kind != SensorKind::Odom);
+        c.sensors.insert(0, SensorConfig { config: config(&[X, Y, Z]), pose_rejection_threshold: 4.0, ..SensorConfig::new(SensorKind::Gps, 0, "/uav/gps/fix") });
+        c.datum = vec![46.55, 8.05, 2400.0];
+        c
+    }
+
     fn config(bits: &[usize]) -> [bool; 15] {
         let mut c = [false; 15];
         for &b in bits {
@@ -829,7 +846,7 @@ mod tests {
 
     #[test]
     fn starts_at_the_first_fix_and_holds_still() {
-        let mut f = Fuser::new(EkfConfig::uav());
+        let mut f = Fuser::new(gps_uav());
         assert!(f.estimate_at(0.0).is_none());
         for k in 0..1000 {
             let t = 1.0 + k as f64 * 0.01;
@@ -848,7 +865,7 @@ mod tests {
 
     #[test]
     fn bad_and_late_input_is_rejected_without_corrupting_the_state() {
-        let mut f = Fuser::new(EkfConfig::uav());
+        let mut f = Fuser::new(gps_uav());
         let g = gps(&f, 1.0, Vector3::new(1.0, 2.0, 3.0));
         f.push_gps(g).unwrap();
         for k in 1..100 {
@@ -896,7 +913,7 @@ mod tests {
 
     #[test]
     fn out_of_order_within_the_window_is_reordered_and_a_jump_back_resets() {
-        let mut f = Fuser::new(EkfConfig { reorder_window: 0.05, ..EkfConfig::uav() });
+        let mut f = Fuser::new(EkfConfig { reorder_window: 0.05, ..gps_uav() });
         let g = gps(&f, 1.0, Vector3::zeros());
         f.push_gps(g).unwrap();
         f.push_imu(imu(1.02)).unwrap();
@@ -914,13 +931,15 @@ mod tests {
 
     #[test]
     fn stale_sensors_are_reported() {
-        let mut f = Fuser::new(EkfConfig::uav());
-        let g = gps(&f, 1.0, Vector3::zeros());
-        f.push_gps(g).unwrap();
+        let mut f = Fuser::new(EkfConfig { sensors: vec![sensor(SensorKind::Gps, &[X, Y, Z]), sensor(SensorKind::Imu, &[YAW])], ..gps_uav() });
+        for k in 0..=5 {
+            let g = gps(&f, 0.0 + 0.2 * k as f64, Vector3::zeros());
+            f.push_gps(g).unwrap();
+        }
         f.push_imu(imu(1.0)).unwrap();
         f.flush();
         assert!(f.stale(1.05).is_empty());
-        assert_eq!(f.stale(1.5), vec!["imu0"]);
+        assert_eq!(f.stale(1.5), vec!["imu0"], "a 5 Hz GPS is late after three intervals, 0.6 s");
         assert_eq!(f.stale(3.0), vec!["gps0", "imu0"]);
     }
 

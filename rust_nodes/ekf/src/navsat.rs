@@ -60,6 +60,17 @@ impl Default for NavSatConfig {
     }
 }
 
+/// The UAV's configuration, config/navsat.yaml: what ekf.launch loads and the offline
+/// evaluations convert fixes with.
+pub const UAV_YAML: &str = include_str!("../../../config/navsat.yaml");
+
+impl NavSatConfig {
+    /// config/navsat.yaml parsed (without warnings: a test holds it).
+    pub fn uav() -> NavSatConfig {
+        parse(&serde_yaml::from_str(UAV_YAML).expect("config/navsat.yaml is YAML")).expect("config/navsat.yaml parses").0
+    }
+}
+
 /// Parameters from the node's private namespace, robot_localization's names
 /// (`broadcast_utm_transform` and `broadcast_utm_transform_as_parent_frame` are the older names
 /// of the cartesian ones); a warning per unknown name.
@@ -433,5 +444,7 @@ mod tests {
         assert!(cfg.broadcast_cartesian_transform && cfg.delay == 3.0 && cfg.utm_zone == "32N");
         assert_eq!(w, vec!["foo: unknown parameter; ignored".to_string()]);
         assert!(parse(&serde_yaml::from_str("utm_zone: 61Q\n").unwrap()).is_err());
+        let (uav, w) = parse(&serde_yaml::from_str(UAV_YAML).unwrap()).unwrap();
+        assert!(w.is_empty() && uav.wait_for_datum && uav.datum.len() == 4, "config/navsat.yaml: {w:?}");
     }
 }

@@ -401,7 +401,7 @@ initial_estimate_covariance: [1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e
     fn the_uav_configuration_parses_without_warnings_and_round_trips() {
         let (c, w) = from_yaml(crate::config::UAV_YAML).unwrap();
         assert!(w.is_empty(), "config/ekf.yaml: {w:?}");
-        assert!(c.sensor(SensorKind::Imu, 0).is_some() && c.sensor(SensorKind::Gps, 0).is_some());
+        assert!(c.sensor(SensorKind::Imu, 0).is_some() && c.sensor(SensorKind::Odom, 0).is_some_and(|o| o.topic == "/uav/odometry/gps"));
         let (back, w) = parse(&to_params(&c)).unwrap();
         assert!(w.is_empty(), "{w:?}");
         assert_eq!(back, c);

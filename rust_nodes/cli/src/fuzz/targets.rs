@@ -80,7 +80,8 @@ pub fn all() -> Vec<Target> {
     vec![
         Target {
             node: "/ekf",
-            inputs: vec![input("/uav/imu/data", Imu, 0.01), input("/uav/gps/fix", Fix, 0.2)],
+            // GPS comes as navsat_transform's odometry/gps (its fixes: the navsat target)
+            inputs: vec![input("/uav/imu/data", Imu, 0.01), input("/uav/odometry/gps", Odom(true), 0.2)],
             output: ("/uav/odometry/filtered", OutKind::Odometry),
             recovery_s: 1.0,
             kick: None,
@@ -377,7 +378,7 @@ impl World {
                 Msg::Odom(self.odometry(&p, "base_link", ns))
             }
             "/ugv/odometry" => Msg::Odom(self.odometry(&self.ugv, "ugv/base_link", ns)),
-            "/uav/odometry/filtered" => Msg::Odom(self.odometry(&self.uav, "uav/base_link", ns)),
+            "/uav/odometry/filtered" | "/uav/odometry/gps" => Msg::Odom(self.odometry(&self.uav, "uav/base_link", ns)),
             "/map/costmap" | "/map/semantic_grid" => Msg::Grid(self.grid(ns)),
             "/map/updates" => Msg::Update(MapUpdate { header: header("odom", ns), revision: seq + 1, width: GRID_N, height: GRID_N, cells: vec![0], semantic: vec![0], cost: vec![0] }),
             "/ugv/global_path" | "/ugv/local_trajectory" => Msg::Path(self.path(ns)),

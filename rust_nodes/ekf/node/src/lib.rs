@@ -9,6 +9,8 @@ use snow_msgs::header;
 
 use snow_msgs::convert::geom::{from_vec3 as v3, point, quat, vec3};
 
+pub mod uav;
+
 pub fn imu_from_msg(m: &sensor_msgs::Imu) -> ImuMeasurement {
     let q = &m.orientation;
     let orientation = (m.orientation_covariance[0] != -1.0).then(|| {
