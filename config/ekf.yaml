@@ -50,6 +50,12 @@ estimate_accel_bias: true       # 3 accelerometer-bias states after the 15 (not 
 accel_bias_initial_covariance: 0.0025
 accel_bias_process_noise: 1e-6
 initialize_each_variable: true  # the first GPS position sets the position, whatever came first
+# published only once the position is measured (not the zero pose before the first fix)
+publish_once_measured: [true,  true,  true,
+                        false, false, false,
+                        false, false, false,
+                        false, false, false,
+                        false, false, false]
 reorder_window: 0.02            # measurements wait 20 ms and are fused in stamp order
 min_variance: 1e-6              # zero or unset variances raised to this
 reset_on_time_jump_back: 1.0    # a stamp 1 s behind the filter resets it (a bag restarted)

@@ -154,6 +154,10 @@ pub struct EkfConfig {
     /// sets only those of the very first message; a GPS fix after an IMU message is then fused
     /// against the initial estimate, which with a tight initial covariance it cannot move).
     pub initialize_each_variable: bool,
+    /// The output is published only once each of these variables has been measured (the UAV:
+    /// x, y, z, so that nothing downstream sees the zero pose the filter starts from before the
+    /// first GPS fix); robot_localization's behaviour, all false: from the first measurement.
+    pub publish_once_measured: [bool; 15],
     /// Measurements wait this long (s) and are fused in stamp order; older ones are late.
     pub reorder_window: f64,
     /// Variances below this (zero, unset) are raised to it (robot_localization: 1e-9).
@@ -195,6 +199,7 @@ impl Default for EkfConfig {
             accel_bias_initial_covariance: 2.5e-3,
             accel_bias_process_noise: 1e-6,
             initialize_each_variable: false,
+            publish_once_measured: [false; 15],
             reorder_window: 0.0,
             min_variance: 1e-9,
             reset_on_time_jump_back: 1.0,

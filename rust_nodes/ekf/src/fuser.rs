@@ -299,6 +299,12 @@ impl Fuser {
         self.ekf.as_ref()
     }
 
+    /// Whether the estimate may be published: every variable of `publish_once_measured`
+    /// measured since the start.
+    pub fn publishable(&self) -> bool {
+        self.ekf.is_some() && (0..15).all(|i| !self.cfg.publish_once_measured[i] || self.measured[i])
+    }
+
     /// Filter time: the stamp of the last fused measurement.
     pub fn time(&self) -> f64 {
         self.t
@@ -954,6 +960,14 @@ mod tests {
         assert!(x[VX] > 0.0 && x[VX] < 1e-5, "the twist is fused, against an initial variance of 1e-9: {}", x[VX]);
         assert!((x[YAW] - 0.5).abs() < 1e-12 && x[Z] == 0.0 && x[ROLL] == 0.0);
         assert!(f.filter().unwrap().p[(Z, Z)] == 1e-9, "unmeasured: initial_estimate_covariance");
+        assert!(f.publishable());
+        let mut g = Fuser::new(EkfConfig { publish_once_measured: config(&[X, Y, Z]), ..rl(vec![sensor(SensorKind::Imu, &[YAW]), sensor(SensorKind::Pose, &[X, Y, Z])]) });
+        g.push_imu(imu(1.0)).unwrap();
+        g.flush();
+        assert!(g.initialized() && !g.publishable(), "started by the IMU, no position yet");
+        g.push_pose_from(1, pose(1.1, 1.0, 2.0, 0.0), &Isometry3::identity()).unwrap();
+        g.flush();
+        assert!(g.publishable());
         // set_pose restarts it where it is told
         f.set_pose(&pose(3.0, -7.0, 2.0, 1.0)).unwrap();
         let e = f.estimate_at(3.0).unwrap();

@@ -153,6 +153,7 @@ pub fn parse(params: &Mapping) -> Result<Parsed, String> {
             "accel_bias_process_noise" => c.accel_bias_process_noise = num(n, v)?,
             "initialize_each_variable" => c.initialize_each_variable = boolean(n, v)?,
             "reorder_window" => c.reorder_window = num(n, v)?,
+            "publish_once_measured" => c.publish_once_measured = config15(n, v)?,
             "min_variance" => c.min_variance = num(n, v)?,
             "reset_on_time_jump_back" => c.reset_on_time_jump_back = num(n, v)?,
             "datum" => c.datum = numbers(n, v)?,
@@ -291,6 +292,7 @@ pub fn to_params(c: &EkfConfig) -> Mapping {
     put("accel_bias_initial_covariance", f(c.accel_bias_initial_covariance));
     put("accel_bias_process_noise", f(c.accel_bias_process_noise));
     put("initialize_each_variable", Value::Bool(c.initialize_each_variable));
+    put("publish_once_measured", Value::Sequence(c.publish_once_measured.iter().map(|b| Value::Bool(*b)).collect()));
     put("reorder_window", f(c.reorder_window));
     put("min_variance", f(c.min_variance));
     put("reset_on_time_jump_back", f(c.reset_on_time_jump_back));

@@ -120,7 +120,6 @@ fn main() {
     let mut fuser = Fuser::new(cfg.clone());
     let period = Duration::from_secs_f64(1.0 / cfg.frequency);
     let mut last_pub = f64::NEG_INFINITY;
-    let mut last_data = f64::NEG_INFINITY;
     let mut resets = 0;
     let mut stats = snow_msgs::diagnostics::WorkStats::advertised("ekf: input messages");
     while rosrust::is_ok() {
@@ -156,7 +155,11 @@ fn main() {
                 }
                 In::Odom(id, o) => {
                     let h = &o.header;
-                    let frames = stamp_ok(&names[id], h).then(|| (lookup(&tf, &names[id], &world, &h.frame_id, h), lookup(&tf, &names[id], &base, &o.child_frame_id, h)));
+                    // a part the input does not fuse needs no transform (navsat_transform's
+                    // odometry/gps is a position: its child frame is not looked up)
+                    let s = &cfg.sensors[id];
+                    let frame = |measured: bool, target: &str, frame: &str| if measured { lookup(&tf, &names[id], target, frame, h) } else { Some(Isometry3::identity()) };
+                    let frames = stamp_ok(&names[id], h).then(|| (frame(s.measures(0..6), &world, &h.frame_id), frame(s.measures(6..12), &base, &o.child_frame_id)));
                     let Some((Some(w), Some(b))) = frames else {
                         rejected += 1;
                         continue;
@@ -214,24 +217,17 @@ fn main() {
             rosrust::ros_warn!("ekf_node: time jumped back; filter reset, starting again at the next measurement");
             last_pub = f64::NEG_INFINITY;
         }
-        if fuser.initialized() {
+        if fuser.publishable() {
             let now = rosrust::now().seconds();
-            if fuser.time() > last_data {
-                last_data = fuser.time();
-            }
             let stale = fuser.stale(now.max(fuser.time()));
             if !stale.is_empty() && now > 0.0 {
                 ros_warn_throttle!(5.0, "ekf_node: no recent data from {} (timeout {} s); predicting", stale.join(", "), cfg.sensor_timeout);
             }
-            // new data: the estimate at its stamp (or at the clock, predict_to_current_time); no
-            // data for sensor_timeout: the prediction at the clock, as robot_localization
-            let at = if fuser.time() > last_pub {
-                Some(if cfg.predict_to_current_time { now.max(fuser.time()) } else { fuser.time() })
-            } else if now - last_data > cfg.sensor_timeout && now > last_pub {
-                Some(now)
-            } else {
-                None
-            };
+            // new data: the estimate at its stamp (or at the clock, predict_to_current_time).
+            // Unlike robot_localization, no prediction is published when no data came for
+            // sensor_timeout: a simulator or bag that publishes in bursts would get estimates
+            // stamped ahead of its data (docs/ekf.md)
+            let at = (fuser.time() > last_pub).then(|| if cfg.predict_to_current_time { now.max(fuser.time()) } else { fuser.time() });
             if let Some(e) = at.and_then(|t| fuser.estimate_at(t)) {
                 last_pub = e.stamp;
                 let _ = odom_pub.send(odometry(&e, &world, &base));
