@@ -33,10 +33,7 @@ fn diag(v: f64, n: usize) -> Vec<f64> {
 fn a_robot_localization_launch_file_runs_as_it_is_and_follows_the_drive() {
     let mut ros = Ros::start().unwrap();
     let node = ros.launch("ekf", "snow_nav", "ekf_robot_localization_example.launch", &[]).unwrap();
-    std::env::set_var("ROS_MASTER_URI", &ros.uri);
-    std::env::set_var("ROS_IP", "127.0.0.1");
-    std::env::remove_var("ROS_HOSTNAME");
-    rosrust::init("ekf_drop_in_test");
+    ros.join_as("ekf_drop_in_test");
     let logs: Arc<Mutex<Vec<(String, String)>>> = Default::default();
     let l = logs.clone();
     let _rosout = rosrust::subscribe("/rosout", 1000, move |m: Log| l.lock().unwrap().push((m.name, m.msg))).unwrap();

@@ -20,10 +20,7 @@ fn header(frame: &str, t: rosrust::Time) -> Header {
 fn navsat_transform_and_ekf_follow_a_drive_north() {
     let mut ros = Ros::start().unwrap();
     let launch = ros.launch("ekf_navsat", "snow_nav", "ekf_navsat_example.launch", &[]).unwrap();
-    std::env::set_var("ROS_MASTER_URI", &ros.uri);
-    std::env::set_var("ROS_IP", "127.0.0.1");
-    std::env::remove_var("ROS_HOSTNAME");
-    rosrust::init("ekf_navsat_test");
+    ros.join_as("ekf_navsat_test");
     let last: Arc<Mutex<Option<Odometry>>> = Default::default();
     let filtered: Arc<Mutex<Option<NavSatFix>>> = Default::default();
     let utm_tf: Arc<Mutex<bool>> = Default::default();

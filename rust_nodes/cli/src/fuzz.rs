@@ -326,10 +326,7 @@ pub fn run(o: &FuzzOpts) -> Result<Value> {
     let mut ros = Ros::start()?;
     ros.set_param("/use_sim_time", "true")?;
     // this process is a node of that master too: it publishes the clock and the data
-    std::env::set_var("ROS_MASTER_URI", &ros.uri);
-    std::env::set_var("ROS_IP", "127.0.0.1");
-    std::env::remove_var("ROS_HOSTNAME");
-    rosrust::init("snow_nav_fuzz");
+    ros.join_as("snow_nav_fuzz");
     let logs: Logs = Default::default();
     let l = logs.clone();
     let _rosout = rosrust::subscribe("/rosout", 1000, move |m: Log| l.lock().unwrap().push((Instant::now(), m.name, m.level, m.msg))).map_err(|e| anyhow::anyhow!("subscribing /rosout: {e}"))?;

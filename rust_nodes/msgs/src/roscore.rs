@@ -222,6 +222,15 @@ impl Ros {
         }
     }
 
+    /// Make this process a node `name` of this master (rosrust::init, once per process: a test
+    /// or a command that publishes and subscribes itself), on loopback.
+    pub fn join_as(&self, name: &str) {
+        std::env::set_var("ROS_MASTER_URI", &self.uri);
+        std::env::set_var("ROS_IP", "127.0.0.1");
+        std::env::remove_var("ROS_HOSTNAME");
+        rosrust::init(name);
+    }
+
     /// A minimal XML-RPC call to the master (string parameters); returns the response body.
     pub fn xmlrpc(&self, method: &str, params: &[&str]) -> Result<String> {
         xmlrpc_call(&format!("127.0.0.1:{}", self.port), method, params)

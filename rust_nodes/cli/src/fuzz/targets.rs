@@ -99,7 +99,9 @@ pub fn all() -> Vec<Target> {
             output: ("/odometry/filtered", OutKind::Odometry),
             recovery_s: 1.0,
             kick: None,
-            skip: &[],
+            // its odometry fuses only the twist, in the child frame: the header's frame is not
+            // used (the ekf target's odometry/gps, a pose, has the wrong-frame case)
+            skip: &["wrong frame"],
             start: |ros, _| launch(ros, "ekf_se", "ekf_robot_localization_example.launch", &[]),
         },
         Target {
