@@ -11,133 +11,9 @@ use crate::filter::{Cov, Ekf, State, UpdateOutcome, BAX, STATE};
 use crate::idx::*;
 use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix6, Rotation3, Translation3, UnitQuaternion, Vector3};
 use snow_common::geodesy::{EnuFrame, Geodetic};
-use std::fmt;
 
-/// One IMU sample in the IMU's frame; a part is None when the message marks it absent
-/// (covariance[0] = -1).
-#[derive(Clone, Debug)]
-pub struct ImuMeasurement {
-    pub stamp: f64,
-    pub orientation: Option<(UnitQuaternion<f64>, [f64; 9])>,
-    pub angular_velocity: Option<(Vector3<f64>, [f64; 9])>,
-    pub linear_acceleration: Option<(Vector3<f64>, [f64; 9])>,
-}
-
-#[derive(Clone, Debug)]
-pub struct GpsMeasurement {
-    pub stamp: f64,
-    pub latitude: f64,
-    pub longitude: f64,
-    pub altitude: f64,
-    /// ENU position covariance, row-major 3x3 (NavSatFix's position_covariance).
-    pub covariance: [f64; 9],
-    /// NavSatStatus.status: < 0 means no fix.
-    pub status: i8,
-}
-
-/// A pose in its message's frame, with its 6x6 covariance (x y z, rotation about x y z).
-#[derive(Clone, Debug)]
-pub struct PoseMeasurement {
-    pub stamp: f64,
-    pub position: Vector3<f64>,
-    pub orientation: UnitQuaternion<f64>,
-    pub covariance: [f64; 36],
-}
-
-/// A twist in its message's frame (an odometry's child frame), with its 6x6 covariance.
-#[derive(Clone, Debug)]
-pub struct TwistMeasurement {
-    pub stamp: f64,
-    pub linear: Vector3<f64>,
-    pub angular: Vector3<f64>,
-    pub covariance: [f64; 36],
-}
-
-/// Magnitudes no sensor of a flying or driving robot reports: an encoding or unit error.
-/// Accelerations (m/s^2; a 16 g accelerometer reads up to 157), rates (rad/s; a 2000 deg/s
-/// gyroscope up to 35), speeds (m/s), positions (m), variances (a huge covariance is no
-/// measurement), GPS altitude (m).
-pub const MAX_ACCELERATION: f64 = 1000.0;
-pub const MAX_RATE: f64 = 40.0;
-pub const MAX_SPEED: f64 = 1000.0;
-pub const MAX_POSITION: f64 = 1e7;
-pub const MAX_VARIANCE: f64 = 1e12;
-pub const MAX_ALTITUDE: f64 = 1e5;
-
-/// Why a message, or a part of it, was not fused. `sensor` is the input's parameter name
-/// (`imu0`, `odom1`, `gps0`).
-#[derive(Clone, Debug, PartialEq)]
-pub enum Rejection {
-    NonFinite { sensor: String, what: &'static str },
-    /// A value out of any sensor's range (the limits above).
-    Implausible { sensor: String, what: &'static str, value: f64 },
-    NoFix { sensor: String },
-    /// Older than the filter, or stamped as the sensor's newest message (a repeat).
-    Late { sensor: String, stamp: f64, filter_time: f64 },
-    Gated { sensor: String, part: &'static str, sigma: f64 },
-    Singular { sensor: String, part: &'static str },
-    BadQuaternion { sensor: String },
-}
-
-impl fmt::Display for Rejection {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Rejection::NonFinite { sensor, what } => write!(f, "dropping {sensor} message: non-finite {what}"),
-            Rejection::Implausible { sensor, what, value } => write!(f, "dropping {sensor} message: implausible {what} ({value:.3e})"),
-            Rejection::NoFix { sensor } => write!(f, "dropping {sensor} message: status says no fix"),
-            Rejection::Late { sensor, stamp, filter_time } => {
-                write!(f, "dropping {sensor} message stamped {stamp:.3} s: older than the filter, or a repeat of the sensor's newest stamp ({filter_time:.3} s)")
-            }
-            Rejection::Gated { sensor, part, sigma } => write!(f, "rejecting {sensor} {part}: {sigma:.1} sigma from the estimate"),
-            Rejection::Singular { sensor, part } => write!(f, "rejecting {sensor} {part}: singular innovation covariance"),
-            Rejection::BadQuaternion { sensor } => write!(f, "dropping {sensor} orientation: not a unit quaternion"),
-        }
-    }
-}
-
-impl Rejection {
-    /// The kind of problem, for rate-limited logging: a line per kind and sensor.
-    pub fn kind(&self) -> String {
-        let (sensor, class) = match self {
-            Rejection::NonFinite { sensor, .. } => (sensor, "non-finite"),
-            Rejection::Implausible { sensor, .. } => (sensor, "implausible"),
-            Rejection::NoFix { sensor } => (sensor, "no fix"),
-            Rejection::Late { sensor, .. } => (sensor, "late"),
-            Rejection::Gated { sensor, .. } => (sensor, "gated"),
-            Rejection::Singular { sensor, .. } => (sensor, "singular"),
-            Rejection::BadQuaternion { sensor } => (sensor, "quaternion"),
-        };
-        format!("ekf: {sensor} {class}")
-    }
-
-    /// A problem of the data (an error), not of its timing or consistency (a warning).
-    pub fn is_error(&self) -> bool {
-        matches!(self, Rejection::NonFinite { .. } | Rejection::Implausible { .. } | Rejection::Singular { .. } | Rejection::BadQuaternion { .. })
-    }
-}
-
-/// A value's magnitude within `max`, or the rejection naming it.
-fn plausible(sensor: &str, what: &'static str, v: &[f64], max: f64) -> Result<(), Rejection> {
-    match v.iter().find(|x| x.abs() > max) {
-        Some(&value) => Err(Rejection::Implausible { sensor: sensor.into(), what, value }),
-        None => Ok(()),
-    }
-}
-
-/// Every value finite, every diagonal entry of the n x n row-major covariance within
-/// MAX_VARIANCE.
-fn sound(sensor: &str, what: &'static str, cov_what: &'static str, v: &[f64], c: &[f64], max: f64) -> Result<(), Rejection> {
-    if v.iter().any(|x| !x.is_finite()) {
-        return Err(Rejection::NonFinite { sensor: sensor.into(), what });
-    }
-    if c.iter().any(|x| !x.is_finite()) {
-        return Err(Rejection::NonFinite { sensor: sensor.into(), what: cov_what });
-    }
-    plausible(sensor, what, v, max)?;
-    let n = (c.len() as f64).sqrt() as usize;
-    let diag: Vec<f64> = (0..n).map(|i| c[i * n + i]).collect();
-    plausible(sensor, cov_what, &diag, MAX_VARIANCE)
-}
+pub use crate::measurement::{GpsMeasurement, ImuMeasurement, PoseMeasurement, Rejection, TwistMeasurement, MAX_ACCELERATION, MAX_ALTITUDE, MAX_POSITION, MAX_RATE, MAX_SPEED, MAX_VARIANCE};
+use crate::measurement::{plausible, sound};
 
 /// A measurement of some state variables, in the state's frames, ready to fuse.
 #[derive(Clone, Debug)]
@@ -674,11 +550,10 @@ impl Fuser {
         for &i in &which {
             self.measured[i] = true;
         }
-        let sensor = self.cfg.sensors[id].name();
         match out {
             UpdateOutcome::Accepted => None,
-            UpdateOutcome::Gated(sigma) => Some(Rejection::Gated { sensor, part: p.part, sigma }),
-            UpdateOutcome::Singular => Some(Rejection::Singular { sensor, part: p.part }),
+            UpdateOutcome::Gated(sigma) => Some(Rejection::Gated { sensor: self.name(id), part: p.part, sigma }),
+            UpdateOutcome::Singular => Some(Rejection::Singular { sensor: self.name(id), part: p.part }),
         }
     }
 
@@ -690,40 +565,42 @@ impl Fuser {
     }
 
     fn fuse_imu(&mut self, id: usize, m: &ImuMeasurement, rej: &mut Vec<Rejection>) {
-        let sc = self.cfg.sensors[id].clone();
-        let sensor = sc.name();
+        // the input's settings copied out (not the whole config: this runs for every message)
+        let sc = &self.cfg.sensors[id];
+        let (config, gates, remove_gravity, gravity_from_estimate) =
+            (sc.config, [sc.pose_rejection_threshold, sc.twist_rejection_threshold, sc.linear_acceleration_rejection_threshold], sc.remove_gravitational_acceleration, sc.gravity_from_estimate);
         let q_meas = m.orientation.as_ref().filter(|(q, _)| is_unit(q)).map(|(q, _)| *q);
         if let Some(q) = q_meas {
             self.last_orientation = Some(q);
         }
         if let Some((q, cov)) = &m.orientation {
             if !is_unit(q) {
-                rej.push(Rejection::BadQuaternion { sensor: sensor.clone() });
+                rej.push(Rejection::BadQuaternion { sensor: self.name(id) });
             } else {
                 let (roll, pitch, yaw) = q.euler_angles();
                 let yaw = snow_common::frames::wrap_angle(yaw + self.cfg.yaw_offset);
-                if let Some(p) = self.part3("orientation", &sc.config, ROLL, Vector3::new(roll, pitch, yaw), cov, sc.pose_rejection_threshold) {
+                if let Some(p) = self.part3("orientation", &config, ROLL, Vector3::new(roll, pitch, yaw), cov, gates[0]) {
                     rej.extend(self.fuse(id, &p, false));
                 }
             }
         }
         if let Some((w, cov)) = &m.angular_velocity {
-            if let Some(p) = self.part3("angular velocity", &sc.config, VROLL, *w, cov, sc.twist_rejection_threshold) {
+            if let Some(p) = self.part3("angular velocity", &config, VROLL, *w, cov, gates[1]) {
                 rej.extend(self.fuse(id, &p, false));
             }
         }
         if let Some((f, cov)) = &m.linear_acceleration {
             let mut a = *f;
-            if sc.remove_gravitational_acceleration {
+            if remove_gravity {
                 // with the filter's attitude (just corrected by this message's orientation), or
                 // the message's own as robot_localization does
                 let Some(ekf) = self.ekf.as_ref() else { return };
                 let est = UnitQuaternion::from_euler_angles(ekf.x[ROLL], ekf.x[PITCH], ekf.x[YAW]);
-                let q = if sc.gravity_from_estimate { est } else { q_meas.unwrap_or(est) };
+                let q = if gravity_from_estimate { est } else { q_meas.unwrap_or(est) };
                 a -= q.inverse() * Vector3::new(0.0, 0.0, self.cfg.gravitational_acceleration);
             }
             // the accelerometer measures acceleration plus its bias
-            if let Some(p) = self.part3("linear acceleration", &sc.config, AX, a, cov, sc.linear_acceleration_rejection_threshold) {
+            if let Some(p) = self.part3("linear acceleration", &config, AX, a, cov, gates[2]) {
                 rej.extend(self.fuse(id, &p, self.cfg.estimate_accel_bias));
             }
         }
@@ -733,8 +610,8 @@ impl Fuser {
         let g = Geodetic { lat_deg: m.latitude, lon_deg: m.longitude, alt_m: m.altitude };
         let enu = *self.enu.get_or_insert_with(|| EnuFrame::new(g));
         let p = enu.to_enu(&g);
-        let sc = self.cfg.sensors[id].clone();
-        if let Some(part) = self.part3("position", &sc.config, X, p, &m.covariance, sc.pose_rejection_threshold) {
+        let (config, gate) = (self.cfg.sensors[id].config, self.cfg.sensors[id].pose_rejection_threshold);
+        if let Some(part) = self.part3("position", &config, X, p, &m.covariance, gate) {
             rej.extend(self.fuse(id, &part, false));
         }
     }

@@ -10,6 +10,7 @@ pub mod bound;
 pub mod config;
 pub mod filter;
 pub mod fuser;
+pub mod measurement;
 pub mod navsat;
 pub mod params;
 
