@@ -36,29 +36,9 @@ pub fn name(sig: i32) -> &'static str {
     }
 }
 
-fn group_alive(pgid: i32) -> bool {
-    unsafe { libc::kill(-pgid, 0) == 0 }
-}
-
-/// Stop `child` and its process group (it was spawned with `process_group(0)`): SIGINT to the
-/// group (roslaunch shuts its nodes down on it), SIGKILL to the group after `grace`, and the
-/// child reaped.
-pub fn stop_group(child: &mut std::process::Child, grace: std::time::Duration) {
-    let pgid = child.id() as i32;
-    if group_alive(pgid) {
-        unsafe { libc::kill(-pgid, libc::SIGINT) };
-    }
-    let t0 = std::time::Instant::now();
-    while t0.elapsed() < grace {
-        let done = !matches!(child.try_wait(), Ok(None));
-        if done && !group_alive(pgid) {
-            return;
-        }
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    }
-    unsafe { libc::kill(-pgid, libc::SIGKILL) };
-    let _ = child.wait();
-}
+/// Stop `child` and its process group (it was spawned with `process_group(0)`): the harness's
+/// own (SIGINT to the group, roslaunch shuts its nodes down on it; SIGKILL after `grace`).
+pub use snow_msgs::roscore::stop_group;
 
 /// PIDs of the processes whose environment holds `ROS_HOME=<ros_home>`: those of one run, as
 /// each run sets a ROS_HOME of its own (roslaunch starts each node in a session of its own, so

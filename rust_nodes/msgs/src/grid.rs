@@ -81,22 +81,11 @@ impl GridMirror {
     /// not fit the grid held.
     pub fn update(&mut self, u: &MapUpdate) -> Result<usize, String> {
         let Some(spec) = self.spec else { return Err("update before any full grid".into()) };
-        if (u.width as usize, u.height as usize) != (spec.width, spec.height) {
-            return Err(format!("update for a {}x{} grid, holding {}x{}", u.width, u.height, spec.width, spec.height));
-        }
-        if u.semantic.len() != u.cells.len() || u.cost.len() != u.cells.len() {
-            return Err(format!("update with {} cells, {} semantic and {} cost values", u.cells.len(), u.semantic.len(), u.cost.len()));
-        }
-        if let Some(&bad) = u.cells.iter().find(|&&k| k as usize >= spec.len()) {
-            return Err(format!("update cell {bad} outside the {}-cell grid", spec.len()));
-        }
+        check_update(u, Some((spec.width as u32, spec.height as u32)))?;
         if let Some(r) = self.revision {
             if u.revision != r + 1 && u.revision > r {
                 self.gaps += 1;
             }
-        }
-        if let Some(v) = u.cost.iter().chain(&u.semantic).find(|&&v| !(-1..=100).contains(&v)) {
-            return Err(format!("update value {v} outside -1..=100"));
         }
         self.revision = Some(u.revision);
         for (i, &k) in u.cells.iter().enumerate() {
@@ -105,6 +94,27 @@ impl GridMirror {
         }
         Ok(u.cells.len())
     }
+}
+
+/// A map update that can be applied: for a grid of `grid` (width, height) when one is held, as
+/// many semantic and cost values as cells, every cell inside its grid, every value in -1..=100.
+pub fn check_update(u: &MapUpdate, grid: Option<(u32, u32)>) -> Result<(), String> {
+    if let Some((w, h)) = grid {
+        if (u.width, u.height) != (w, h) {
+            return Err(format!("update for a {}x{} grid, holding {w}x{h}", u.width, u.height));
+        }
+    }
+    if u.semantic.len() != u.cells.len() || u.cost.len() != u.cells.len() {
+        return Err(format!("update with {} cells, {} semantic and {} cost values", u.cells.len(), u.semantic.len(), u.cost.len()));
+    }
+    let n = u.width as u64 * u.height as u64;
+    if let Some(k) = u.cells.iter().find(|&&k| k as u64 >= n) {
+        return Err(format!("update cell {k} outside the {}x{} grid", u.width, u.height));
+    }
+    if let Some(v) = u.cost.iter().chain(&u.semantic).find(|&&v| !(-1..=100).contains(&v)) {
+        return Err(format!("update value {v} outside -1..=100"));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

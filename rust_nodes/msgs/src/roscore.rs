@@ -372,9 +372,10 @@ fn group_alive(pgid: i32) -> bool {
     unsafe { libc::kill(-pgid, 0) == 0 }
 }
 
-/// SIGINT to the process group of `child` (all of it was started by us), wait for every
-/// member to exit (e.g. `rosbag record`'s writer closing its bag), SIGKILL after `grace`.
-fn stop_group(child: &mut Child, grace: Duration) {
+/// SIGINT to the process group of `child` (spawned with `process_group(0)`: all of it was
+/// started by us), wait for every member to exit (e.g. `rosbag record`'s writer closing its
+/// bag, roslaunch shutting its nodes down), SIGKILL to the group after `grace`, the child reaped.
+pub fn stop_group(child: &mut Child, grace: Duration) {
     let pid = child.id() as i32;
     if matches!(child.try_wait(), Ok(None)) || group_alive(pid) {
         unsafe { libc::kill(-pid, libc::SIGINT) };

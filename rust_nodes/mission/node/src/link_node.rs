@@ -59,22 +59,7 @@ fn costmap_check(g: &OccupancyGrid) -> Result<(), String> {
 }
 
 fn update_check(u: &MapUpdate) -> Result<(), String> {
-    if let Some((w, h)) = *GRID_SIZE.lock().unwrap() {
-        if (u.width, u.height) != (w, h) {
-            return Err(format!("update for a {}x{} grid, the costmap is {w}x{h}", u.width, u.height));
-        }
-    }
-    if u.semantic.len() != u.cells.len() || u.cost.len() != u.cells.len() {
-        return Err(format!("update with {} cells, {} semantic and {} cost values", u.cells.len(), u.semantic.len(), u.cost.len()));
-    }
-    let n = u.width as u64 * u.height as u64;
-    if let Some(k) = u.cells.iter().find(|&&k| k as u64 >= n) {
-        return Err(format!("update cell {k} outside the {}x{} grid", u.width, u.height));
-    }
-    if let Some(v) = u.cost.iter().chain(&u.semantic).find(|&&v| !(-1..=100).contains(&v)) {
-        return Err(format!("update value {v} outside -1..=100"));
-    }
-    Ok(())
+    snow_msgs::grid::check_update(u, *GRID_SIZE.lock().unwrap())
 }
 
 /// Subscribe channel `i` on the UAV side and make its UGV-side publisher.
