@@ -9,6 +9,9 @@
 #   frequency        rate of /ugv/odometry (the track's prediction) while no camera frames come, Hz
 #   debug_image      publish /ugv/tracker/debug (box: green tracked, yellow heading unresolved,
 #                    red no pose; blue line: the heading)
+#   travel_radius_m, travel_max_age_s  the commanded direction of travel (forward or backing
+#                    up) is read off the `trajectory` topic within this distance (m) of the UGV,
+#                    from a trajectory stamped at most this long (s) from the frame
 #   pose.method      robust (default) or paper (Algorithm 1 exactly; rust_nodes/tracking/README.md)
 #   pose.kernel_px   erosion/dilation kernel side (px)
 #   pose.target_height_m  height above the ground of the point the box centre sees (UGV mid-body)
@@ -47,6 +50,10 @@
 #                      judged as for flip_speed), an axis more than motion_gate (rad) off its line
 #                      of motion is not fused; above twice the speed a heading that far off is put
 #                      back on it (<= 0: off)
+#   track.travel_flip_after  while the UGV clearly moves (as for flip_speed) and was commanded one
+#                      direction throughout the last 2 s, this many fixes in a row with the heading
+#                      more than 90 deg from where that direction and the motion put it turn it
+#                      round (0: off)
 model: ""
 threads: 2
 conf: 0.25
@@ -56,6 +63,8 @@ base_link_frame: ugv/base_link
 sync_slop: 0.005
 frequency: 10.0
 debug_image: true
+travel_radius_m: 1.5
+travel_max_age_s: 1.0
 pose:
   method: robust
   kernel_px: 3
@@ -89,3 +98,4 @@ track:
   yaw_hold_s: 0.5
   motion_speed: 0.3
   motion_gate: 0.7
+  travel_flip_after: 3

@@ -7,6 +7,7 @@
   <arg name="rgb" default="/uav/camera/rgb/image_raw"/>
   <arg name="depth" default="/uav/camera/depth/image_raw"/>
   <arg name="camera_info" default="/uav/camera/rgb/camera_info"/>
+  <arg name="trajectory" default="/ugv/local_trajectory"/>  <!-- the trajectory the UGV is sent: its direction of travel (forward or backing up) helps hold the heading -->
   <arg name="config" default="$(find snow_nav)/config/tracker.yaml"/>
   <arg name="model" default="$(find snow_nav)/models/ugv_yolov5n.onnx"/>
   <arg name="threads" default="2"/>
@@ -18,5 +19,6 @@
     <remap from="rgb" to="$(arg rgb)"/>
     <remap from="depth" to="$(arg depth)"/>
     <remap from="camera_info" to="$(arg camera_info)"/>
+    <remap from="trajectory" to="$(arg trajectory)"/>
   </node>
 </launch>

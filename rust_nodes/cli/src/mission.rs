@@ -542,12 +542,14 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     // controller steers by
     let yaw_of = |o: &Odometry| (o.header.stamp.seconds(), snow_msgs::grid::yaw_of(&o.pose.pose.orientation).unwrap_or(f64::NAN));
     let yaw_truth: Vec<(f64, f64)> = ugv_truth_odom.iter().map(yaw_of).collect();
-    let track_yaw: Vec<f64> = ugv_tracked
+    let yaw_errors: Vec<(f64, f64)> = ugv_tracked
         .iter()
         .map(yaw_of)
-        .filter_map(|(t, y)| nearest(&yaw_truth, t, 0.011).map(|q| snow_common::frames::wrap_angle(y - q).abs().to_degrees()))
-        .filter(|e| e.is_finite())
+        .filter_map(|(t, y)| nearest(&yaw_truth, t, 0.011).map(|q| (t, snow_common::frames::wrap_angle(y - q).to_degrees())))
+        .filter(|e| e.1.is_finite())
         .collect();
+    let track_yaw: Vec<f64> = yaw_errors.iter().map(|e| e.1.abs()).collect();
+    let flipped = crate::eval_heading::turned_round(&yaw_errors);
     // segmentation on the fly: the node's masks against the truth, by stamp
     let truth_masks: BTreeMap<u64, Image> = decode_all::<Image>(&msgs, "/sim/road_mask").into_iter().map(|i| (i.header.stamp.nanos() as u64, i)).collect();
     let mut seg = Confusion::default();
@@ -654,6 +656,9 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     });
     let mut r = r;
     r["stalled_s"] = json!(stalled);
+    r["heading_flipped_s"] = json!(flipped.iter().fold(0.0, |a, s| a + (s[1] - s[0])));
+    r["heading_flipped_longest_s"] = json!(flipped.iter().map(|s| s[1] - s[0]).fold(0.0, f64::max));
+    r["heading_flipped_spells_s"] = json!(flipped);
     r["ugv_odometry_max_gap_s"] = json!(odom_gap);
     // the figures must not be lost to a plotting problem (a missing font, say)
     if let Err(e) = plots(&msgs, &r, &ugv_truth, &plans, &[("cross-track (m)", &xt_series), ("EKF position error (m)", &ekf_series), ("UGV track error (m)", &track_series)], &link, out) {

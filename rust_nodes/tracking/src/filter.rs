@@ -66,11 +66,18 @@ pub struct TrackConfig {
     /// opened, did the same. `motion_speed` <= 0: off.
     pub motion_speed: f64,
     pub motion_gate: f64,
+    /// The commanded direction of travel (`Track::set_travel`: forward or backing up, from the
+    /// trajectory the UGV is sent) and the track's motion give the heading without the camera:
+    /// driving forward it points the way the UGV moves, backing up the other way. Where the UGV
+    /// clearly moves (as for `flip_speed`) and the direction was commanded the same throughout
+    /// those 2 s, this many fixes in a row with the heading more than 90 deg from that turn it
+    /// round. 0: off.
+    pub travel_flip_after: u32,
 }
 
 impl Default for TrackConfig {
     fn default() -> Self {
-        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.35, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0, yaw_hold_s: 0.5, motion_speed: 0.3, motion_gate: 0.7 }
+        TrackConfig { accel_noise: 1.0, yaw_accel_noise: 0.5, position_sigma: 0.15, yaw_sigma: 0.08, gate: 5.0, yaw_gate: 3.0, init_speed: 0.3, lost_after: 1.0, flip_after: 5, flip_speed: 0.35, reacquire_radius_m: 6.0, reacquire_speed: 2.0, turning_radius_m: 1.96, yaw_rate_margin: 0.2, keep_heading_s: 10.0, yaw_hold_s: 0.5, motion_speed: 0.3, motion_gate: 0.7, travel_flip_after: 3 }
     }
 }
 
@@ -142,6 +149,10 @@ pub struct Track {
     fused_var: f64,
     /// The last axis that gate turned away, and how many in a row agreed with it.
     beyond_reach: Option<(f64, u32)>,
+    /// The commanded direction of travel over the last `2 * MOTION_HALF_S` s (time s, forward;
+    /// None: not known then), and how many fixes in a row the heading was against it.
+    travel: std::collections::VecDeque<(f64, Option<bool>)>,
+    against_travel: u32,
 }
 
 /// The motion of the last 2 s is judged in two halves of this length (s).
@@ -154,7 +165,7 @@ const STANDING_ESCAPE: u32 = 4;
 
 impl Track {
     pub fn new(cfg: TrackConfig) -> Track {
-        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default(), travelled: 0.0, fused_at: Vector2::zeros(), fused_var: 0.0, beyond_reach: None }
+        Track { cfg, t: 0.0, x: Vector4::zeros(), p: Matrix4::identity(), yaw: None, yaw_p: Matrix2::identity(), last_fix: 0.0, pending_axis: None, active: false, disagree: 0, lost_at: None, lost_yaw: None, last_yaw_fix: 0.0, recent: Default::default(), travelled: 0.0, fused_at: Vector2::zeros(), fused_var: 0.0, beyond_reach: None, travel: Default::default(), against_travel: 0 }
     }
 
     pub fn is_active(&self) -> bool {
@@ -201,6 +212,22 @@ impl Track {
         r.clamp(-max, max)
     }
 
+    /// The direction the UGV is commanded to travel at time `t` (s): forward (true), backing up
+    /// (false) or not known (None: no trajectory, the UGV off it, or at a cusp where both
+    /// directions are near). Kept for `2 * MOTION_HALF_S`; read by the fixes after it.
+    pub fn set_travel(&mut self, t: f64, forward: Option<bool>) {
+        if !t.is_finite() {
+            return;
+        }
+        if self.travel.back().is_some_and(|&(tb, _)| t < tb) {
+            self.travel.clear();
+        }
+        self.travel.push_back((t, forward));
+        while self.travel.front().is_some_and(|(ti, _)| t - ti > 2.0 * MOTION_HALF_S) {
+            self.travel.pop_front();
+        }
+    }
+
     /// Fuse a position fix (odom, m) and optionally a yaw modulo pi, at time `t` (s).
     pub fn fix(&mut self, t: f64, pos: Vector2<f64>, yaw_mod_pi: Option<f64>, position_sigma: f64) -> FixOutcome {
         self.fix_full(t, pos, yaw_mod_pi, None, position_sigma)
@@ -243,6 +270,7 @@ impl Track {
             self.lost_yaw = kept;
             self.active = true;
             self.disagree = 0;
+            self.against_travel = 0;
             self.recent.clear();
             self.recent.push_back((t, pos));
             self.travelled = 0.0;
@@ -303,6 +331,7 @@ impl Track {
             self.yaw_p = Matrix2::new(self.cfg.yaw_sigma.powi(2), 0.0, 0.0, 0.25);
         }
         self.keep_to_motion();
+        self.keep_to_travel();
         if let Some(axis) = yaw_mod_pi {
             self.fuse_yaw(axis);
         }
@@ -353,6 +382,58 @@ impl Track {
                 self.yaw_p = Matrix2::new(self.cfg.motion_gate.powi(2) / 4.0, 0.0, 0.0, 0.25);
                 self.last_yaw_fix = self.t;
             }
+        }
+    }
+
+    /// The direction commanded over the whole motion window (`moving`'s 2 s, up to the track's
+    /// time), where it was the same and known throughout.
+    fn travel_throughout(&self) -> Option<bool> {
+        let from = self.recent.front()?.0;
+        let mut seen = None;
+        // the last command at or before the window's start holds into it
+        for &(t, f) in &self.travel {
+            if t > self.t {
+                break;
+            }
+            if t <= from {
+                seen = Some(f);
+                continue;
+            }
+            match (seen, f) {
+                (None, _) => seen = Some(f),
+                (Some(a), b) if a == b => {}
+                _ => return None,
+            }
+        }
+        let first = self.travel.front()?.0;
+        // a window the commands do not reach back to the start of is not known throughout
+        if first > from + 0.25 {
+            return None;
+        }
+        seen.flatten()
+    }
+
+    /// The heading turned round where `travel_flip_after` fixes in a row put it more than 90
+    /// deg from the way the commanded direction and the motion give (`TrackConfig::travel_flip_after`).
+    fn keep_to_travel(&mut self) {
+        let (Some((yaw, rate)), n) = (self.yaw, self.cfg.travel_flip_after) else { return };
+        if n == 0 {
+            return;
+        }
+        let (Some(line), Some(forward)) = (self.moving(self.cfg.flip_speed), self.travel_throughout()) else {
+            self.against_travel = 0;
+            return;
+        };
+        let way = if forward { line } else { wrap_angle(line + PI) };
+        if wrap_angle(yaw - way).abs() <= PI / 2.0 {
+            self.against_travel = 0;
+            return;
+        }
+        self.against_travel += 1;
+        if self.against_travel >= n {
+            self.yaw = Some((wrap_angle(yaw + PI), rate));
+            self.against_travel = 0;
+            self.disagree = 0;
         }
     }
 
@@ -544,6 +625,80 @@ mod tests {
             }
             assert!(wrap_angle(st.state_at(3.9).unwrap().yaw.unwrap() - 0.5).abs() < 0.05, "at {speed} m/s");
         }
+    }
+
+    /// The UGV driving along +x at `v` m/s (negative: backing up, facing +x) from `t0` to `t1`,
+    /// from `x0`, at 5 fixes a second, with the axis along x and a front cue `front` (None: no
+    /// cue); the commanded direction `travel` set before each fix.
+    fn along_x(tr: &mut Track, t0: f64, t1: f64, x0: f64, v: f64, front: Option<f64>, travel: Option<bool>) -> f64 {
+        let mut t = t0;
+        let mut x = x0;
+        while t < t1 - 1e-9 {
+            x = x0 + v * (t - t0);
+            tr.set_travel(t, travel);
+            tr.fix_full(t, Vector2::new(x, 0.02 * ((t * 7.0).sin())), Some(0.0), front, 0.15);
+            t += 0.2;
+        }
+        x
+    }
+
+    #[test]
+    fn the_commanded_direction_and_the_motion_turn_a_reversed_heading_round() {
+        let yaw = |tr: &Track, t: f64| wrap_angle(tr.state_at(t).unwrap().yaw.unwrap());
+        // the heading started turned round (a wrong front cue at the start, none after), the UGV
+        // driving forward along +x: commanded forward, it is turned back within the motion
+        // window and travel_flip_after fixes
+        let mut tr = Track::new(TrackConfig::default());
+        tr.set_travel(0.0, Some(true));
+        tr.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(PI), 0.15);
+        assert!((yaw(&tr, 0.0).abs() - PI).abs() < 0.05, "started turned round");
+        along_x(&mut tr, 0.2, 4.0, 0.2, 1.0, None, Some(true));
+        assert!(yaw(&tr, 3.8).abs() < 0.1, "turned back: {}", yaw(&tr, 3.8));
+        // without the command it stays round (the motion alone cannot tell forward from back)
+        let mut off = Track::new(TrackConfig::default());
+        off.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(PI), 0.15);
+        along_x(&mut off, 0.2, 4.0, 0.2, 1.0, None, None);
+        assert!((yaw(&off, 3.8).abs() - PI).abs() < 0.1, "no command: kept");
+        let mut cfg_off = Track::new(TrackConfig { travel_flip_after: 0, ..Default::default() });
+        cfg_off.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(PI), 0.15);
+        along_x(&mut cfg_off, 0.2, 4.0, 0.2, 1.0, None, Some(true));
+        assert!((yaw(&cfg_off, 3.8).abs() - PI).abs() < 0.1, "travel_flip_after 0: off");
+        // backing up (commanded so, moving -x): a right heading (+x) is kept, a wrong one turned
+        let mut back = Track::new(TrackConfig::default());
+        back.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(0.0), 0.15);
+        along_x(&mut back, 0.2, 4.0, -0.16, -0.8, None, Some(false));
+        assert!(yaw(&back, 3.8).abs() < 0.1, "backing up: kept {}", yaw(&back, 3.8));
+        let mut wrong = Track::new(TrackConfig::default());
+        wrong.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(PI), 0.15);
+        along_x(&mut wrong, 0.2, 4.0, -0.16, -0.8, None, Some(false));
+        assert!(yaw(&wrong, 3.8).abs() < 0.1, "backing up: turned back {}", yaw(&wrong, 3.8));
+        // and it is re-checked all along: turned round again later (a wrong restart), it comes back
+        let x = along_x(&mut tr, 4.0, 8.0, 4.0, 1.0, None, Some(true));
+        tr.yaw = tr.yaw.map(|(y, r)| (wrap_angle(y + PI), r));
+        along_x(&mut tr, 8.0, 11.0, x + 0.2, 1.0, None, Some(true));
+        assert!(yaw(&tr, 10.8).abs() < 0.1, "turned back again: {}", yaw(&tr, 10.8));
+    }
+
+    #[test]
+    fn a_command_that_changed_in_the_motion_window_or_a_standing_ugv_turns_nothing() {
+        let yaw = |tr: &Track, t: f64| wrap_angle(tr.state_at(t).unwrap().yaw.unwrap());
+        // right heading +x, moving +x, but the command says backing up for the last 1.2 s: the
+        // pieces changed at a cusp while the UGV still rolls on, so nothing is turned
+        let mut tr = Track::new(TrackConfig::default());
+        tr.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(0.0), 0.15);
+        let x = along_x(&mut tr, 0.2, 3.0, 0.2, 1.0, None, Some(true));
+        along_x(&mut tr, 3.0, 4.2, x + 0.2, 1.0, None, Some(false));
+        assert!(yaw(&tr, 4.0).abs() < 0.1, "a fresh change of command turns nothing: {}", yaw(&tr, 4.0));
+        // a standing UGV (no motion) commanded forward with its heading round: nothing to go by
+        let mut st = Track::new(TrackConfig::default());
+        st.fix_full(0.0, Vector2::zeros(), Some(0.0), Some(PI), 0.15);
+        along_x(&mut st, 0.2, 4.0, 0.0, 0.0, None, Some(true));
+        assert!((yaw(&st, 3.8).abs() - PI).abs() < 0.1, "standing: kept");
+        // time going back clears the commands
+        st.set_travel(1.0, Some(false));
+        assert_eq!(st.travel.len(), 1);
+        st.set_travel(f64::NAN, Some(true));
+        assert_eq!(st.travel.len(), 1, "a non-finite time is ignored");
     }
 
     #[test]

@@ -132,7 +132,7 @@ pub fn all() -> Vec<Target> {
         },
         Target {
             node: "/tracker",
-            inputs: vec![input(RGB, Rgb, 0.2), input(DEPTH, Depth, 0.2), input(RGB_INFO, Info, 0.2), input("/tf", Tf, 0.02)],
+            inputs: vec![input(RGB, Rgb, 0.2), input(DEPTH, Depth, 0.2), input(RGB_INFO, Info, 0.2), input("/tf", Tf, 0.02), input("/ugv/local_trajectory", Path, 0.2)],
             output: ("/ugv/odometry", OutKind::Odometry),
             recovery_s: 1.0,
             kick: None,

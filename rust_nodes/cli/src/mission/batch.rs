@@ -74,6 +74,11 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         "direction_changes": runs.iter().filter_map(|r| r["direction_changes"].as_f64()).sum::<f64>() / n,
         // standing away from the goal with a plan in force (mission report's stalled_s)
         "stalled_s": runs.iter().filter_map(|r| r["stalled_s"].as_f64()).sum::<f64>() / n,
+        // the tracked heading turned round (> 90 deg off the truth): the worst run's total and
+        // longest spell
+        "heading_flipped_s_max": runs.iter().filter_map(|r| r["heading_flipped_s"].as_f64()).reduce(f64::max),
+        "heading_flipped_longest_s": runs.iter().filter_map(|r| r["heading_flipped_longest_s"].as_f64()).reduce(f64::max),
+        "heading_flipped_runs": runs.iter().filter(|r| r["heading_flipped_s"].as_f64().is_some_and(|s| s > 0.0)).count(),
         "stalled_runs": runs.iter().filter(|r| r["stalled_s"].as_f64().is_some_and(|s| s > 0.0)).count(),
         "cpu_cores": cpu,
         "nodes": mean_node_costs(&runs),
@@ -85,16 +90,16 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
     std::fs::create_dir_all(&base.out)?;
     std::fs::write(base.out.join("batch.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = format!(
-        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m (to the local trajectory RMS {} m); EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}; changes of driving direction per run {:.1}; stalled {:.1} s per run ({} runs).\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | replans | direction changes | stalled (s) |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "# snow_nav batch: seeds {}\n\nsuccess rate {:.2} ({ok}/{}); cross-track RMS {} m, max {} m (to the local trajectory RMS {} m); EKF RMS {} m; tracking RMS {} m; re-plans per run {:.1}; changes of driving direction per run {:.1}; stalled {:.1} s per run ({} runs); tracked heading turned round in {} runs, longest spell {} s.\n\n| seed | success | final dist (m) | time (s) | cross-track RMS / max (m) | EKF RMS (m) | track RMS (m) | track heading RMS / max (deg) | heading turned round total / longest (s) | replans | direction changes | stalled (s) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         r["seeds"].as_str().unwrap_or(""), r["success_rate"].as_f64().unwrap_or(0.0), runs.len(), f(&r["cross_track_rms_m"], 3), f(&r["cross_track_max_m"], 3),
         f(&r["cross_track_local_rms_m"], 3), f(&r["ekf_rms_m"], 3), f(&r["track_rms_m"], 3), r["replans"].as_f64().unwrap_or(0.0), r["direction_changes"].as_f64().unwrap_or(0.0),
-        r["stalled_s"].as_f64().unwrap_or(0.0), r["stalled_runs"]
+        r["stalled_s"].as_f64().unwrap_or(0.0), r["stalled_runs"], r["heading_flipped_runs"], f(&r["heading_flipped_longest_s"], 1)
     );
     for x in &runs {
         md.push_str(&format!(
-            "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} | {} | {} |\n",
+            "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} / {} | {} | {} | {} |\n",
             x["seed"], x["success"], f(&x["final_distance_m"], 2), f(&x["sim_time_s"], 0), f(&x["cross_track_rms_m"], 3), f(&x["cross_track_max_m"], 3),
-            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), x["replans"], x["direction_changes"], f(&x["stalled_s"], 1)
+            f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), f(&x["heading_flipped_s"], 1), f(&x["heading_flipped_longest_s"], 1), x["replans"], x["direction_changes"], f(&x["stalled_s"], 1)
         ));
     }
     md.push_str(&format!(

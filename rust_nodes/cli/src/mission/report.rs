@@ -37,6 +37,7 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
         ("ekf_rms_m", "EKF position error RMS (m)", 3), ("ekf_max_m", "EKF position error max (m)", 3),
         ("track_rms_m", "UGV tracking error RMS (m)", 3), ("track_max_m", "UGV tracking error max (m)", 3),
         ("track_yaw_rms_deg", "UGV tracked heading error RMS (deg)", 1), ("track_yaw_max_deg", "UGV tracked heading error max (deg)", 1),
+        ("heading_flipped_s", "UGV tracked heading turned round (> 90 deg off), total (s)", 1), ("heading_flipped_longest_s", "UGV tracked heading turned round, longest spell (s)", 1),
         ("seg_road_iou", "road U-Net IoU on the fly", 3), ("replans", "re-plans", 0), ("direction_changes", "changes of driving direction", 0), ("stalled_s", "standing away from the goal with a plan in force (s)", 1), ("ugv_odometry_max_gap_s", "longest gap in the tracked odometry while driving (s)", 2), ("drifts_formed_on_road", "drifts formed on the road", 0),
         ("real_time_factor", "sim seconds per wall second", 2),
     ] {

@@ -6,7 +6,8 @@ use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use snow_common::{PinholeCamera, RgbImage};
 use snow_msgs::convert::{depth_from_msg, geom, rgb_from_msg, rgb_to_msg, ImageError};
 use snow_msgs::msg::geometry_msgs::{Point, Pose, PoseWithCovariance, TransformStamped, Twist, TwistWithCovariance, Vector3 as V3};
-use snow_msgs::msg::nav_msgs::Odometry;
+use snow_msgs::grid::path_poses;
+use snow_msgs::msg::nav_msgs::{Odometry, Path};
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
 use snow_msgs::msg::snow_nav_msgs::UgvFix;
 use snow_msgs::msg::std_msgs::Header;
@@ -35,6 +36,12 @@ pub struct TrackerParams {
     /// Rate of /ugv/odometry between camera frames (prediction), Hz.
     pub frequency: f64,
     pub debug_image: bool,
+    /// The commanded direction of travel (`snow_track::travel`) is read off the `trajectory`
+    /// topic within this distance (m) of the UGV's fix, from a trajectory stamped at most
+    /// `travel_max_age_s` (s) before the frame; the track's filter turns a heading round that
+    /// it and the motion contradict (`track.travel_flip_after`).
+    pub travel_radius_m: f64,
+    pub travel_max_age_s: f64,
     pub pose: PoseConfig,
     pub track: TrackConfig,
 }
@@ -51,6 +58,8 @@ impl Default for TrackerParams {
             sync_slop: 0.005,
             frequency: 10.0,
             debug_image: true,
+            travel_radius_m: 1.5,
+            travel_max_age_s: 1.0,
             pose: PoseConfig::default(),
             track: TrackConfig::default(),
         }
@@ -66,6 +75,8 @@ pub enum Drop {
     NoValidDepth(String),
     NoCameraInfo,
     BadCameraInfo(String),
+    /// A trajectory not taken (wrong frame, unsound pose): the last good one stays.
+    BadTrajectory(String),
     /// Zero, late or repeated stamp.
     Stamp(StampError),
     Tf(TfError),
@@ -82,6 +93,7 @@ impl Drop {
             Drop::NoValidDepth(_) => "tracker: no valid depth",
             Drop::NoCameraInfo => "tracker: no camera_info",
             Drop::BadCameraInfo(_) => "tracker: camera_info",
+            Drop::BadTrajectory(_) => "tracker: trajectory",
             Drop::Stamp(e) => e.kind(),
             Drop::Tf(_) => "tracker: tf",
             Drop::Detector(_) => "tracker: detector",
@@ -97,6 +109,7 @@ impl fmt::Display for Drop {
             Drop::NoValidDepth(s) => write!(f, "dropping frame: {s}"),
             Drop::NoCameraInfo => write!(f, "dropping frame: no camera_info yet"),
             Drop::BadCameraInfo(s) => write!(f, "ignoring camera_info: {s}"),
+            Drop::BadTrajectory(s) => write!(f, "ignoring trajectory: {s}"),
             Drop::Stamp(e) => write!(f, "{e}"),
             Drop::Tf(e) => write!(f, "dropping frame: {e}"),
             Drop::Detector(e) => write!(f, "dropping frame: detector failed: {e}"),
@@ -132,6 +145,9 @@ pub struct Fed {
     pub axis: Option<f64>,
     pub front: Option<f64>,
     pub score: f64,
+    /// The commanded direction of travel there (`Track::set_travel`): forward, backing up, or
+    /// not known.
+    pub travel: Option<bool>,
 }
 
 pub struct Tracker {
@@ -144,6 +160,8 @@ pub struct Tracker {
     stamps: StampGuard,
     /// Ground height under the UGV at the last fix (odom z).
     ground_z: f64,
+    /// The last trajectory sent to the UGV: its stamp (s) and poses in odom.
+    trajectory: Option<(f64, Vec<[f64; 3]>)>,
 }
 
 fn stamp_ns(h: &Header) -> u64 {
@@ -155,7 +173,7 @@ impl Tracker {
         let mut detector = detector;
         detector.nms.conf = params.conf;
         detector.nms.iou = params.iou;
-        Tracker { track: Track::new(params.track), pairs: Pairer::new(params.sync_slop), params, detector, tf: TfBuffer::new(), cam: None, stamps: StampGuard::default(), ground_z: 0.0 }
+        Tracker { track: Track::new(params.track), pairs: Pairer::new(params.sync_slop), params, detector, tf: TfBuffer::new(), cam: None, stamps: StampGuard::default(), ground_z: 0.0, trajectory: None }
     }
 
     /// The node's clock (ns; `snow_msgs::sync::now_ns()`), for frames stamped far from it to be
@@ -169,6 +187,29 @@ impl Tracker {
         let cam = PinholeCamera::from_k(m.width, m.height, &m.K).ok_or_else(|| Drop::BadCameraInfo(format!("K {:?} with {}x{} is not a pinhole camera", m.K, m.width, m.height)))?;
         self.cam = Some((cam, m.header.frame_id.clone()));
         Ok(())
+    }
+
+    /// The trajectory the UGV is sent (teb_node's /ugv/local_trajectory, in the odom frame; an
+    /// empty one: nothing commanded).
+    pub fn on_trajectory(&mut self, m: &Path) -> Result<(), Drop> {
+        if m.header.frame_id != self.params.odom_frame {
+            return Err(Drop::BadTrajectory(format!("in frame '{}', not '{}'", m.header.frame_id, self.params.odom_frame)));
+        }
+        snow_msgs::valid::path(m).map_err(Drop::BadTrajectory)?;
+        let poses = path_poses(m).map_err(Drop::BadTrajectory)?;
+        self.trajectory = Some((m.header.stamp.seconds(), poses));
+        Ok(())
+    }
+
+    /// The commanded direction of travel at `at` (odom, m) for a frame at `t` (s), from the
+    /// last trajectory if it is recent enough.
+    fn travel_at(&self, t: f64, at: nalgebra::Vector2<f64>) -> Option<bool> {
+        let (ts, poses) = self.trajectory.as_ref()?;
+        let age = t - ts;
+        if !(age >= -self.params.travel_max_age_s && age <= self.params.travel_max_age_s) {
+            return None;
+        }
+        snow_track::travel::commanded_travel(poses, at, self.params.travel_radius_m)
     }
 
     /// Queue an image; returns the newest RGB-depth pair whose stamps match (older unmatched
@@ -208,7 +249,9 @@ impl Tracker {
                 // a box cut by the image edge locates the vehicle less well
                 let sigma = self.params.track.position_sigma * if o.image.touches_edge { 3.0 } else { 1.0 };
                 let (yaw, full) = if o.image.touches_edge { (None, None) } else { (o.ground.yaw_mod_pi, o.ground.yaw) };
-                fed = Some(Fed { t, position: o.ground.position, position_sigma: sigma, axis: yaw, front: full, score: o.det.score as f64 });
+                let travel = self.travel_at(t, o.ground.position.xy());
+                fed = Some(Fed { t, position: o.ground.position, position_sigma: sigma, axis: yaw, front: full, score: o.det.score as f64, travel });
+                self.track.set_travel(t, travel);
                 let f = self.track.fix_full(t, o.ground.position.xy(), yaw, full, sigma);
                 if matches!(f, FixOutcome::Accepted | FixOutcome::Started) {
                     self.ground_z = o.ground.position.z;
@@ -432,7 +475,7 @@ mod tests {
         assert!(res.fed.is_none() && fix_message(&res, r.header.stamp, "odom").is_none());
         // a fed measurement: its values and the filter's answer; a non-finite angle goes out
         // as absent (the filter ignores it too)
-        res.fed = Some(Fed { t: 1.0, position: Vector3::new(3.0, -4.0, 0.5), position_sigma: 0.45, axis: Some(0.3), front: Some(f64::NAN), score: 0.8 });
+        res.fed = Some(Fed { t: 1.0, position: Vector3::new(3.0, -4.0, 0.5), position_sigma: 0.45, axis: Some(0.3), front: Some(f64::NAN), score: 0.8, travel: None });
         res.fix = Some(FixOutcome::Gated(7.5));
         let m = fix_message(&res, r.header.stamp, "odom").unwrap();
         assert_eq!((m.header.frame_id.as_str(), m.header.stamp), ("odom", r.header.stamp));
@@ -442,6 +485,39 @@ mod tests {
         res.fed = Some(Fed { axis: None, front: Some(-2.0), ..res.fed.unwrap() });
         let m = fix_message(&res, r.header.stamp, "odom").unwrap();
         assert_eq!((m.has_axis, m.has_front, m.front), (false, true, -2.0));
+    }
+
+    #[test]
+    fn the_commanded_direction_comes_from_a_recent_sound_trajectory_in_odom() {
+        let mut t = tracker();
+        let at = nalgebra::Vector2::new(2.0, 0.1);
+        assert_eq!(t.travel_at(10.0, at), None, "no trajectory yet");
+        // forward along +x, stamped at 10 s
+        let poses: Vec<[f64; 3]> = (0..20).map(|i| [0.25 * i as f64, 0.0, 0.0]).collect();
+        let mut h = header(10_000_000_000);
+        h.frame_id = "odom".into();
+        let path = snow_msgs::grid::path_msg(&poses, h.clone());
+        t.on_trajectory(&path).unwrap();
+        assert_eq!(t.travel_at(10.5, at), Some(true));
+        assert_eq!(t.travel_at(11.5, at), None, "older than travel_max_age_s");
+        assert_eq!(t.travel_at(10.5, nalgebra::Vector2::new(2.0, 3.0)), None, "off the trajectory");
+        // backing up (the same poses, the order reversed)
+        let back: Vec<[f64; 3]> = poses.iter().rev().copied().collect();
+        t.on_trajectory(&snow_msgs::grid::path_msg(&back, h.clone())).unwrap();
+        assert_eq!(t.travel_at(10.5, at), Some(false));
+        // a wrong frame or an unsound pose is not taken; the last good one stays
+        let mut wrong = snow_msgs::grid::path_msg(&poses, h.clone());
+        wrong.header.frame_id = "map".into();
+        assert!(matches!(t.on_trajectory(&wrong), Err(Drop::BadTrajectory(_))));
+        let mut nan = snow_msgs::grid::path_msg(&poses, h.clone());
+        nan.poses[3].pose.position.x = f64::NAN;
+        let e = t.on_trajectory(&nan).unwrap_err();
+        assert_eq!(e.kind(), "tracker: trajectory");
+        assert!(e.to_string().starts_with("ignoring trajectory"), "{e}");
+        assert_eq!(t.travel_at(10.5, at), Some(false), "kept");
+        // an empty one: nothing commanded
+        t.on_trajectory(&snow_msgs::grid::path_msg(&[], h)).unwrap();
+        assert_eq!(t.travel_at(10.5, at), None);
     }
 
     #[test]

@@ -1,5 +1,7 @@
 //! tracker_node: the UGV seen from the UAV. Subscribes `rgb` (rgb8/bgr8), `depth` (32FC1 m or
-//! 16UC1 mm) and `camera_info` (remap them to /uav/camera/...), /tf and /tf_static; pairs RGB
+//! 16UC1 mm) and `camera_info` (remap them to /uav/camera/...), `trajectory` (nav_msgs/Path:
+//! the one the UGV is sent, /ugv/local_trajectory, whose direction of travel helps hold the
+//! heading), /tf and /tf_static; pairs RGB
 //! and depth by stamp, detects the UGV (YOLOv5-format ONNX model), takes its pose from the depth
 //! (Algorithm 1, robust version), puts it in odom through TF and filters it over time.
 //! Publishes `/ugv/odometry` (nav_msgs/Odometry in odom, child ugv/base_link; after each frame
@@ -16,7 +18,7 @@
 //! Parameters: config/tracker.yaml (every field with its default).
 use rosrust::{ros_info, ros_info_throttle, ros_warn_throttle};
 use snow_common::latest::Latest;
-use snow_msgs::msg::nav_msgs::Odometry;
+use snow_msgs::msg::nav_msgs::{Odometry, Path};
 use snow_msgs::msg::sensor_msgs::{CameraInfo, Image};
 use snow_msgs::msg::snow_nav_msgs::UgvFix;
 use snow_msgs::msg::std_msgs::Bool;
@@ -91,6 +93,13 @@ fn main() {
     let t3 = tracker.clone();
     let _info = rosrust::subscribe("camera_info", 1, move |m: CameraInfo| {
         if let Err(e) = t3.lock().unwrap().on_camera_info(&m) {
+            log_drop(&e);
+        }
+    })
+    .unwrap();
+    let t4 = tracker.clone();
+    let _trajectory = rosrust::subscribe("trajectory", 2, move |m: Path| {
+        if let Err(e) = t4.lock().unwrap().on_trajectory(&m) {
             log_drop(&e);
         }
     })
