@@ -47,12 +47,14 @@ pub fn run(cmd: EvalCmd, keep: &dyn Fn(&serde_json::Value) -> Result<()>) -> Res
                     other => bail!("--camera-pose must be ekf or truth, not '{other}'"),
                 };
                 let d = eval_track::drive(&crate::seeds(&drive_seeds)?, &eval_track::DriveEval { model: &model, threads, duration: drive_duration, ekf, weather: &drive_weather, examples: examples.as_deref(), params: params.clone() }, json)?;
-                r["pos_rms_m"] = d["pos_rms_m"].clone();
-                r["yaw_rms_deg"] = d["yaw_rms_deg"].clone();
+                for k in ["pos_rms_m", "pos_rms_uav_frame_m", "ekf_rms_horizontal_m", "yaw_rms_deg"] {
+                    r[k] = d[k].clone();
+                }
                 r["drive"] = d;
             } else {
-                r["pos_rms_m"] = serde_json::Value::Null;
-                r["yaw_rms_deg"] = serde_json::Value::Null;
+                for k in ["pos_rms_m", "pos_rms_uav_frame_m", "ekf_rms_horizontal_m", "yaw_rms_deg"] {
+                    r[k] = serde_json::Value::Null;
+                }
             }
             keep(&r)?;
             if json {

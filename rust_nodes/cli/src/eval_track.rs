@@ -171,8 +171,10 @@ pub fn print_table(r: &Value) {
     }
     println!("median ms per frame on {} threads: detection + pose {:.1}, model {:.1}", r["threads"], r["ms_per_frame"].as_f64().unwrap(), r["ms_per_frame_model"].as_f64().unwrap());
     if let Some(d) = r.get("drive") {
-        println!("tracking runs ({} x {} s, camera pose from {}, its horizontal RMS error {:.3} m): position RMS {:.3} m (max {:.3}), yaw RMS {:.1} deg (max {:.1}); {} frames, {} detected, {} tracked, {} with heading",
-            d["n_runs"], d["duration_s"], d["camera_pose"].as_str().unwrap_or(""), d["uav_pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_max_m"].as_f64().unwrap_or(f64::NAN),
+        println!("tracking runs ({} x {} s, camera pose from {}, its horizontal RMS error {:.3} m on the tracked frames): relative to the UAV (its levelled frame) RMS {:.3} m (max {:.3}); in odom RMS {:.3} m (max {:.3}; bound {:.3}), yaw RMS {:.1} deg (max {:.1}); {} frames, {} detected, {} tracked, {} with heading",
+            d["n_runs"], d["duration_s"], d["camera_pose"].as_str().unwrap_or(""), d["ekf_rms_horizontal_m"].as_f64().unwrap_or(f64::NAN),
+            d["pos_rms_uav_frame_m"].as_f64().unwrap_or(f64::NAN), d["pos_max_uav_frame_m"].as_f64().unwrap_or(f64::NAN),
+            d["pos_rms_m"].as_f64().unwrap_or(f64::NAN), d["pos_max_m"].as_f64().unwrap_or(f64::NAN), d["pos_rms_bound_m"].as_f64().unwrap_or(f64::NAN),
             d["yaw_rms_deg"].as_f64().unwrap_or(f64::NAN), d["yaw_max_deg"].as_f64().unwrap_or(f64::NAN), d["frames"], d["detected"], d["tracked"], d["with_heading"]);
     }
 }
@@ -205,6 +207,10 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     use snow_track_node::Tracker;
     let pb = crate::progress((seeds.len() as f64 * opt.duration) as u64, "tracking", quiet);
     let (mut pos, mut yaw, mut ms) = (Vec::new(), Vec::new(), Vec::new());
+    // the tracked position relative to the UAV, in its levelled body frame (the part the
+    // tracker controls: taken back through the camera pose it was placed with, against the
+    // true relative position), and the camera pose's horizontal error on the same frames
+    let (mut pos_uav, mut ekf_h) = (Vec::new(), Vec::new());
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
     let mut shown: Vec<snow_common::RgbImage> = Vec::new();
     // the camera pose's own horizontal error (the EKF's, or zero with the truth)
@@ -267,6 +273,12 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                         }
                         let u = &sim.ugv.state;
                         pos.push((st.position - Vector2::new(u.x, u.y)).norm());
+                        let a = &sim.uav.state;
+                        let (est_yaw, est_xy) = (base.rotation.euler_angles().2, base.translation.vector.xy());
+                        let rel_est = levelled(st.position - est_xy, est_yaw);
+                        let rel_true = levelled(Vector2::new(u.x, u.y) - a.p.xy(), a.yaw);
+                        pos_uav.push((rel_est - rel_true).norm());
+                        ekf_h.push((est_xy - a.p.xy()).norm());
                         if let Some(y) = st.yaw {
                             yaw.push(wrap_angle(y - u.yaw).abs());
                         }
@@ -285,8 +297,15 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     }
     let rms = |v: &[f64]| if v.is_empty() { f64::NAN } else { (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt() };
     let max = |v: &[f64]| v.iter().copied().fold(f64::NAN, f64::max);
+    let (ekf_rms_h, pos_rms) = (rms(&ekf_h), rms(&pos));
     Ok(json!({
-        "pos_rms_m": rms(&pos), "pos_max_m": max(&pos),
+        "pos_rms_m": pos_rms, "pos_max_m": max(&pos),
+        "pos_rms_uav_frame_m": rms(&pos_uav), "pos_max_uav_frame_m": max(&pos_uav),
+        // the camera pose's horizontal RMS error on the tracked frames, and what the tracked
+        // position in odom may be at most through it (issue 37's bound: the tracker's own
+        // 0.05 m added in quadrature, and 0.01 m)
+        "ekf_rms_horizontal_m": ekf_rms_h,
+        "pos_rms_bound_m": ekf_rms_h.hypot(TRACKER_OWN_RMS_M) + 0.01,
         "yaw_rms_deg": rms(&yaw).to_degrees(), "yaw_max_deg": max(&yaw).to_degrees(),
         "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(),
         "ms_per_frame": median(&mut ms),
@@ -294,6 +313,15 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         "uav_pos_rms_m": rms(&uav_err),
         "n_runs": seeds.len(), "duration_s": opt.duration, "weather": opt.weather, "warmup_s": DRIVE_WARMUP_S,
     }))
+}
+
+/// The tracker's own position error goal (m RMS, relative to the UAV in its levelled frame).
+pub const TRACKER_OWN_RMS_M: f64 = 0.05;
+
+/// A horizontal vector in odom (m) in the levelled frame of a body whose yaw is `yaw` (rad).
+fn levelled(v: Vector2<f64>, yaw: f64) -> Vector2<f64> {
+    let (s, c) = yaw.sin_cos();
+    Vector2::new(c * v.x + s * v.y, -s * v.x + c * v.y)
 }
 
 /// Time detection + pose per frame (tracker_node's per-frame work without the filter and
