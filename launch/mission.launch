@@ -44,39 +44,13 @@
   </include>
 
   <!-- UAV side -->
-  <include file="$(find snow_nav)/launch/ekf.launch"/>
-  <include file="$(find snow_nav)/launch/segmentation.launch">
-    <arg name="respawn" value="true"/>
-    <arg name="threads" value="$(arg model_threads)"/>
+  <include file="$(find snow_nav)/launch/include/uav_stack.launch">
+    <arg name="model_threads" value="$(arg model_threads)"/>
+    <arg name="mapper_config" value="$(arg mapper_config)"/>
+    <arg name="tracker_config" value="$(arg tracker_config)"/>
+    <arg name="octomap" value="$(arg octomap)"/>
+    <arg name="exit_after_done" value="$(arg exit_after_done)"/>
   </include>
-  <include file="$(find snow_nav)/launch/mapper.launch">
-    <arg name="config" value="$(arg mapper_config)"/>
-    <arg name="save_path" value="$(arg octomap)"/>
-    <arg name="setpoint" value="/explore/setpoint"/>
-  </include>
-  <!-- the mission plans on a map made with the EKF's and the tracker's errors (0.2-0.3 m RMS
-       each): the costmap's cost falls off over a wider band round obstacles than
-       config/mapper.yaml's (1.8 m); the inscribed radius is config/mapper.yaml's 0.8 m (the
-       simulated UGV collides within 0.8 m of its centre; the planner checks a circle there,
-       and the two at +-0.45 m) -->
-  <param name="mapper/mapper/cost/inflation_radius_m" value="2.0"/>
-  <include file="$(find snow_nav)/launch/tracker.launch">
-    <arg name="respawn" value="true"/>
-    <arg name="threads" value="$(arg model_threads)"/>
-    <arg name="config" value="$(arg tracker_config)"/>
-  </include>
-  <!-- the controller stops the UGV while it is not tracked: a lost track is restarted only near
-       where it was lost (false detections on the terrain far away are not the UGV) -->
-  <param name="tracker/track/reacquire_speed" value="0.3"/>
-  <include file="$(find snow_nav)/launch/planner.launch"/>
-  <include file="$(find snow_nav)/launch/teb.launch"/>
-  <!-- the same berth for the TEB's band (config/teb.yaml's 0.7 m from lethal cells is less than
-       the simulated UGV's 0.8 m body): the band is what pure pursuit follows -->
-  <param name="teb/teb/min_obstacle_dist" value="0.9"/>
-  <node pkg="snow_nav" type="mission_node" name="mission" output="screen" required="true">
-    <rosparam command="load" file="$(find snow_nav)/config/mission.yaml"/>
-    <param name="exit_after_done_s" value="$(arg exit_after_done)"/>
-  </node>
   <node pkg="snow_nav" type="link_node" name="link" output="screen">
     <rosparam command="load" file="$(arg link_config)"/>
     <rosparam param="link/outages" subst_value="true">$(arg link_outages)</rosparam>

@@ -13,6 +13,7 @@ APT_PKGS=(
   libstd-msgs-dev libsensor-msgs-dev libnav-msgs-dev libgeometry-msgs-dev libvisualization-msgs-dev libtf2-msgs-dev libtf2-ros-dev
   python3-std-msgs python3-sensor-msgs python3-nav-msgs python3-geometry-msgs python3-visualization-msgs python3-tf2-msgs
   ros-diagnostic-msgs python3-diagnostic-msgs
+  topic-tools
   libompl-dev liboctomap-dev octomap-tools
   geographiclib-tools
   libopencv-dev libclang-dev clang

@@ -1,7 +1,7 @@
-//! The UGV's controller as a robot's drive takes it: pure_pursuit.launch with `cmd_vel:=/cmd_vel`
-//! (what most UGV drivers subscribe) and a config of the user's whose max speed is lower, under a
-//! private roscore, fed by this process as the UAV side would feed it (a path in odom, the
-//! tracked odometry, the track held). The commands must come on /cmd_vel, none on /ugv/cmd_vel,
+//! The UGV's controller as a robot's drive takes it: launch/ugv_hardware.launch (commands on
+//! `/cmd_vel`, what most UGV drivers subscribe) with a config of the user's whose max speed is
+//! lower, under a private roscore, fed by this process as the UAV side would feed it (the local
+//! trajectory in odom, the tracked odometry, the track held). The commands must come on /cmd_vel, none on /ugv/cmd_vel,
 //! forward along the path and no faster than the config's max speed.
 use snow_msgs::msg::{geometry_msgs::Twist, nav_msgs::Odometry, std_msgs::Bool, std_msgs::Header};
 use snow_nav_tests::Ros;
@@ -21,14 +21,14 @@ fn commands_go_to_the_remapped_cmd_vel_within_the_configured_max_speed() {
     cfg["pursuit"]["max_speed"] = MAX_SPEED.into();
     let file = dir.join("pure_pursuit.yaml");
     std::fs::write(&file, serde_yaml::to_string(&cfg).unwrap()).unwrap();
-    let node = ros.launch("pure_pursuit", "snow_nav", "pure_pursuit.launch", &["cmd_vel:=/cmd_vel", &format!("config:={}", file.display())]).unwrap();
+    let node = ros.launch("ugv", "snow_nav", "ugv_hardware.launch", &[&format!("config:={}", file.display())]).unwrap();
     ros.join_as("cmd_vel_test");
     let (got, stray): (Arc<Mutex<Vec<Twist>>>, Arc<Mutex<usize>>) = Default::default();
     let g = got.clone();
     let _c = rosrust::subscribe("/cmd_vel", 100, move |m: Twist| g.lock().unwrap().push(m)).unwrap();
     let s = stray.clone();
     let _u = rosrust::subscribe("/ugv/cmd_vel", 100, move |_m: Twist| *s.lock().unwrap() += 1).unwrap();
-    let mut path_pub = rosrust::publish::<snow_msgs::msg::nav_msgs::Path>("/ugv/global_path", 1).unwrap();
+    let mut path_pub = rosrust::publish::<snow_msgs::msg::nav_msgs::Path>("/ugv/local_trajectory", 1).unwrap();
     path_pub.set_latching(true);
     let mut track_pub = rosrust::publish::<Bool>("/ugv/tracking", 1).unwrap();
     track_pub.set_latching(true);
