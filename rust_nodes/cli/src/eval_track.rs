@@ -211,6 +211,8 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     // tracker controls: taken back through the camera pose it was placed with, against the
     // true relative position), and the camera pose's horizontal error on the same frames
     let (mut pos_uav, mut ekf_h) = (Vec::new(), Vec::new());
+    // the track filter's answer to each measurement (started, accepted, gated, ...)
+    let mut outcomes: BTreeMap<&'static str, usize> = BTreeMap::new();
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
     let mut shown: Vec<snow_common::RgbImage> = Vec::new();
     // the camera pose's own horizontal error (the EKF's, or zero with the truth)
@@ -263,6 +265,9 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                         shown.push(snow_msgs::convert::rgb_from_msg(&img).map_err(|e| anyhow::anyhow!("{e}"))?);
                     }
                     frames_n += 1;
+                    if let Some(f) = &r.fix {
+                        *outcomes.entry(f.name()).or_insert(0usize) += 1;
+                    }
                     ms.push(r.ms);
                     detected += r.detection.is_some() as usize;
                     if let Some(st) = r.state {
@@ -307,7 +312,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         "ekf_rms_horizontal_m": ekf_rms_h,
         "pos_rms_bound_m": ekf_rms_h.hypot(TRACKER_OWN_RMS_M) + 0.01,
         "yaw_rms_deg": rms(&yaw).to_degrees(), "yaw_max_deg": max(&yaw).to_degrees(),
-        "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(),
+        "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(), "fix_outcomes": outcomes,
         "ms_per_frame": median(&mut ms),
         "camera_pose": if opt.ekf { "ekf" } else { "truth" },
         "uav_pos_rms_m": rms(&uav_err),

@@ -44,12 +44,24 @@ impl Localiser {
         self.fuser.push_imu_from(self.imu, imu_from_msg(m), &nalgebra::UnitQuaternion::identity())
     }
 
+    /// The estimate at `t` (s) as ekf_node would publish it: None until `publish_once_measured`
+    /// is met (config/ekf.yaml: the position measured), as before the filter has started.
+    /// (`Fuser::estimate_at` gives the IMU-only estimate from the start: an offline consumer
+    /// that took it placed the first seconds' frames metres from where the first fix then put
+    /// the UAV.)
+    pub fn estimate_at(&self, t: f64) -> Option<snow_ekf::Estimate> {
+        if !self.fuser.publishable() {
+            return None;
+        }
+        self.fuser.estimate_at(t)
+    }
+
     /// A fix: through navsat_transform into the world frame, then to the EKF as odometry/gps.
     /// Ok(false) while navsat_transform has no transform yet.
     pub fn on_fix(&mut self, m: &sensor_msgs::NavSatFix) -> Result<bool, String> {
         snow_msgs::valid::fix(m)?;
         let t = m.header.stamp.seconds();
-        if let Some(e) = self.fuser.estimate_at(t) {
+        if let Some(e) = self.estimate_at(t) {
             self.navsat.on_odometry(Isometry3::from_parts(e.position.into(), e.orientation));
         }
         let g = Geodetic { lat_deg: m.latitude, lon_deg: m.longitude, alt_m: m.altitude };
