@@ -210,7 +210,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
     // the tracked position relative to the UAV, in its levelled body frame (the part the
     // tracker controls: taken back through the camera pose it was placed with, against the
     // true relative position), and the camera pose's horizontal error on the same frames
-    let (mut pos_uav, mut ekf_h) = (Vec::new(), Vec::new());
+    let (mut pos_uav, mut ekf_h, mut tilt) = (Vec::new(), Vec::new(), Vec::new());
     // the track filter's answer to each measurement (started, accepted, gated, ...)
     let mut outcomes: BTreeMap<&'static str, usize> = BTreeMap::new();
     let (mut frames_n, mut tracked, mut detected) = (0usize, 0usize, 0usize);
@@ -284,6 +284,12 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
                         let rel_true = levelled(Vector2::new(u.x, u.y) - a.p.xy(), a.yaw);
                         pos_uav.push((rel_est - rel_true).norm());
                         ekf_h.push((est_xy - a.p.xy()).norm());
+                        // the camera pose's tilt error (between the estimated and the true body
+                        // z axes): it moves the ground point by about the height times it, an
+                        // error the levelled frame does not take out
+                        let up = nalgebra::Vector3::z();
+                        let true_up = frames::pose(a.p, a.roll, a.pitch, a.yaw).rotation * up;
+                        tilt.push((base.rotation * up).angle(&true_up));
                         if let Some(y) = st.yaw {
                             yaw.push(wrap_angle(y - u.yaw).abs());
                         }
@@ -310,6 +316,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         // position in odom may be at most through it (issue 37's bound: the tracker's own
         // 0.05 m added in quadrature, and 0.01 m)
         "ekf_rms_horizontal_m": ekf_rms_h,
+        "ekf_tilt_rms_deg": rms(&tilt).to_degrees(),
         "pos_rms_bound_m": ekf_rms_h.hypot(TRACKER_OWN_RMS_M) + 0.01,
         "yaw_rms_deg": rms(&yaw).to_degrees(), "yaw_max_deg": max(&yaw).to_degrees(),
         "frames": frames_n, "detected": detected, "tracked": tracked, "with_heading": yaw.len(), "fix_outcomes": outcomes,
