@@ -26,6 +26,15 @@ camera:
   height: 240
   hfov_deg: 70.0
   rate_hz: 10.0
+  distortion:
+  - 0.0
+  - 0.0
+  - 0.0
+  - 0.0
+  - 0.0
+  - 0.0
+  - 0.0
+  - 0.0
 depth:
   sigma_a: 0.01
   sigma_b: 0.00015

@@ -134,12 +134,14 @@ pub fn depth_to_msg(img: &DepthImage, header: Header) -> Image {
 /// CameraInfo of an ideal pinhole (no distortion; plumb_bob with zero coefficients).
 pub fn camera_info(cam: &PinholeCamera, header: Header) -> CameraInfo {
     let k = cam.k();
+    // plumb_bob where the rational terms are zero, as camera drivers publish it
+    let rational = cam.distortion[5..].iter().any(|&c| c != 0.0);
     CameraInfo {
         header,
         height: cam.height,
         width: cam.width,
-        distortion_model: "plumb_bob".into(),
-        D: vec![0.0; 5],
+        distortion_model: if rational { "rational_polynomial" } else { "plumb_bob" }.into(),
+        D: cam.distortion[..if rational { 8 } else { 5 }].to_vec(),
         K: k,
         R: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
         P: [k[0], 0.0, k[2], 0.0, 0.0, k[4], k[5], 0.0, 0.0, 0.0, 1.0, 0.0],
@@ -147,9 +149,52 @@ pub fn camera_info(cam: &PinholeCamera, header: Header) -> CameraInfo {
     }
 }
 
+/// The camera of a CameraInfo: its size, K, and D by its distortion_model (plumb_bob: 5
+/// coefficients, rational_polynomial: 8, in OpenCV's order; an empty D or model: none). Err for
+/// a K that is not a pinhole camera, a D of another length, or another model (equidistant:
+/// fisheye lenses are not handled).
+pub fn camera_from_info(m: &CameraInfo) -> Result<PinholeCamera, String> {
+    let cam = PinholeCamera::from_k(m.width, m.height, &m.K).ok_or_else(|| format!("K {:?} with {}x{} is not a pinhole camera", m.K, m.width, m.height))?;
+    let n = match m.distortion_model.as_str() {
+        _ if m.D.is_empty() => 0,
+        "plumb_bob" => 5,
+        "rational_polynomial" => 8,
+        other => return Err(format!("distortion_model '{other}' is not handled (plumb_bob, rational_polynomial)")),
+    };
+    if m.D.len() != n {
+        return Err(format!("distortion_model '{}' takes {n} coefficients in D, not {}", m.distortion_model, m.D.len()));
+    }
+    let mut d = [0.0; 8];
+    d[..n].copy_from_slice(&m.D);
+    cam.with_distortion(d).ok_or_else(|| format!("D {:?} is not finite", m.D))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn camera_info_round_trips_its_distortion_and_unknown_models_are_errors() {
+        let plain = PinholeCamera::from_hfov(640, 480, 69.4);
+        let pb = plain.with_distortion([0.1, -0.2, 0.001, 0.002, 0.05, 0.0, 0.0, 0.0]).unwrap();
+        let rp = plain.with_distortion([0.1, -0.2, 0.001, 0.002, 0.05, 0.3, -0.1, 0.02]).unwrap();
+        for (cam, model, n) in [(plain, "plumb_bob", 5), (pb, "plumb_bob", 5), (rp, "rational_polynomial", 8)] {
+            let m = camera_info(&cam, Header::default());
+            assert_eq!((m.distortion_model.as_str(), m.D.len()), (model, n));
+            assert_eq!(camera_from_info(&m).unwrap(), cam);
+        }
+        let mut m = camera_info(&pb, Header::default());
+        m.D.clear();
+        assert!(!camera_from_info(&m).unwrap().is_distorted(), "empty D: none");
+        let mut m = camera_info(&pb, Header::default());
+        m.distortion_model = "equidistant".into();
+        m.D.truncate(4);
+        assert!(camera_from_info(&m).unwrap_err().contains("equidistant"));
+        let mut m = camera_info(&pb, Header::default());
+        m.D.push(0.0);
+        assert!(camera_from_info(&m).unwrap_err().contains("6"));
+    }
+
     #[test]
     fn rgb_bgr_round_trip_and_bad_input() {
         let mut img = RgbImage::new(4, 2);

@@ -22,17 +22,21 @@ pub struct CameraConfig {
     pub height: u32,
     pub hfov_deg: f64,
     pub rate_hz: f64,
+    /// Lens distortion the images are rendered through and camera_info carries, in OpenCV's
+    /// order [k1, k2, p1, p2, k3, k4, k5, k6] (plumb_bob: the first five); zeros: none.
+    pub distortion: [f64; 8],
 }
 
 impl Default for CameraConfig {
     fn default() -> Self {
-        CameraConfig { width: 320, height: 240, hfov_deg: 70.0, rate_hz: 10.0 }
+        CameraConfig { width: 320, height: 240, hfov_deg: 70.0, rate_hz: 10.0, distortion: [0.0; 8] }
     }
 }
 
 impl CameraConfig {
     pub fn pinhole(&self) -> PinholeCamera {
-        PinholeCamera::from_hfov(self.width, self.height, self.hfov_deg)
+        let cam = PinholeCamera::from_hfov(self.width, self.height, self.hfov_deg);
+        cam.with_distortion(self.distortion).unwrap_or(cam)
     }
 }
 

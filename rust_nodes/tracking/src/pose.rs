@@ -572,7 +572,7 @@ mod tests {
     }
 
     fn cam() -> PinholeCamera {
-        PinholeCamera { width: 64, height: 48, fx: 50.0, fy: 50.0, cx: 32.0, cy: 24.0 }
+        PinholeCamera { width: 64, height: 48, fx: 50.0, fy: 50.0, cx: 32.0, cy: 24.0, distortion: [0.0; 8] }
     }
 
     fn angle_mod_pi(a: f64, b: f64) -> f64 {

@@ -135,6 +135,8 @@ fn info_cases() -> Vec<Case> {
         Case { class: "K all zero", expect: Expect::Logged(IMPLAUSIBLE), make: |g, _, _| info(g, |i| i.K = [0.0; 9]) },
         Case { class: "cx Inf", expect: Expect::Logged(NONFINITE), make: |g, _, _| info(g, |i| i.K[2] = f64::INFINITY) },
         Case { class: "distortion NaN", expect: Expect::Logged(NONFINITE), make: |g, _, _| info(g, |i| i.D = vec![f64::NAN; 5]) },
+        Case { class: "distortion model not handled", expect: Expect::Logged(&["distortion_model"]), make: |g, _, _| info(g, |i| (i.distortion_model, i.D) = ("equidistant".into(), vec![0.1; 4])) },
+        Case { class: "distortion of the wrong length", expect: Expect::Logged(&["coefficients"]), make: |g, _, _| info(g, |i| i.D = vec![0.0; 3]) },
         Case { class: "size 0x0", expect: Expect::Logged(SIZE), make: |g, _, _| info(g, |i| (i.width, i.height) = (0, 0)) },
         Case { class: "size other than the images'", expect: Expect::Logged(SIZE), make: |g, _, _| info(g, |i| (i.width, i.height) = (640, 480)) },
     ]

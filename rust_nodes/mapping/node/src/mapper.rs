@@ -106,7 +106,7 @@ impl MapperNode {
 
     pub fn on_camera_info(&mut self, m: &CameraInfo) -> Result<(), Drop> {
         snow_msgs::valid::camera_info(m).map_err(Drop::BadCameraInfo)?;
-        let cam = PinholeCamera::from_k(m.width, m.height, &m.K).ok_or_else(|| Drop::BadCameraInfo(format!("K {:?} with {}x{} is not a pinhole camera", m.K, m.width, m.height)))?;
+        let cam = snow_msgs::convert::camera_from_info(m).map_err(Drop::BadCameraInfo)?;
         self.cam = Some((cam, m.header.frame_id.clone()));
         Ok(())
     }

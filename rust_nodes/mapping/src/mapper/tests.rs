@@ -466,3 +466,47 @@ fn inflation_as_costmap_2d() {
     assert_eq!(out[10 * w + 20], 1, "beyond the inflation radius (1.8 m)");
     assert_eq!(out[0], cost::UNKNOWN);
 }
+
+/// A camera whose lens distorts (plumb_bob, of the order of a RealSense colour camera's at its
+/// corners), a road 9-12 m to the side of the UAV, near the image's edge: the mapper that takes
+/// the distortion from camera_info puts the road where it is; one that ignores it (K only)
+/// moves it by more than a grid cell.
+#[test]
+fn ignoring_the_lens_distortion_moves_the_mapped_road_by_more_than_a_cell() {
+    let lens = cam().with_distortion([-0.12, 0.04, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]).unwrap();
+    let pose = nadir_camera(0.0, 0.0, 25.0);
+    let depth = synthetic_depth(&lens, 25.0, None, &pose);
+    let (y0, y1) = (9.0, 12.0);
+    let mut mask = MonoImage::new(320, 240);
+    for v in 0..240u32 {
+        for u in 0..320u32 {
+            let p = pose * lens.back_project(u as f64 + 0.5, v as f64 + 0.5, depth.data[(v * 320 + u) as usize] as f64);
+            mask.data[(v * 320 + u) as usize] = if (y0..y1).contains(&p.y) { 255 } else { 0 };
+        }
+    }
+    // where the mapped road's edges are, across x = -12..12 m: the first and last road cell of
+    // each column (their centres), against the truth's band, five frames integrated
+    let road_centre_error = |c: &PinholeCamera| {
+        let mut m = Mapper::new(small()).unwrap();
+        for k in 0..5 {
+            m.integrate(&depth, Some(&mask), c, &pose, k as f64 * 0.2, &[]).unwrap();
+        }
+        m.update_products();
+        let res = m.grid.resolution;
+        let mut worst = 0.0f64;
+        for i in 0..=96 {
+            let x = -12.0 + 0.25 * i as f64;
+            let ys: Vec<f64> = (0..80).map(|j| 2.0 + res * (j as f64 + 0.5)).filter(|&y| m.semantic[m.grid.index(x, y).unwrap()] == semantic::ROAD).collect();
+            assert!(!ys.is_empty(), "no road mapped at x = {x}");
+            let (lo, hi) = (ys[0] - res / 2.0, ys[ys.len() - 1] + res / 2.0);
+            worst = worst.max((lo - y0).abs()).max((hi - y1).abs());
+        }
+        worst
+    };
+    let cell = small().grid_resolution;
+    let honoured = road_centre_error(&lens);
+    let ignored = road_centre_error(&PinholeCamera { distortion: [0.0; 8], ..lens });
+    assert!(honoured <= cell, "with the distortion the road's edges are {honoured:.3} m off");
+    assert!(ignored > cell, "ignoring it the road's edges move only {ignored:.3} m");
+    eprintln!("road edges off by {honoured:.3} m with the distortion, {ignored:.3} m without");
+}
