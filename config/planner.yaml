@@ -37,6 +37,8 @@
 #   planner.offpath_replan_m     the tracked UGV this far from its path: re-plan from it (0: off)
 #   planner.at_goal_m            the tracked UGV this close to the goal: nothing re-plans (mission_node's
 #                              goal_tolerance_m; 0: off)
+#   planner.goal_tolerance_m     a goal whose footprint is not clear: planned to at the nearest clear
+#                              pose (same heading) within this (m; move_base's default_tolerance; 0: off)
 #   planner.near_goal_unknown_m  a goal this close to the start: the unknown cells within this (+ a cell)
 #                              of the start are passable, as the footprint's (the mapper's
 #                              ugv_exclusion_radius_m, the disc it leaves out round the UGV; 0: off)
@@ -85,6 +87,7 @@ planner:
   replan_latency_s: 0.3
   offpath_replan_m: 2.0
   at_goal_m: 1.0
+  goal_tolerance_m: 0.5
   near_goal_unknown_m: 1.6
   retreat_within_m: 4.0
   rising_replan_cost: 25

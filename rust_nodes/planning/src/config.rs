@@ -100,6 +100,12 @@ pub struct PlannerConfig {
     /// goal_tolerance_m, within which the mission is done once the UGV stands). 0: off. Why:
     /// docs/planning.md, "Defaults".
     pub at_goal_m: f64,
+    /// A goal whose footprint is not clear (an obstacle the map found within the inscribed
+    /// radius of it) is planned to instead at the nearest clear pose with its heading within
+    /// this (m), as move_base's `default_tolerance`: kept under mission_node's goal_tolerance_m
+    /// less the controller's, so that the UGV stopping there is at the goal. 0: off (the goal
+    /// is retried until the map clears it).
+    pub goal_tolerance_m: f64,
     /// A goal within this (m) of the start: the unknown cells within this + a cell of the start
     /// are passable for that plan, as the footprint's are (`clear_footprint`). It is the disc
     /// the mapper leaves out round the tracked UGV (mapper's `ugv_exclusion_radius_m`), which a
@@ -176,6 +182,7 @@ impl Default for PlannerConfig {
             replan_latency_s: 0.3,
             offpath_replan_m: 2.0,
             at_goal_m: 1.0,
+            goal_tolerance_m: 0.5,
             near_goal_unknown_m: 1.6,
             retreat_within_m: 4.0,
             rising_replan_cost: 25,

@@ -8,6 +8,27 @@ pub fn plan(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, cfg: &Planner
     plan_within(map, start, goal, time_s, cfg.sample_margin_m, cfg)
 }
 
+/// The goal to plan to: `goal` where its footprint is clear, else the nearest pose with its
+/// heading within `goal_tolerance_m` whose footprint is (cell-centre steps, nearest first);
+/// None where there is none.
+pub fn reachable_goal(map: &Costmap, goal: Pose2, cfg: &PlannerConfig) -> Option<Pose2> {
+    if map.pose_clear(goal, cfg) {
+        return Some(goal);
+    }
+    let (r, res) = (cfg.goal_tolerance_m, map.grid.resolution);
+    if !(r > 0.0 && res > 0.0) {
+        return None;
+    }
+    let n = (r / res).ceil() as i64;
+    let mut offsets: Vec<(f64, f64, f64)> = (-n..=n)
+        .flat_map(|i| (-n..=n).map(move |j| (i as f64 * res, j as f64 * res)))
+        .map(|(dx, dy)| (dx.hypot(dy), dx, dy))
+        .filter(|&(d, _, _)| d > 0.0 && d <= r + 1e-9)
+        .collect();
+    offsets.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.total_cmp(&b.2)));
+    offsets.into_iter().map(|(_, dx, dy)| [goal[0] + dx, goal[1] + dy, goal[2]]).find(|&p| map.pose_clear(p, cfg))
+}
+
 /// `plan` sampling within the box round start and goal grown by `margin` (m; <= 0: the whole
 /// map) instead of the config's `sample_margin_m`.
 pub fn plan_within(map: &Costmap, start: Pose2, goal: Pose2, time_s: f64, margin: f64, cfg: &PlannerConfig) -> Result<ompl::PlanResult, String> {

@@ -98,6 +98,8 @@ impl Planner {
     /// Re-plan with planning time `t` (s), sampling within `margin` (m) round start and goal.
     fn replan_in(&mut self, map: &Costmap, from: Pose2, trigger: Trigger, t: f64, margin: f64) -> PlanOutcome {
         let goal = self.goal.expect("replan without a goal");
+        // a goal an obstacle came too near: the nearest clear pose within goal_tolerance_m
+        let goal = reachable_goal(map, goal, &self.cfg).unwrap_or(goal);
         // moving: from where the UGV can stop on the current path, that path kept up to there
         let lead = if matches!(trigger, Trigger::Blocked | Trigger::Rising) { self.lead_in(from) } else { None };
         // a block close ahead of the start, the way the UGV goes: not that way first

@@ -723,3 +723,43 @@ fn a_cusp_reached_on_the_path_or_not_yet_reached_keeps_the_path() {
     assert_eq!(r.length_m, None);
     assert_eq!(p.path, path);
 }
+
+/// The mission's goal with an obstacle the map found 1 m from it (a full-course mission stood
+/// for 340 s, "goal not clear", with one lethal cell 1 m south of its goal): planned to the
+/// nearest clear pose within goal_tolerance_m instead, and with the tolerance off not at all.
+#[test]
+fn a_goal_an_obstacle_came_too_near_is_planned_to_the_nearest_clear_pose_within_the_tolerance() {
+    let _serial = test_support::one_planner_at_a_time();
+    let g = GridSpec { origin: [0.0, 0.0], resolution: 0.25, width: 240, height: 80 };
+    let mut d = test_support::straight_road(&g);
+    // one obstacle cell, inflated as the mapper inflates it (inscribed within 0.8 m)
+    let rock = [41.0, 10.0];
+    for k in 0..g.len() {
+        let (x, y) = g.center_of(k);
+        let r = (x - rock[0]).hypot(y - rock[1]);
+        if r < 0.13 {
+            d[k] = LETHAL;
+        } else if r <= 0.8 {
+            d[k] = INSCRIBED;
+        }
+    }
+    let (start, goal) = ([10.0, 10.0, 0.0], [40.0, 10.0, 0.0]);
+    let map = Costmap { grid: g, data: &d };
+    let cfg = test_support::cfg();
+    assert!(!map.pose_clear(goal, &cfg), "the goal's front circle is 0.55 m from the obstacle");
+    let to = reachable_goal(&map, goal, &cfg).expect("a clear pose within 0.5 m");
+    assert!(map.pose_clear(to, &cfg) && to[2] == goal[2]);
+    let moved = (to[0] - goal[0]).hypot(to[1] - goal[1]);
+    assert!(moved > 0.0 && moved <= cfg.goal_tolerance_m + 1e-9, "moved {moved}");
+    let mut p = Planner::new(cfg.clone());
+    let r = p.set_goal(&map, start, goal).result.expect("a path to the nearest clear pose");
+    let end = *r.poses.last().unwrap();
+    assert!((end[0] - goal[0]).hypot(end[1] - goal[1]) <= cfg.goal_tolerance_m + 0.05, "ends {end:?}, the goal {goal:?}");
+    let mut off = Planner::new(PlannerConfig { goal_tolerance_m: 0.0, ..cfg });
+    let e = off.set_goal(&map, start, goal).result.unwrap_err();
+    assert!(e.contains("not clear"), "{e}");
+    // an obstacle on the goal itself: nothing within the tolerance is clear
+    let mut on = d.clone();
+    test_support::lethal_disc(&g, &mut on, goal, 1.5);
+    assert_eq!(reachable_goal(&Costmap { grid: g, data: &on }, goal, &test_support::cfg()), None);
+}
