@@ -2,10 +2,11 @@
 //! a constant-rate filter on (yaw, yaw rate).
 //!
 //! Yaw from one frame is only known modulo pi (the PCA axis). The filter takes, of the two
-//! candidates, the one nearest its predicted yaw; before it has a heading it waits until the UGV
-//! has moved (speed above `init_speed`) and takes the candidate nearest the direction of motion
-//! (a car-like UGV starts forward; afterwards reversing at a cusp keeps the heading and turns the
-//! velocity round, which continuity follows). Position fixes beyond a Mahalanobis gate are
+//! candidates, the one nearest its predicted yaw; before it has a heading (and no front cue) it
+//! waits until the UGV clearly moves (above `init_speed`, `Track::moving`) and takes the
+//! candidate nearest the direction of motion, or against it where the UGV is commanded to back
+//! up (`set_travel`; a car-like UGV starts forward; afterwards reversing at a cusp keeps the
+//! heading and turns the velocity round, which continuity follows). Position fixes beyond a Mahalanobis gate are
 //! rejected (a false detection). Without fixes it predicts for `lost_after` seconds, then the
 //! track is lost and is started afresh by the next fix, if that fix lies within
 //! `reacquire_radius_m + reacquire_speed * (time lost)` of where the track was lost (the UGV
@@ -488,11 +489,14 @@ impl Track {
             }
             None => {
                 self.pending_axis = Some(axis);
-                let v = Vector2::new(self.x[2], self.x[3]);
-                if v.norm() > self.cfg.init_speed && self.p[(2, 2)].max(self.p[(3, 3)]).sqrt() < 0.5 * v.norm() {
-                    let motion = v.y.atan2(v.x);
-                    let z = nearest_way(axis, motion);
-                    self.yaw = Some((z, 0.0));
+                // the UGV clearly moving (as `moving` judges it, not the filter's velocity: a
+                // standing UGV's scattered fixes after a restart gave it 0.5 m/s the wrong way,
+                // and the heading started turned round and stayed so for 344 s, every front cue
+                // right); the way it is commanded to travel says forward or back, forward where
+                // not known (a car-like UGV starts forward)
+                if let Some(line) = self.moving(self.cfg.init_speed) {
+                    let way = if self.travel_throughout() == Some(false) { wrap_angle(line + PI) } else { line };
+                    self.yaw = Some((nearest_way(axis, way), 0.0));
                     self.yaw_p = Matrix2::new(rv, 0.0, 0.0, 0.25);
                     self.last_yaw_fix = self.t;
                 }
@@ -677,6 +681,28 @@ mod tests {
         tr.yaw = tr.yaw.map(|(y, r)| (wrap_angle(y + PI), r));
         along_x(&mut tr, 8.0, 11.0, x + 0.2, 1.0, None, Some(true));
         assert!(yaw(&tr, 10.8).abs() < 0.1, "turned back again: {}", yaw(&tr, 10.8));
+    }
+
+    #[test]
+    fn a_standing_ugvs_scattered_fixes_after_a_restart_do_not_start_its_heading_turned_round() {
+        // a full-course mission's restart on its standing UGV (heading 51 deg): the fixes as
+        // tracker_node fed them, relative to the first (the first two at the image's edge,
+        // sigma x3, no axis), an apparent motion of 1-3 m/s west; the axis from the third, the
+        // front cues (all right) from the fifth
+        let truth = 51f64.to_radians();
+        let fixes = [(0.0, 0.0, 0.45), (0.086, -0.606, 0.45), (-0.16, -0.682, 0.15), (-0.807, -0.775, 0.15)];
+        let mut tr = Track::new(TrackConfig::default());
+        for (k, &(x, y, sigma)) in fixes.iter().enumerate() {
+            tr.fix_full(0.2 * k as f64, Vector2::new(x, y), (k >= 2).then_some(truth), None, sigma);
+        }
+        let yaw = tr.state_at(0.6).unwrap().yaw;
+        assert!(yaw.is_none_or(|y| wrap_angle(y - truth).abs() < 0.2), "started turned round: {yaw:?}");
+        for k in 4..40 {
+            let jitter = Vector2::new(((k * 37) % 11) as f64 / 11.0 - 0.5, ((k * 53) % 13) as f64 / 13.0 - 0.5) * 0.15;
+            tr.fix_full(0.2 * k as f64, Vector2::new(-0.3, -0.7) + jitter, Some(truth), Some(truth), 0.15);
+        }
+        let y = tr.state_at(7.8).unwrap().yaw.expect("a heading from the front cues");
+        assert!(wrap_angle(y - truth).abs() < 0.1, "{} deg", y.to_degrees());
     }
 
     #[test]
