@@ -313,7 +313,7 @@ pub fn drive(seeds: &[u64], opt: &DriveEval, quiet: bool) -> Result<Value> {
         "pos_rms_m": pos_rms, "pos_max_m": max(&pos),
         "pos_rms_uav_frame_m": rms(&pos_uav), "pos_max_uav_frame_m": max(&pos_uav),
         // the camera pose's horizontal RMS error on the tracked frames, and what the tracked
-        // position in odom may be at most through it (issue 37's bound: the tracker's own
+        // position in odom may be at most through it (the tracker's own
         // 0.05 m added in quadrature, and 0.01 m)
         "ekf_rms_horizontal_m": ekf_rms_h,
         "ekf_tilt_rms_deg": rms(&tilt).to_degrees(),

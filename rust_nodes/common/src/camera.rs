@@ -133,7 +133,7 @@ mod tests {
         assert!(PinholeCamera::from_k(320, 240, &[0.0; 9]).is_none());
     }
 
-    /// A RealSense D435's colour camera at 640x480 (its factory calibration is of this order).
+    /// A 640x480 camera with a focal length of the order of a RealSense D435's colour camera.
     fn d435() -> PinholeCamera {
         PinholeCamera { width: 640, height: 480, fx: 615.0, fy: 615.0, cx: 320.0, cy: 240.0, distortion: [0.0; 8] }
     }

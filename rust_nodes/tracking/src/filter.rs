@@ -489,11 +489,10 @@ impl Track {
             }
             None => {
                 self.pending_axis = Some(axis);
-                // the UGV clearly moving (as `moving` judges it, not the filter's velocity: a
-                // standing UGV's scattered fixes after a restart gave it 0.5 m/s the wrong way,
-                // and the heading started turned round and stayed so for 344 s, every front cue
-                // right); the way it is commanded to travel says forward or back, forward where
-                // not known (a car-like UGV starts forward)
+                // only where the UGV clearly moves (`moving`; the filter's velocity from a
+                // restart's first few scattered fixes can point any way), the candidate the
+                // commanded direction gives: forward, or against the motion backing up; forward
+                // where it is not known (a car-like UGV starts forward)
                 if let Some(line) = self.moving(self.cfg.init_speed) {
                     let way = if self.travel_throughout() == Some(false) { wrap_angle(line + PI) } else { line };
                     self.yaw = Some((nearest_way(axis, way), 0.0));
@@ -685,10 +684,9 @@ mod tests {
 
     #[test]
     fn a_standing_ugvs_scattered_fixes_after_a_restart_do_not_start_its_heading_turned_round() {
-        // a full-course mission's restart on its standing UGV (heading 51 deg): the fixes as
-        // tracker_node fed them, relative to the first (the first two at the image's edge,
-        // sigma x3, no axis), an apparent motion of 1-3 m/s west; the axis from the third, the
-        // front cues (all right) from the fifth
+        // a restart on a standing UGV heading 51 deg: the first fixes scattered (the first two
+        // at the image's edge, sigma x3, no axis), an apparent motion of 1-3 m/s the other way;
+        // the axis from the third, the front cues (all right) from the fifth
         let truth = 51f64.to_radians();
         let fixes = [(0.0, 0.0, 0.45), (0.086, -0.606, 0.45), (-0.16, -0.682, 0.15), (-0.807, -0.775, 0.15)];
         let mut tr = Track::new(TrackConfig::default());

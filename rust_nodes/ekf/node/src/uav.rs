@@ -46,9 +46,7 @@ impl Localiser {
 
     /// The estimate at `t` (s) as ekf_node would publish it: None until `publish_once_measured`
     /// is met (config/ekf.yaml: the position measured), as before the filter has started.
-    /// (`Fuser::estimate_at` gives the IMU-only estimate from the start: an offline consumer
-    /// that took it placed the first seconds' frames metres from where the first fix then put
-    /// the UAV.)
+    /// (`Fuser::estimate_at` gives the IMU-only estimate from the first message on.)
     pub fn estimate_at(&self, t: f64) -> Option<snow_ekf::Estimate> {
         if !self.fuser.publishable() {
             return None;

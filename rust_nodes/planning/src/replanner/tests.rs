@@ -724,9 +724,8 @@ fn a_cusp_reached_on_the_path_or_not_yet_reached_keeps_the_path() {
     assert_eq!(p.path, path);
 }
 
-/// The mission's goal with an obstacle the map found 1 m from it (a full-course mission stood
-/// for 340 s, "goal not clear", with one lethal cell 1 m south of its goal): planned to the
-/// nearest clear pose within goal_tolerance_m instead, and with the tolerance off not at all.
+/// A goal with an obstacle the map found 1 m from it (one lethal cell, inflated): planned to
+/// the nearest clear pose within goal_tolerance_m instead, and with the tolerance off not at all.
 #[test]
 fn a_goal_an_obstacle_came_too_near_is_planned_to_the_nearest_clear_pose_within_the_tolerance() {
     let _serial = test_support::one_planner_at_a_time();
