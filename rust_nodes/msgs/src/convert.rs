@@ -59,22 +59,24 @@ fn rows(msg: &Image, bpp: u32) -> impl Iterator<Item = &[u8]> {
     msg.data.chunks(msg.step as usize).take(msg.height as usize).map(move |r| &r[..row])
 }
 
-/// rgb8 or bgr8 -> RGB.
+/// rgb8, bgr8, rgba8 or bgra8 -> RGB (the alpha dropped).
 pub fn rgb_from_msg(msg: &Image) -> Result<RgbImage, ImageError> {
-    let swap = match msg.encoding.as_str() {
-        "rgb8" => false,
-        "bgr8" => true,
-        other => return Err(ImageError::Encoding { got: other.to_string(), expected: "rgb8 or bgr8" }),
+    let (swap, bpp) = match msg.encoding.as_str() {
+        "rgb8" => (false, 3),
+        "bgr8" => (true, 3),
+        "rgba8" => (false, 4),
+        "bgra8" => (true, 4),
+        other => return Err(ImageError::Encoding { got: other.to_string(), expected: "rgb8, bgr8, rgba8 or bgra8" }),
     };
-    check(msg, 3)?;
+    check(msg, bpp)?;
     let mut data = Vec::with_capacity((msg.width * msg.height * 3) as usize);
-    for r in rows(msg, 3) {
-        if swap {
-            for p in r.chunks_exact(3) {
-                data.extend_from_slice(&[p[2], p[1], p[0]]);
-            }
-        } else {
+    for r in rows(msg, bpp) {
+        if !swap && bpp == 3 {
             data.extend_from_slice(r);
+            continue;
+        }
+        for p in r.chunks_exact(bpp as usize) {
+            data.extend_from_slice(&if swap { [p[2], p[1], p[0]] } else { [p[0], p[1], p[2]] });
         }
     }
     Ok(RgbImage { width: msg.width, height: msg.height, data })
@@ -206,8 +208,24 @@ mod tests {
         let back = rgb_from_msg(&b).unwrap();
         assert_eq!(&back.data[..3], &[2, 1, 0]);
         let mut bad = m.clone();
-        bad.encoding = "rgba8".into();
+        bad.encoding = "yuv422".into();
         assert!(matches!(rgb_from_msg(&bad), Err(ImageError::Encoding { .. })));
+        // four bytes a pixel (RealSense's and many drivers' bgra8), a row padded to 20 bytes:
+        // the alpha dropped, the padding skipped
+        for (enc, order) in [("rgba8", [0usize, 1, 2]), ("bgra8", [2, 1, 0])] {
+            let mut data = Vec::new();
+            for row in img.data.chunks(12) {
+                for p in row.chunks(3) {
+                    data.extend(order.iter().map(|&k| p[k]));
+                    data.push(255);
+                }
+                data.extend([9, 9, 9, 9]);
+            }
+            let four = Image { encoding: enc.into(), step: 20, data, ..m.clone() };
+            assert_eq!(rgb_from_msg(&four).unwrap(), img, "{enc}");
+            let short = Image { step: 12, ..four };
+            assert!(matches!(rgb_from_msg(&short), Err(ImageError::Size { .. })), "{enc}: a step shorter than 4 bytes a pixel");
+        }
         let mut short = m.clone();
         short.data.truncate(5);
         assert!(matches!(rgb_from_msg(&short), Err(ImageError::Size { .. })));

@@ -1,4 +1,4 @@
-//! otsu_node: the Otsu baseline road segmenter. Subscribes `image` (rgb8/bgr8; remap it to
+//! otsu_node: the Otsu baseline road segmenter. Subscribes `image` (rgb8, bgr8, rgba8, bgra8; remap it to
 //! the camera), publishes `road_mask_otsu` (mono8, 255 = road, the input's header).
 //! Parameters: ~polarity "dark" (road is the darker class) or "bright".
 use rosrust::{ros_err_throttle, ros_info};

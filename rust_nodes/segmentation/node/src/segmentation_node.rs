@@ -1,4 +1,4 @@
-//! segmentation_node: the road U-Net (ONNX Runtime). Subscribes `image` (rgb8 or bgr8; remap it
+//! segmentation_node: the road U-Net (ONNX Runtime). Subscribes `image` (rgb8, bgr8, rgba8 or bgra8; remap it
 //! to /uav/camera/rgb/image_raw), publishes `road_mask` (mono8, 255 = road, the input's size and
 //! header) and, with ~overlay, `road_mask/overlay` (rgb8: the road tinted over the camera image).
 //! When inference is slower than the camera only the newest frame is kept: the callback only

@@ -1,4 +1,4 @@
-//! tracker_node: the UGV seen from the UAV. Subscribes `rgb` (rgb8/bgr8), `depth` (32FC1 m or
+//! tracker_node: the UGV seen from the UAV. Subscribes `rgb` (rgb8, bgr8, rgba8, bgra8), `depth` (32FC1 m or
 //! 16UC1 mm) and `camera_info` (remap them to /uav/camera/...), `trajectory` (nav_msgs/Path:
 //! the one the UGV is sent, /ugv/local_trajectory, whose direction of travel helps hold the
 //! heading), /tf and /tf_static; pairs RGB
