@@ -89,4 +89,15 @@ fn the_uav_stack_runs_on_the_drivers_topic_names_by_launch_arguments_alone() {
         }
     }
     assert!(relayed.lock().unwrap().iter().any(|s| s.pose.position.x == 12.5 && s.header.frame_id == "odom"), "no setpoint relayed to /mavros/setpoint_position/local");
+    // the clock stopped with the bag: nodes sleeping on it must not outlive the harness
+    let needle = format!("__log:={}/", ros.dir.display());
+    drop(ros);
+    let left: Vec<String> = std::fs::read_dir("/proc")
+        .unwrap()
+        .flatten()
+        .filter_map(|e| std::fs::read(e.path().join("cmdline")).ok())
+        .map(|c| String::from_utf8_lossy(&c).replace('\0', " "))
+        .filter(|c| c.contains(&needle))
+        .collect();
+    assert!(left.is_empty(), "processes of this test left running: {left:?}");
 }

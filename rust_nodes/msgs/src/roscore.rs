@@ -392,11 +392,33 @@ pub fn stop_group(child: &mut Child, grace: Duration) {
     let _ = child.wait();
 }
 
+/// SIGKILL to every process whose command line logs into `dir` (`__log:=DIR/...`: the nodes a
+/// roslaunch of this harness started, each in a session of its own, which outlive a roslaunch
+/// killed before it could stop them: a node sleeping on a clock that stopped with the bag never
+/// sees the SIGINT); how many.
+fn kill_logging_into(dir: &Path) -> usize {
+    let needle = format!("__log:={}/", dir.display());
+    let mut n = 0;
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Some(pid) = e.file_name().to_str().and_then(|s| s.parse::<i32>().ok()) else { continue };
+        let Ok(cmd) = std::fs::read(e.path().join("cmdline")) else { continue };
+        if cmd.split(|&b| b == 0).any(|a| a.starts_with(needle.as_bytes())) {
+            unsafe { libc::kill(pid, libc::SIGKILL) };
+            n += 1;
+        }
+    }
+    n
+}
+
 impl Drop for Ros {
     fn drop(&mut self) {
         // reverse order: nodes, then roscore last
         while let Some(mut p) = self.procs.pop() {
             stop_group(&mut p.child, Duration::from_secs(8));
+        }
+        let left = kill_logging_into(&self.dir);
+        if left > 0 {
+            eprintln!("[ros] {left} node(s) of this harness outlived their roslaunch: killed");
         }
         if std::env::var_os("SNOW_NAV_KEEP_TEST_LOGS").is_none() {
             std::fs::remove_dir_all(&self.dir).ok();
