@@ -24,6 +24,27 @@ pub fn free_port() -> u16 {
     }
 }
 
+/// Ports `Ros::start` tries before it gives up.
+const START_ATTEMPTS: usize = 4;
+
+/// The PID in a getPid answer.
+fn master_pid(resp: &str) -> Option<u32> {
+    match parse_response(resp)? {
+        XVal::A(v) => match v.get(2) {
+            Some(XVal::I(p)) => u32::try_from(*p).ok(),
+            _ => None,
+        },
+        _ => None,
+    }
+}
+
+/// The parent of process `pid` (/proc/PID/stat's fourth field).
+fn parent_pid(pid: u32) -> Option<u32> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    // the command name in parentheses may hold spaces: the fields after its closing one
+    stat.rsplit_once(')')?.1.split_whitespace().nth(1)?.parse().ok()
+}
+
 struct Proc {
     name: String,
     child: Child,
@@ -44,26 +65,49 @@ fn which(prog: &str) -> bool {
 impl Ros {
     /// Start a private roscore and wait until the master answers.
     pub fn start() -> Result<Ros> {
+        Ros::start_on(free_port)
+    }
+
+    /// `start` on the ports `pick` gives, the next where one is taken.
+    fn start_on(mut pick: impl FnMut() -> u16) -> Result<Ros> {
         for tool in ["roscore", "rosrun", "roslaunch", "rosbag", "rosparam"] {
             if !which(tool) {
                 bail!("`{tool}` not on PATH: run scripts/setup.sh and `source env.sh` before these tests");
             }
         }
-        let port = free_port();
-        let dir = std::env::temp_dir().join(format!("snow_nav_test_{}_{}", std::process::id(), port));
-        std::fs::create_dir_all(&dir)?;
-        let mut ros = Ros { port, uri: format!("http://127.0.0.1:{port}"), dir, procs: Vec::new() };
-        ros.spawn("roscore", "roscore", &["-p", &port.to_string()])?;
-        let t0 = Instant::now();
-        while ros.xmlrpc("getPid", &["/snow_nav_test"]).is_err() {
-            if t0.elapsed() > Duration::from_secs(30) {
-                bail!("roscore on port {port} did not come up; log: {}", ros.log_tail("roscore"));
+        // the port is free when chosen, but another process may bind it before the master does
+        // (a node's XML-RPC server, another test's master): then roscore fails, or a master
+        // that is not ours answers on it; another port is tried
+        let mut last = String::new();
+        for _ in 0..START_ATTEMPTS {
+            let port = pick();
+            // a directory of this harness alone (its Drop removes it and kills what logs into
+            // it), also where a failed attempt was on a port another harness of this process has
+            static STARTED: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+            let n = STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+            let dir = std::env::temp_dir().join(format!("snow_nav_test_{}_{}_{n}", std::process::id(), port));
+            std::fs::create_dir_all(&dir)?;
+            let mut ros = Ros { port, uri: format!("http://127.0.0.1:{port}"), dir, procs: Vec::new() };
+            let core = ros.spawn("roscore", "roscore", &["-p", &port.to_string()])?;
+            let t0 = Instant::now();
+            let ours = loop {
+                if let Ok(resp) = ros.xmlrpc("getPid", &["/snow_nav_test"]) {
+                    break master_pid(&resp).and_then(parent_pid) == Some(core);
+                }
+                let exited = ros.procs.last_mut().is_some_and(|p| !matches!(p.child.try_wait(), Ok(None)));
+                if exited || t0.elapsed() > Duration::from_secs(30) {
+                    break false;
+                }
+                std::thread::sleep(Duration::from_millis(100));
+            };
+            if ours {
+                // rosout is started by roscore right after the master; give it a moment
+                std::thread::sleep(Duration::from_millis(500));
+                return Ok(ros);
             }
-            std::thread::sleep(Duration::from_millis(100));
+            last = format!("roscore on port {port} did not come up as this harness's master; log: {}", ros.log_tail("roscore"));
         }
-        // rosout is started by roscore right after the master; give it a moment
-        std::thread::sleep(Duration::from_millis(500));
-        Ok(ros)
+        bail!("{last} ({START_ATTEMPTS} ports tried)")
     }
 
     /// A command with this master's environment (and the test's own ROS_HOME for logs).
@@ -438,6 +482,30 @@ mod tests {
         assert!(!section_has(&s, "/image", Some("/other")));
         assert!(!section_has(&p, "/image", None));
     }
+    #[test]
+    fn a_get_pid_answer_and_a_processs_parent_are_read() {
+        let r = "<?xml version='1.0'?>\n<methodResponse>\n<params>\n<param>\n<value><array><data>\n<value><int>1</int></value>\n<value><string></string></value>\n<value><int>4242</int></value>\n</data></array></value>\n</param>\n</params>\n</methodResponse>\n";
+        assert_eq!(master_pid(r), Some(4242));
+        assert_eq!(master_pid("<methodResponse/>"), None);
+        assert_eq!(parent_pid(std::process::id()), Some(unsafe { libc::getppid() } as u32));
+        assert_eq!(parent_pid(u32::MAX), None);
+    }
+
+    #[test]
+    fn a_harness_is_its_own_masters_parent_and_a_taken_port_is_left_for_another() {
+        // the first port picked is taken by another master (as when a port freed for the
+        // harness is bound by someone else first): the harness starts on the next one, and it is
+        // its own master that answers there
+        let a = Ros::start().unwrap();
+        let mut ports = [a.port, free_port()].into_iter();
+        let b = Ros::start_on(|| ports.next().unwrap_or_else(free_port)).unwrap();
+        assert_ne!(a.port, b.port);
+        for r in [&a, &b] {
+            let pid = master_pid(&r.xmlrpc("getPid", &["/t"]).unwrap()).unwrap();
+            assert_eq!(parent_pid(pid), Some(r.procs[0].child.id()), "the master on {} is this harness's roscore's", r.port);
+        }
+    }
+
     #[test]
     fn free_port_is_never_the_default_master() {
         for _ in 0..50 {
