@@ -136,8 +136,18 @@ fn score(mut tracked: Vec<Sample>, truth: &[Sample], o: &HeadingOpts, label: &st
     Ok(json!({
         "bag": o.bag.display().to_string(), "samples": tracked.len(),
         "heading_rms_deg": (sq / tracked.len() as f64).sqrt(), "heading_max_deg": worst,
-        "turned_round_s": spells.iter().fold(0.0, |a, s| a + (s[1] - s[0])), "turned_round_spans_s": spells,
+        "turned_round_s": spells_total_s(&spells), "turned_round_spans_s": spells,
     }))
+}
+
+/// The total length (s) of `turned_round`'s spells.
+pub(crate) fn spells_total_s(spells: &[[f64; 2]]) -> f64 {
+    spells.iter().fold(0.0, |a, s| a + (s[1] - s[0]))
+}
+
+/// The longest of `turned_round`'s spells (s; 0 without one).
+pub(crate) fn spells_longest_s(spells: &[[f64; 2]]) -> f64 {
+    spells.iter().map(|s| s[1] - s[0]).fold(0.0, f64::max)
 }
 
 /// A sample's heading counts for at most this long (s) towards a spell: the tracker publishes

@@ -656,8 +656,8 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     });
     let mut r = r;
     r["stalled_s"] = json!(stalled);
-    r["heading_flipped_s"] = json!(flipped.iter().fold(0.0, |a, s| a + (s[1] - s[0])));
-    r["heading_flipped_longest_s"] = json!(flipped.iter().map(|s| s[1] - s[0]).fold(0.0, f64::max));
+    r["heading_flipped_s"] = json!(crate::eval_heading::spells_total_s(&flipped));
+    r["heading_flipped_longest_s"] = json!(crate::eval_heading::spells_longest_s(&flipped));
     r["heading_flipped_spells_s"] = json!(flipped);
     r["ugv_odometry_max_gap_s"] = json!(odom_gap);
     // the figures must not be lost to a plotting problem (a missing font, say)
