@@ -28,6 +28,14 @@
   <arg name="link_outages" default="[]"/>    <!-- [[start_s, duration_s], ...] in sim time -->
   <arg name="local_planner" default="teb"/>  <!-- teb: pure pursuit follows the TEB's trajectory; global: the global path -->
   <arg name="exit_after_done" default="3.0"/> <!-- s after the UGV reaches the goal; < 0 keep running -->
+  <!-- two_hosts: this is the UAV's host; link_bridge (role uav) in place of link_node, and the
+       UGV side runs on its own host (ugv.launch). uav.launch sets it. -->
+  <arg name="two_hosts" default="false"/>
+  <arg name="link_connect" default="[]"/>     <!-- two_hosts: the UGV bridge's endpoint (or the radio relay's) -->
+  <arg name="link_user" default=""/>
+  <arg name="link_password" default=""/>
+  <arg name="link_password_file" default=""/>
+  <arg name="sim_wires_listen" default="[]"/> <!-- two_hosts: where the UGV host's bridge takes /clock and gives /ugv/cmd_vel -->
 
   <include file="$(find snow_nav)/launch/sim.launch">
     <arg name="seed" value="$(arg seed)"/>
@@ -51,22 +59,25 @@
     <arg name="octomap" value="$(arg octomap)"/>
     <arg name="exit_after_done" value="$(arg exit_after_done)"/>
   </include>
-  <node pkg="snow_nav" type="link_node" name="link" output="screen">
-    <rosparam command="load" file="$(arg link_config)"/>
-    <rosparam param="link/outages" subst_value="true">$(arg link_outages)</rosparam>
-  </node>
+  <group unless="$(arg two_hosts)">
+    <node pkg="snow_nav" type="link_node" name="link" output="screen">
+      <rosparam command="load" file="$(arg link_config)"/>
+      <rosparam param="link/outages" subst_value="true">$(arg link_outages)</rosparam>
+    </node>
 
-  <!-- UGV side: only what crossed the link -->
-  <node pkg="snow_nav" type="pure_pursuit_node" name="pure_pursuit" output="screen">
-    <rosparam command="load" file="$(find snow_nav)/config/pure_pursuit.yaml"/>
-    <param name="node/need_link" value="true"/>
-    <remap if="$(eval local_planner == 'teb')" from="path" to="/link/ugv/local_trajectory"/>
-    <remap unless="$(eval local_planner == 'teb')" from="path" to="/link/ugv/global_path"/>
-    <remap from="/ugv/odometry" to="/link/ugv/odometry"/>
-    <remap from="/ugv/tracking" to="/link/ugv/tracking"/>
-    <remap from="/map/costmap" to="/link/map/costmap"/>
-    <remap from="/map/updates" to="/link/map/updates"/>
-  </node>
+    <!-- UGV side: only what crossed the link -->
+    <include file="$(find snow_nav)/launch/include/ugv_stack.launch">
+      <arg name="local_planner" value="$(arg local_planner)"/>
+    </include>
+  </group>
+  <include if="$(arg two_hosts)" file="$(find snow_nav)/launch/link_bridge.launch">
+    <arg name="role" value="uav"/>
+    <arg name="connect" value="$(arg link_connect)"/>
+    <arg name="user" value="$(arg link_user)"/>
+    <arg name="password" value="$(arg link_password)"/>
+    <arg name="password_file" value="$(arg link_password_file)"/>
+    <arg name="sim_listen" value="$(arg sim_wires_listen)"/>
+  </include>
 
   <node unless="$(arg headless)" pkg="rviz" type="rviz" name="rviz" args="-d $(find snow_nav)/rviz/snow_nav.rviz"/>
 </launch>

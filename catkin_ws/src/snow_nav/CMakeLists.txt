@@ -10,7 +10,7 @@ catkin_package(CATKIN_DEPENDS roscpp std_msgs sensor_msgs geometry_msgs nav_msgs
 # package so that there is exactly one copy of each node under the package path.
 get_filename_component(SNOW_NAV_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../../.." REALPATH)
 find_program(CARGO cargo HINTS "$ENV{HOME}/.cargo/bin" REQUIRED)
-set(RUST_NODES sim_node otsu_node segmentation_node ekf_node navsat_transform_node tracker_node mapper_node explorer_node planner_node teb_node pure_pursuit_node mission_node link_node)
+set(RUST_NODES sim_node otsu_node segmentation_node ekf_node navsat_transform_node tracker_node mapper_node explorer_node planner_node teb_node pure_pursuit_node mission_node link_node link_bridge)
 set(RUST_OUT "${SNOW_NAV_ROOT}/target/release")
 set(NODE_DEST "${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION}")
 set(BIN_DEST "${CATKIN_DEVEL_PREFIX}/bin")

@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.10)
 project(snow_nav_msgs)
 find_package(catkin REQUIRED COMPONENTS message_generation std_msgs geometry_msgs)
-add_message_files(FILES DriftEvent.msg DriftArray.msg UgvStatus.msg MapUpdate.msg LinkStats.msg UgvFix.msg)
+add_message_files(FILES DriftEvent.msg DriftArray.msg UgvStatus.msg MapUpdate.msg LinkStats.msg LinkReceived.msg UgvFix.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)

@@ -25,7 +25,7 @@ pub enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
-    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit, teb, mission, link.
+    /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit, teb, mission, link, link_bridge.
     Config {
         what: String,
         #[arg(long, default_value = "default")]
@@ -165,6 +165,24 @@ pub struct MissionArgs {
     /// into OUT/render, shown in the report.
     #[arg(long, value_delimiter = ',')]
     pub render_at: Vec<f64>,
+    /// The UAV's and the UGV's halves on hosts of their own (network namespaces, as root), their
+    /// bridges on Zenoh through a relay with the radio's faults (--loss, --latency-ms,
+    /// --jitter-ms, --bandwidth-kbps).
+    #[arg(long)]
+    pub two_hosts: bool,
+    /// With --two-hosts: the probability that a TCP segment is lost (and retransmitted).
+    #[arg(long, default_value_t = 0.05)]
+    pub loss: f64,
+    /// With --two-hosts: one-way latency (ms).
+    #[arg(long, default_value_t = 50.0)]
+    pub latency_ms: f64,
+    /// With --two-hosts: uniform jitter either way (ms).
+    #[arg(long, default_value_t = 20.0)]
+    pub jitter_ms: f64,
+    /// With --two-hosts: the radio's throughput each way, kilobits per second (2000 = 250 kB/s;
+    /// 0 = no cap).
+    #[arg(long, default_value_t = 2000.0)]
+    pub bandwidth_kbps: f64,
 }
 
 pub fn parse_pair(s: &str) -> std::result::Result<(f64, f64), String> {
@@ -196,6 +214,7 @@ impl MissionArgs {
             keep_bag: keep_bag && !self.drop_bag,
             quiet,
             render_at: self.render_at.clone(),
+            two_hosts: self.two_hosts.then(|| crate::two_hosts::Radio { loss: self.loss, latency_ms: self.latency_ms, jitter_ms: self.jitter_ms, bandwidth_kbps: self.bandwidth_kbps }),
         })
     }
 }

@@ -34,6 +34,7 @@ mod report;
 mod results;
 mod run_record;
 mod shutdown;
+mod two_hosts;
 
 pub fn progress(n: u64, what: &str, quiet: bool) -> ProgressBar {
     if quiet {
@@ -161,6 +162,7 @@ fn graph_mission() -> Result<PathBuf> {
         keep_bag: false,
         quiet: false,
         render_at: Vec::new(),
+        two_hosts: None,
     };
     mission::run(&o)?;
     Ok(out)
@@ -178,7 +180,8 @@ fn print_config(what: &str, scenario: &str) -> Result<()> {
         "teb" => serde_yaml::to_string(&snow_plan_node::local::TebParams::default())?,
         "mission" => serde_yaml::to_string(&snow_mission_node::MissionParams::default())?,
         "link" => serde_yaml::to_string(&snow_mission_node::LinkParams::default())?,
-        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit, teb, mission, link)"),
+        "link_bridge" => serde_yaml::to_string(&snow_link::BridgeParams::default())?,
+        other => bail!("no configuration '{other}' (sim, ekf, mapper, planner, pursuit, teb, mission, link, link_bridge)"),
     };
     print!("{yaml}");
     Ok(())

@@ -51,6 +51,8 @@ pub struct MissionOpts {
     pub quiet: bool,
     /// Render rviz/snow_nav.rviz from the bag at these times (s from its start) into out/render.
     pub render_at: Vec<f64>,
+    /// The UAV and the UGV on hosts of their own, this radio between them (crate::two_hosts).
+    pub two_hosts: Option<crate::two_hosts::Radio>,
 }
 
 /// Success: within this distance of the goal (truth), never collided, not stuck at the end.
@@ -118,14 +120,28 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     // landed in out/ros/out/... and the report found no bag
     let abs = std::fs::canonicalize(&o.out)?;
     let o = &MissionOpts { out: abs, ..o.clone() };
+    if o.two_hosts.is_some() && !o.link_outages.is_empty() {
+        bail!("--link-outage is link_node's (one host); two hosts have the radio's relay, which takes no outages from here yet");
+    }
+    let mut hosts = match &o.two_hosts {
+        Some(radio) => {
+            let mut h = crate::two_hosts::TwoHosts::start(&o.out, radio, o.seed)?;
+            // from here on this thread (and what it starts) is on the UAV's host
+            h.enter_uav()?;
+            Some(h)
+        }
+        None => None,
+    };
+    let ip = if hosts.is_some() { crate::two_hosts::UAV_IP } else { "127.0.0.1" };
     let port = free_port()?;
-    let master = format!("http://127.0.0.1:{port}");
+    let master = format!("http://{ip}:{port}");
     let ros_home = o.out.join("ros");
     let log = |name: &str| -> Result<std::fs::File> { Ok(std::fs::File::create(o.out.join(name))?) };
     let mut core = Command::new("roscore")
         .process_group(0)
         .args(["-p", &port.to_string()])
         .env("ROS_MASTER_URI", &master)
+        .env("ROS_IP", ip)
         .env("ROS_HOME", &ros_home)
         .stdout(log("roscore.log")?)
         .stderr(Stdio::null())
@@ -133,7 +149,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         .context("roscore (run the README's set-up first)")?;
     let t0 = Instant::now();
     loop {
-        let ok = Command::new("rosparam").arg("list").env("ROS_MASTER_URI", &master).stdout(Stdio::null()).stderr(Stdio::null()).status().map(|s| s.success()).unwrap_or(false);
+        let ok = Command::new("rosparam").arg("list").env("ROS_MASTER_URI", &master).env("ROS_IP", ip).stdout(Stdio::null()).stderr(Stdio::null()).status().map(|s| s.success()).unwrap_or(false);
         if ok {
             break;
         }
@@ -165,11 +181,15 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     if !o.full_bag {
         args.push(format!("record_exclude:={HEAVY}"));
     }
+    if let Some(h) = &hosts {
+        args.extend(h.uav_launch_args());
+    }
     args.extend(o.launch_args.iter().cloned());
     let mut launch = Command::new("roslaunch")
         .process_group(0)
         .args(&args)
         .env("ROS_MASTER_URI", &master)
+        .env("ROS_IP", ip)
         .env("ROS_HOME", &ros_home)
         .stdout(log("roslaunch.log")?)
         .stderr(log("roslaunch.err")?)
@@ -256,7 +276,9 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let wall_s = start.elapsed().as_secs_f64();
     let running_s = running_since.map_or(wall_s, |t| t.elapsed().as_secs_f64());
     pace = sim_pace(&master).or(pace);
+    let two_hosts = hosts.as_mut().map(|h| h.finish());
     stop(&mut core, Duration::from_secs(10));
+    drop(hosts);
     crate::shutdown::kill_rest_of_run(&ros_home);
     // rosbag record writes the .bag when it stops; a killed one leaves .bag.active
     let active = bag.with_extension("bag.active");
@@ -297,6 +319,12 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     r["scenario"] = json!(o.scenario);
     r["weather"] = json!(o.weather);
     r["link_outages"] = json!(o.link_outages);
+    r["two_hosts"] = json!(false);
+    if let Some(Value::Object(m)) = two_hosts {
+        for (k, v) in m {
+            r[k] = v;
+        }
+    }
     r["killed"] = json!(killed);
     // nodes of the stack subscribed to ground truth (none may be; the recorder is left out)
     r["sim_topic_readers"] = json!(sim_readers);

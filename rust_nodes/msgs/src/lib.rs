@@ -6,6 +6,7 @@ pub mod convert;
 pub mod diagnostics;
 pub mod grid;
 pub mod log;
+pub mod netns;
 pub mod roscore;
 pub mod sync;
 pub mod valid;
@@ -48,6 +49,7 @@ rosrust::rosmsg_include!(
     snow_nav_msgs / UgvStatus,
     snow_nav_msgs / MapUpdate,
     snow_nav_msgs / LinkStats,
+    snow_nav_msgs / LinkReceived,
     snow_nav_msgs / UgvFix
 );
 }

@@ -55,6 +55,10 @@ pub struct Ros {
     pub port: u16,
     pub uri: String,
     pub dir: PathBuf,
+    /// The host it runs on: a network namespace (None: this one) and the address its master
+    /// and nodes listen on (ROS_IP).
+    netns: Option<String>,
+    pub ip: String,
     procs: Vec<Proc>,
 }
 
@@ -65,11 +69,18 @@ fn which(prog: &str) -> bool {
 impl Ros {
     /// Start a private roscore and wait until the master answers.
     pub fn start() -> Result<Ros> {
-        Ros::start_on(free_port)
+        Ros::start_on(free_port, None, "127.0.0.1")
+    }
+
+    /// A private roscore inside network namespace `ns`, listening on its address `ip`; the
+    /// processes it starts run there too (a host of its own: crate::netns).
+    pub fn start_in(ns: &crate::netns::Netns, ip: &str) -> Result<Ros> {
+        let pick = || ns.run_in(free_port).expect("a thread in the namespace");
+        Ros::start_on(pick, Some(ns.name.clone()), ip)
     }
 
     /// `start` on the ports `pick` gives, the next where one is taken.
-    fn start_on(mut pick: impl FnMut() -> u16) -> Result<Ros> {
+    fn start_on(mut pick: impl FnMut() -> u16, netns: Option<String>, ip: &str) -> Result<Ros> {
         for tool in ["roscore", "rosrun", "roslaunch", "rosbag", "rosparam"] {
             if !which(tool) {
                 bail!("`{tool}` not on PATH: run scripts/setup.sh and `source env.sh` before these tests");
@@ -87,7 +98,7 @@ impl Ros {
             let n = STARTED.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             let dir = std::env::temp_dir().join(format!("snow_nav_test_{}_{}_{n}", std::process::id(), port));
             std::fs::create_dir_all(&dir)?;
-            let mut ros = Ros { port, uri: format!("http://127.0.0.1:{port}"), dir, procs: Vec::new() };
+            let mut ros = Ros { port, uri: format!("http://{ip}:{port}"), dir, netns: netns.clone(), ip: ip.to_string(), procs: Vec::new() };
             let core = ros.spawn("roscore", "roscore", &["-p", &port.to_string()])?;
             let t0 = Instant::now();
             let ours = loop {
@@ -112,10 +123,17 @@ impl Ros {
 
     /// A command with this master's environment (and the test's own ROS_HOME for logs).
     pub fn command(&self, program: &str, args: &[&str]) -> Command {
-        let mut c = Command::new(program);
+        let mut c = match &self.netns {
+            Some(ns) => {
+                let mut c = Command::new("ip");
+                c.args(["netns", "exec", ns, program]);
+                c
+            }
+            None => Command::new(program),
+        };
         c.args(args)
             .env("ROS_MASTER_URI", &self.uri)
-            .env("ROS_IP", "127.0.0.1")
+            .env("ROS_IP", &self.ip)
             .env_remove("ROS_HOSTNAME")
             .env("ROS_HOME", &self.dir)
             .env("ROS_LOG_DIR", self.dir.join("log"));
@@ -267,17 +285,26 @@ impl Ros {
     }
 
     /// Make this process a node `name` of this master (rosrust::init, once per process: a test
-    /// or a command that publishes and subscribes itself), on loopback.
+    /// or a command that publishes and subscribes itself), on the master's address (for a
+    /// master in a namespace, the calling thread must have entered it: `Netns::enter`).
     pub fn join_as(&self, name: &str) {
         std::env::set_var("ROS_MASTER_URI", &self.uri);
-        std::env::set_var("ROS_IP", "127.0.0.1");
+        std::env::set_var("ROS_IP", &self.ip);
         std::env::remove_var("ROS_HOSTNAME");
         rosrust::init(name);
     }
 
     /// A minimal XML-RPC call to the master (string parameters); returns the response body.
     pub fn xmlrpc(&self, method: &str, params: &[&str]) -> Result<String> {
-        xmlrpc_call(&format!("127.0.0.1:{}", self.port), method, params)
+        self.call(&format!("{}:{}", self.ip, self.port), method, params)
+    }
+
+    /// `xmlrpc_call` from this harness's host.
+    fn call(&self, addr: &str, method: &str, params: &[&str]) -> Result<String> {
+        match &self.netns {
+            Some(ns) => crate::netns::run_in(ns, || xmlrpc_call(addr, method, params))?,
+            None => xmlrpc_call(addr, method, params),
+        }
     }
 
     /// The PID of the running node `name` ("/ekf"), asked of the node itself (getPid on the
@@ -288,7 +315,7 @@ impl Ros {
         let XVal::A(v) = parse_response(&resp)? else { return None };
         let XVal::S(uri) = v.get(2)? else { return None };
         let addr = uri.trim_start_matches("http://").trim_end_matches('/');
-        let resp = xmlrpc_call(addr, "getPid", &["/snow_nav_harness"]).ok()?;
+        let resp = self.call(addr, "getPid", &["/snow_nav_harness"]).ok()?;
         let XVal::A(v) = parse_response(&resp)? else { return None };
         match v.get(2)? {
             XVal::I(pid) => u32::try_from(*pid).ok(),
@@ -498,7 +525,7 @@ mod tests {
         // its own master that answers there
         let a = Ros::start().unwrap();
         let mut ports = [a.port, free_port()].into_iter();
-        let b = Ros::start_on(|| ports.next().unwrap_or_else(free_port)).unwrap();
+        let b = Ros::start_on(|| ports.next().unwrap_or_else(free_port), None, "127.0.0.1").unwrap();
         assert_ne!(a.port, b.port);
         for r in [&a, &b] {
             let pid = master_pid(&r.xmlrpc("getPid", &["/t"]).unwrap()).unwrap();

@@ -62,7 +62,7 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         }
     }
     let cpu: serde_json::Map<String, Value> = cpu.into_iter().map(|(k, (s, c))| (k, json!(((s / c as f64) * 1000.0).round() / 1000.0))).collect();
-    let r = json!({
+    let mut r = json!({
         "seeds": format!("{}..{}", seeds.first().unwrap_or(&0), seeds.last().map_or(0, |s| s + 1)),
         "n_runs": runs.len(),
         "success_rate": ok as f64 / n,
@@ -87,6 +87,18 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         "real_time_factor_min": runs.iter().filter_map(|r| r["real_time_factor"].as_f64()).reduce(f64::min),
         "runs": runs,
     });
+    // two hosts: the control latency's worst run and median run, the wire's mean
+    let two_hosts = runs.iter().any(|x| x["two_hosts"].as_bool() == Some(true));
+    r["two_hosts"] = json!(two_hosts);
+    if two_hosts {
+        let mut p99: Vec<f64> = runs.iter().filter_map(|x| x["control_latency_p99_ms"].as_f64()).collect();
+        p99.sort_by(f64::total_cmp);
+        r["control_latency_p99_ms_max"] = json!(p99.last());
+        r["control_latency_p99_ms_median"] = json!(p99.get(p99.len() / 2));
+        r["control_latency_p50_ms_mean"] = json!(mean_of(&runs, |x| x["control_latency_p50_ms"].as_f64()));
+        r["wire_bytes_per_s"] = json!(mean_of(&runs, |x| x["wire_bytes_per_s"].as_f64()));
+        r["radio"] = runs.iter().find_map(|x| x.get("radio").cloned()).unwrap_or(Value::Null);
+    }
     std::fs::create_dir_all(&base.out)?;
     std::fs::write(base.out.join("batch.json"), serde_json::to_string_pretty(&r)?)?;
     let mut md = format!(
@@ -100,6 +112,12 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
             "| {} | {} | {} | {} | {} / {} | {} | {} | {} / {} | {} / {} | {} | {} | {} |\n",
             x["seed"], x["success"], f(&x["final_distance_m"], 2), f(&x["sim_time_s"], 0), f(&x["cross_track_rms_m"], 3), f(&x["cross_track_max_m"], 3),
             f(&x["ekf_rms_m"], 3), f(&x["track_rms_m"], 3), f(&x["track_yaw_rms_deg"], 1), f(&x["track_yaw_max_deg"], 1), f(&x["heading_flipped_s"], 1), f(&x["heading_flipped_longest_s"], 1), x["replans"], x["direction_changes"], f(&x["stalled_s"], 1)
+        ));
+    }
+    if two_hosts {
+        md.push_str(&format!(
+            "\nTwo hosts, radio {}: control latency p99 {} ms at worst, {} ms in the median run, p50 {} ms (mean of the runs); {} bytes per second on the wire.\n\n",
+            r["radio"], f(&r["control_latency_p99_ms_max"], 0), f(&r["control_latency_p99_ms_median"], 0), f(&r["control_latency_p50_ms_mean"], 0), f(&r["wire_bytes_per_s"], 0)
         ));
     }
     md.push_str(&format!(

@@ -2,7 +2,7 @@
 //! and the UGV side (its controller), with snow_mission::link's priority queue (control > map
 //! updates > telemetry), bandwidth budget, loss, latency and outages.
 //!
-//! Every topic of snow_mission_node::CHANNELS is taken on the UAV side and re-published on the
+//! Every topic of snow_mission::CHANNELS is taken on the UAV side and re-published on the
 //! UGV side as `prefix` + its name (/ugv/odometry -> /link/ugv/odometry) when the link delivers
 //! it; /link/heartbeat (std_msgs/Bool) arrives at heartbeat_hz while the link is up. Full
 //! costmaps cross only when the UGV side has none or missed an update. /link/set_up
@@ -12,131 +12,80 @@
 //! Parameters: config/link.yaml (every field with its default).
 use rosrust::{ros_err_throttle, ros_info, ros_warn};
 use snow_mission::link::{Link, Packet};
-use snow_mission::Class;
-use snow_mission_node::{channel_of, LinkParams, MapChannel, CHANNELS};
-use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
+use snow_mission::{channel_of, Class, MapChannel, CHANNELS};
+use snow_mission_node::crossing::{each_channel, Check, Side};
+use snow_mission_node::LinkParams;
 use snow_msgs::msg::snow_nav_msgs::{LinkStats, MapUpdate};
-use snow_msgs::msg::std_msgs::{Bool, Header, String as RosString};
+use snow_msgs::msg::std_msgs::{Bool, Header};
 use snow_msgs::RosMsg;
 use std::sync::{Arc, Mutex};
 
 struct State {
     link: Link,
     map: MapChannel,
-    stream_bytes: u64,
 }
 
 type Deliver = Box<dyn Fn(&[u8]) + Send + Sync>;
 
-/// What a channel's messages must be to cross: unsound ones are dropped (and logged) before
-/// they take the radio's bandwidth or reach the UGV.
-type Check<T> = Box<dyn FnMut(&T) -> Result<(), String> + Send>;
-
-fn any<T>() -> Check<T> {
-    Box::new(|_| Ok(()))
+/// link_node's end of each channel: subscribed on the UAV side, published on the UGV side.
+struct Ends {
+    st: Arc<Mutex<State>>,
+    prefix: String,
+    subs: Vec<rosrust::Subscriber>,
+    /// By channel.
+    deliver: Vec<Option<Deliver>>,
 }
 
-/// Odometry: sound, stamped near the clock, newer than the last on its channel.
-fn odometry_check() -> Check<Odometry> {
-    let mut stamps = snow_msgs::sync::StampGuard::default();
-    Box::new(move |o: &Odometry| {
-        snow_msgs::valid::odometry(o)?;
-        let ns = o.header.stamp.nanos().max(0) as u64;
-        stamps.now_ns = snow_msgs::sync::now_ns();
-        stamps.check(ns).map_err(|e| e.to_string())?;
-        stamps.accept(ns);
-        Ok(())
-    })
-}
-
-/// The size of the last costmap that crossed (an update for another grid is dropped).
-static GRID_SIZE: Mutex<Option<(u32, u32)>> = Mutex::new(None);
-
-fn costmap_check(g: &OccupancyGrid) -> Result<(), String> {
-    snow_msgs::valid::occupancy_grid(g)?;
-    *GRID_SIZE.lock().unwrap() = Some((g.info.width, g.info.height));
-    Ok(())
-}
-
-fn update_check(u: &MapUpdate) -> Result<(), String> {
-    snow_msgs::grid::check_update(u, *GRID_SIZE.lock().unwrap())
-}
-
-/// Subscribe channel `i` on the UAV side and make its UGV-side publisher.
-fn bridge<T: rosrust::Message>(i: usize, st: Arc<Mutex<State>>, prefix: &str, latch: bool, check: Check<T>) -> (Option<rosrust::Subscriber>, Deliver) {
-    let check = Mutex::new(check);
-    let (topic, class, latest) = CHANNELS[i];
-    let out = if topic == "/link/heartbeat" { topic.to_string() } else { format!("{prefix}{topic}") };
-    let mut publ = rosrust::publish::<T>(&out, 10).unwrap();
-    publ.set_latching(latch);
-    let sub = (topic != "/link/heartbeat").then(|| {
-        rosrust::subscribe(topic, 20, move |m: T| {
-            if let Err(e) = (check.lock().unwrap())(&m) {
-                snow_msgs::log::warn(topic, format!("link: dropping a message of {topic}: {e}"));
-                return;
-            }
-            let bytes = match m.encode_vec() {
-                Ok(b) => b,
-                Err(e) => {
-                    ros_err_throttle!(5.0, "link: cannot encode a message of {topic}: {e}");
+impl Side for Ends {
+    /// Subscribe channel `i` on the UAV side and make its UGV-side publisher.
+    fn channel<T: rosrust::Message>(&mut self, i: usize, latch: bool, check: Check<T>) {
+        let check = Mutex::new(check);
+        let (topic, class, latest) = CHANNELS[i];
+        let out = if topic == "/link/heartbeat" { topic.to_string() } else { format!("{}{topic}", self.prefix) };
+        let mut publ = rosrust::publish::<T>(&out, 10).unwrap();
+        publ.set_latching(latch);
+        let st = self.st.clone();
+        if topic != "/link/heartbeat" {
+            let sub = rosrust::subscribe(topic, 20, move |m: T| {
+                if let Err(e) = (check.lock().unwrap())(&m) {
+                    snow_msgs::log::warn(topic, format!("link: dropping a message of {topic}: {e}"));
                     return;
                 }
-            };
-            let t = rosrust::now().seconds();
-            let mut s = st.lock().unwrap();
-            let n = bytes.len() as u64;
-            match topic {
-                "/map/costmap" => {
-                    if !s.map.offer_full(bytes.len()) {
+                let bytes = match m.encode_vec() {
+                    Ok(b) => b,
+                    Err(e) => {
+                        ros_err_throttle!(5.0, "link: cannot encode a message of {topic}: {e}");
                         return;
                     }
+                };
+                let t = rosrust::now().seconds();
+                let mut s = st.lock().unwrap();
+                if !s.map.offer(topic, bytes.len()) {
+                    return;
                 }
-                "/map/updates" => {
-                    let full = s.map.full_pair_bytes;
-                    s.stream_bytes += if full > 0 { full } else { n };
-                }
-                _ => s.stream_bytes += n,
+                s.link.offer(Packet { class, channel: i, bytes, t }, latest);
+            })
+            .unwrap();
+            self.subs.push(sub);
+        }
+        self.deliver[i] = Some(Box::new(move |b: &[u8]| match T::decode_slice(b) {
+            Ok(m) => {
+                let _ = publ.send(m);
             }
-            s.link.offer(Packet { class, channel: i, bytes, t }, latest);
-        })
-        .unwrap()
-    });
-    let deliver: Deliver = Box::new(move |b: &[u8]| match T::decode_slice(b) {
-        Ok(m) => {
-            let _ = publ.send(m);
-        }
-        Err(e) => {
-            ros_err_throttle!(5.0, "link: a delivered message of {} does not decode: {e}", CHANNELS[i].0);
-        }
-    });
-    (sub, deliver)
+            Err(e) => {
+                ros_err_throttle!(5.0, "link: a delivered message of {} does not decode: {e}", CHANNELS[i].0);
+            }
+        }));
+    }
 }
 
 fn main() {
     snow_msgs::init_logging();
     rosrust::init("link");
     let params: LinkParams = snow_msgs::node_params("config/link.yaml");
-    let st = Arc::new(Mutex::new(State { link: Link::new(params.link.clone()), map: MapChannel::new(), stream_bytes: 0 }));
-    let p = params.prefix.as_str();
-    let mut subs = Vec::new();
-    let mut deliver: Vec<Deliver> = Vec::new();
-    for (i, (topic, _, _)) in CHANNELS.iter().enumerate() {
-        let (s, d) = match *topic {
-            "/link/heartbeat" | "/ugv/tracking" => bridge::<Bool>(i, st.clone(), p, false, any()),
-            "/ugv/local_trajectory" => bridge::<Path>(i, st.clone(), p, false, Box::new(snow_msgs::valid::path)),
-            "/ugv/global_path" => bridge::<Path>(i, st.clone(), p, true, Box::new(snow_msgs::valid::path)),
-            "/ugv/odometry" | "/uav/odometry/filtered" => bridge::<Odometry>(i, st.clone(), p, false, odometry_check()),
-            "/map/updates" => bridge::<MapUpdate>(i, st.clone(), p, false, Box::new(update_check)),
-            "/map/costmap" => bridge::<OccupancyGrid>(i, st.clone(), p, true, Box::new(costmap_check)),
-            "/mission/state" => bridge::<RosString>(i, st.clone(), p, true, any()),
-            other => {
-                ros_warn!("link: no message type for {other}");
-                continue;
-            }
-        };
-        subs.extend(s);
-        deliver.push(d);
-    }
+    let st = Arc::new(Mutex::new(State { link: Link::new(params.link.clone()), map: MapChannel::new() }));
+    let mut ends = Ends { st: st.clone(), prefix: params.prefix.clone(), subs: Vec::new(), deliver: (0..CHANNELS.len()).map(|_| None).collect() };
+    each_channel(&mut ends);
     let updates = channel_of("/map/updates").unwrap();
     let heartbeat = channel_of("/link/heartbeat").unwrap();
     let s1 = st.clone();
@@ -183,7 +132,9 @@ fn main() {
                     s.map.delivered_update(u.revision);
                 }
             }
-            deliver[pkt.channel](&pkt.bytes);
+            if let Some(d) = &ends.deliver[pkt.channel] {
+                d(&pkt.bytes);
+            }
         }
         if t - last_stats >= 1.0 {
             last_stats = t;
@@ -199,12 +150,12 @@ fn main() {
                 lost_msgs: l.stats.lost_msgs,
                 dropped_msgs: l.stats.dropped_msgs,
                 queued_msgs: [q(Class::Control), q(Class::Map), q(Class::Telemetry)],
-                stream_bytes: s.stream_bytes,
+                stream_bytes: s.map.stream_bytes,
             };
             let _ = stats_pub.send(msg);
         }
         drop(s);
         rate.sleep();
     }
-    drop(subs);
+    drop(ends.subs);
 }
