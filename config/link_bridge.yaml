@@ -21,6 +21,9 @@
 #                               and when received (the robots' clocks must agree)
 #   tick_hz                     the UAV side's clock for what the budget holds back
 #   stats_hz                    /link/stats (uav) and /link/received (ugv) rate
+#   controller_input            the channel the UGV's controller follows: /ugv/local_trajectory
+#                               (TEB), or /ugv/global_path; its latency is /link/received's
+#                               control latency
 #   sim_wires.listen, connect   simulation only: a second session for the simulator's /clock to
 #                               the UGV host and /ugv/cmd_vel back, outside the radio; empty: none
 role: ugv
@@ -46,6 +49,7 @@ budget:
   - 2.0
 tick_hz: 50.0
 stats_hz: 1.0
+controller_input: /ugv/local_trajectory
 sim_wires:
   listen: []
   connect: []

@@ -12,6 +12,7 @@
   <arg name="dictionary_file" default=""/>    <!-- the listening side's accepted users (user:password lines) -->
   <arg name="sim_listen" default="[]"/>       <!-- simulation only: the /clock and /ugv/cmd_vel wires -->
   <arg name="sim_connect" default="[]"/>
+  <arg name="controller_input" default="/ugv/local_trajectory"/>  <!-- ugv: what pure pursuit follows; its latency is the control latency -->
   <arg name="config" default="$(find snow_nav)/config/link_bridge.yaml"/>
   <node pkg="snow_nav" type="link_bridge" name="link_bridge" output="screen" required="true">
     <rosparam command="load" file="$(arg config)"/>
@@ -22,6 +23,7 @@
     <param name="auth/password" value="$(arg password)"/>
     <param name="auth/password_file" value="$(arg password_file)"/>
     <param name="auth/dictionary_file" value="$(arg dictionary_file)"/>
+    <param name="controller_input" value="$(arg controller_input)"/>
     <rosparam param="sim_wires/listen" subst_value="true">$(arg sim_listen)</rosparam>
     <rosparam param="sim_wires/connect" subst_value="true">$(arg sim_connect)</rosparam>
   </node>

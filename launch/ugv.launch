@@ -22,6 +22,7 @@
     <arg name="config" value="$(arg bridge_config)"/>
     <arg name="sim_listen" value="$(arg sim_listen)"/>
     <arg name="sim_connect" value="$(arg sim_connect)"/>
+    <arg name="controller_input" value="$(eval '/ugv/local_trajectory' if local_planner == 'teb' else '/ugv/global_path')"/>
   </include>
   <include file="$(find snow_nav)/launch/include/ugv_stack.launch">
     <arg name="local_planner" value="$(arg local_planner)"/>

@@ -14,7 +14,7 @@ APT_PKGS=(
   python3-std-msgs python3-sensor-msgs python3-nav-msgs python3-geometry-msgs python3-visualization-msgs python3-tf2-msgs
   ros-diagnostic-msgs python3-diagnostic-msgs
   topic-tools
-  iproute2
+  iproute2 nftables
   libompl-dev liboctomap-dev octomap-tools
   geographiclib-tools
   libopencv-dev libclang-dev clang

@@ -2,8 +2,9 @@
 //! pair, each with its own roscore on its own address, a link_bridge on each (the UGV's listens
 //! with a user/password dictionary, the UAV's connects with its credentials). What the UAV's
 //! master has on the link's channels must arrive on the UGV's under /link/..., with the
-//! heartbeat, in well under the control budget; and a third host snow_rogue_PID, running the
-//! same bridge without the credentials against the UGV's endpoint, must get nothing through (the
+//! heartbeat, in well under the control budget; and a third host snow_rogue_PID, on the radio
+//! with both, must reach none of their ROS ports through the radio's firewalls, and, running the
+//! same bridge without the credentials against the UGV's endpoint, get nothing through (the
 //! UGV's bridge logs the refused handshakes). With the credentials the same rogue's trajectories
 //! do arrive: the test fails then, so it is the authentication that keeps them out.
 use snow_link::relay::{self, RelayConfig};
@@ -19,6 +20,14 @@ const UAV_IP: &str = "10.77.1.1";
 const UGV_IP: &str = "10.77.1.2";
 const ROGUE_IP: &str = "10.77.2.1";
 const UGV_ROGUE_SIDE_IP: &str = "10.77.2.2";
+const ROGUE_UAV_SIDE_IP: &str = "10.77.3.1";
+const UAV_ROGUE_SIDE_IP: &str = "10.77.3.2";
+const ZENOH_PORT: u16 = 7447;
+
+/// Whether a TCP connection from `from` to `addr` ("ip:port") is made within 0.5 s.
+fn reaches(from: &Netns, addr: String) -> bool {
+    from.run_in(move || std::net::TcpStream::connect_timeout(&addr.parse().unwrap(), Duration::from_millis(500)).is_ok()).unwrap()
+}
 
 /// A path of three poses along x from `x0`, in odom, as rostopic's YAML.
 fn path_yaml(x0: f64) -> String {
@@ -45,13 +54,20 @@ fn the_link_crosses_between_two_hosts_and_a_rogue_without_credentials_gets_nothi
     let rogue_ns = Netns::create(&format!("snow_rogue_{tag}")).unwrap();
     veth(&uav_ns, &format!("ua{tag}"), &format!("{UAV_IP}/24"), &ugv_ns, &format!("ug{tag}"), &format!("{UGV_IP}/24")).unwrap();
     veth(&rogue_ns, &format!("ro{tag}"), &format!("{ROGUE_IP}/24"), &ugv_ns, &format!("ur{tag}"), &format!("{UGV_ROGUE_SIDE_IP}/24")).unwrap();
-    // the rogue reaches the UGV's radio address through its own interface
-    rogue_ns.ip(&["route", "add", "10.77.1.0/24", "via", UGV_ROGUE_SIDE_IP]).unwrap();
+    veth(&rogue_ns, &format!("rv{tag}"), &format!("{ROGUE_UAV_SIDE_IP}/24"), &uav_ns, &format!("uv{tag}"), &format!("{UAV_ROGUE_SIDE_IP}/24")).unwrap();
+    // the rogue reaches both robots' radio addresses, each through an interface of its own
+    rogue_ns.ip(&["route", "add", UGV_IP, "via", UGV_ROGUE_SIDE_IP]).unwrap();
+    rogue_ns.ip(&["route", "add", UAV_IP, "via", UAV_ROGUE_SIDE_IP]).unwrap();
 
     // this test's own thread (and the node rosrust makes of it) lives on the UGV's host
     ugv_ns.enter().unwrap();
     let mut ugv = Ros::start_in(&ugv_ns, UGV_IP).unwrap();
     let mut uav = Ros::start_in(&uav_ns, UAV_IP).unwrap();
+    // without a firewall the rogue reaches the masters; with it, only the UGV's Zenoh endpoint
+    // comes in over the radio (the UAV's bridge connects out)
+    assert!(reaches(&rogue_ns, format!("{UGV_IP}:{}", ugv.port)), "the UGV's master before the firewall");
+    ugv_ns.firewall(&[&format!("ug{tag}"), &format!("ur{tag}")], &[ZENOH_PORT]).unwrap();
+    uav_ns.firewall(&[&format!("ua{tag}"), &format!("uv{tag}")], &[]).unwrap();
     let dict = ugv.dir.join("link_users");
     std::fs::write(&dict, "uav:snow-test-secret\n").unwrap();
     let endpoint = format!("[tcp/{UGV_IP}:7447]");
@@ -91,7 +107,24 @@ fn the_link_crosses_between_two_hosts_and_a_rogue_without_credentials_gets_nothi
     let rogue_bridge = rogue.launch("bridge", "snow_nav", "link_bridge.launch", &["role:=uav", &format!("connect:={endpoint}")]).unwrap();
     let _rogue_traj = rogue.spawn("traj", "rostopic", &["pub", "-r", "5", "/ugv/local_trajectory", "nav_msgs/Path", &path_yaml(99.0)]).unwrap();
     let before = paths.lock().unwrap().len();
-    std::thread::sleep(Duration::from_secs(8));
+    let t0 = Instant::now();
+    // every TCP port of both hosts (masters, rosout and the nodes' XML-RPC and TCPROS servers,
+    // roscpp's on every address), at each of their addresses the rogue can route to
+    let mut tried = 0;
+    for (ns, addrs) in [(&ugv_ns, [UGV_IP, UGV_ROGUE_SIDE_IP]), (&uav_ns, [UAV_IP, UAV_ROGUE_SIDE_IP])] {
+        let ports = ns.listening_tcp_ports().unwrap();
+        assert!(ports.len() >= 6, "{}: {ports:?}", ns.name);
+        for port in ports {
+            for addr in addrs {
+                let open = reaches(&rogue_ns, format!("{addr}:{port}"));
+                let expected = std::ptr::eq(ns, &ugv_ns) && port == ZENOH_PORT && addr == UGV_IP;
+                assert_eq!(open, expected, "the rogue and {addr}:{port} ({})", ns.name);
+                tried += 1;
+            }
+        }
+    }
+    println!("the rogue reached none of {tried} ROS ports of the two hosts");
+    std::thread::sleep(Duration::from_secs(8).saturating_sub(t0.elapsed()));
     assert!(rogue.is_running(rogue_bridge), "the rogue's bridge ran (and was refused):\n{}", rogue.log_tail("bridge"));
     let rogue_paths = paths.lock().unwrap()[before..].iter().filter(|p| p.poses.first().is_some_and(|s| s.pose.position.x == 99.0)).count();
     assert_eq!(rogue_paths, 0, "the rogue's trajectories reached the UGV's master");

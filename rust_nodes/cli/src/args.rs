@@ -25,6 +25,9 @@ pub enum Cmd {
     /// Benchmarks.
     #[command(subcommand)]
     Bench(BenchCmd),
+    /// The UAV-UGV link between hosts of its own: a stranger on the radio (rogue).
+    #[command(subcommand)]
+    Link(LinkCmd),
     /// Print a component's default configuration as YAML: sim (scenario), ekf, mapper, planner, pursuit, teb, mission, link, link_bridge.
     Config {
         what: String,
@@ -696,5 +699,38 @@ pub enum BenchCmd {
         camera: CameraArgs,
         #[arg(long)]
         json: bool,
+    },
+}
+
+#[derive(Subcommand)]
+pub enum LinkCmd {
+    /// A stranger on the radio: the UGV's and the UAV's hosts (network namespaces, the radio's
+    /// firewall, the link up, a UGV standing by) and a rogue's, which tries every TCP port of both
+    /// and puts trajectories on the link's keys without the credentials. Reports
+    /// rogue_messages_sent, rogue_messages_accepted, ugv_moved_m, the ROS ports it reached and the
+    /// refusals the UGV logged (rogue.json in --out). As root.
+    Rogue {
+        /// Give the rogue the link's credentials (what a stolen password would do).
+        #[arg(long)]
+        with_credentials: bool,
+        /// How long the rogue sends (s).
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
+        #[arg(long, default_value = "out/link_rogue")]
+        out: PathBuf,
+        #[arg(long)]
+        json: bool,
+    },
+    /// The rogue's Zenoh peer, run by `link rogue` on the rogue's host.
+    #[command(hide = true)]
+    RoguePeer {
+        #[arg(long)]
+        connect: String,
+        #[arg(long, default_value = "")]
+        user: String,
+        #[arg(long, default_value = "")]
+        password: String,
+        #[arg(long, default_value_t = 10.0)]
+        seconds: f64,
     },
 }

@@ -27,6 +27,7 @@ mod cmd_eval;
 mod cmd_sim;
 mod costs;
 mod graph;
+mod link_rogue;
 mod master;
 mod mission;
 mod render;
@@ -133,6 +134,19 @@ fn main() -> Result<()> {
                 );
             }
         }
+        Cmd::Link(LinkCmd::Rogue { with_credentials, seconds, out, json }) => {
+            let r = link_rogue::run(&link_rogue::RogueOpts { with_credentials, seconds, out: out.clone() })?;
+            keep(&r)?;
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                eprintln!(
+                    "[link] the rogue sent {} trajectories, {} accepted; the UGV was commanded {:.2} m; ROS ports reached {}; {}/rogue.json",
+                    r["rogue_messages_sent"], r["rogue_messages_accepted"], r["ugv_moved_m"].as_f64().unwrap_or(f64::NAN), r["ros_ports_reached"], out.display()
+                );
+            }
+        }
+        Cmd::Link(LinkCmd::RoguePeer { connect, user, password, seconds }) => println!("{}", link_rogue::peer(&connect, &user, &password, seconds)?),
         Cmd::Fixtures { dir, check } => fixtures(&dir, check)?,
         Cmd::Config { what, scenario } => print_config(&what, &scenario)?,
         Cmd::Results { runs, out, readme, check } => results::write(&runs, &out, &readme, check)?,

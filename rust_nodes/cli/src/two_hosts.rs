@@ -1,11 +1,11 @@
 //! The mission on two hosts (`snow_nav mission --two-hosts`): network namespaces of the run's
 //! own for the UAV and the UGV, joined by a veth pair, each with its own roscore on its own
-//! address; the UGV's half (launch/ugv.launch: link_bridge and pure pursuit) started here, the
-//! UAV's (mission.launch with two_hosts:=true) by the mission's own harness once its thread has
-//! entered the UAV's namespace; between the two bridges the radio's relay (snow_link::relay)
-//! with the run's faults. The simulation's wires (/clock to the UGV, /ugv/cmd_vel back) go
-//! straight over the veth, outside the relay. Everything is removed when the run ends, also on
-//! failure (Drop).
+//! address and the radio's firewall (config/radio_firewall.nft); the UGV's half
+//! (launch/ugv.launch: link_bridge and pure pursuit) started here, the UAV's (mission.launch
+//! with two_hosts:=true) by the mission's own harness once its thread has entered the UAV's
+//! namespace; between the two bridges the radio's relay (snow_link::relay) with the run's
+//! faults. The simulation's wires (/clock to the UGV, /ugv/cmd_vel back) go straight over the
+//! veth, outside the relay. Everything is removed when the run ends, also on failure (Drop).
 use anyhow::{bail, Context, Result};
 use rand::Rng;
 use serde_json::{json, Value};
@@ -21,7 +21,23 @@ pub const UGV_IP: &str = "10.78.1.2";
 /// The UGV bridge's radio endpoint and the UAV bridge's wires endpoint.
 pub const RADIO_PORT: u16 = 7447;
 pub const WIRES_PORT: u16 = 7448;
-const USER: &str = "uav";
+pub const USER: &str = "uav";
+/// In a run's output directory: the UAV side's password and the UGV side's dictionary.
+pub const PASSWORD_FILE: &str = "link_password";
+pub const DICTIONARY_FILE: &str = "link_users";
+
+/// A fresh random password for the link, written (0600) to `out`'s password file and, as the
+/// one `USER`'s line, to its dictionary; the dictionary's path.
+pub fn write_credentials(out: &Path) -> Result<PathBuf> {
+    let password: String = (0..24).map(|_| rand::thread_rng().sample(rand::distributions::Alphanumeric) as char).collect();
+    let dict = out.join(DICTIONARY_FILE);
+    std::fs::write(&dict, format!("{USER}:{password}\n"))?;
+    std::fs::write(out.join(PASSWORD_FILE), &password)?;
+    for f in [&dict, &out.join(PASSWORD_FILE)] {
+        std::fs::set_permissions(f, std::os::unix::fs::PermissionsExt::from_mode(0o600))?;
+    }
+    Ok(dict)
+}
 
 /// The radio between the hosts (the relay's settings; `bandwidth_kbps` in kilobits per second).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
@@ -35,23 +51,92 @@ pub struct Radio {
 pub struct TwoHosts {
     // dropped in this order: the UGV's processes, the relay, then the namespaces
     ugv_launch: Child,
-    ugv_core: Child,
     relay: Relay,
     /// The best-effort link's (UDP: the fast lane, snow_link::qos).
     relay_udp: Relay,
     password_file: PathBuf,
-    pub ugv_master: String,
-    ros_home: PathBuf,
     radio: Radio,
     started: Instant,
     /// Where this thread's network namespace was before it entered the UAV's.
     home: Option<std::fs::File>,
     pub uav: Netns,
-    pub ugv: Netns,
+    pub ugv: RosHost,
 }
 
 fn stop(c: &mut Child) {
     crate::shutdown::stop_group(c, Duration::from_secs(6));
+}
+
+/// A host of a harness: a network namespace with its own roscore on `ip` and its own ROS_HOME;
+/// the roscore stops (and what else of the host's is left is killed) when dropped, before the
+/// namespace goes.
+pub struct RosHost {
+    core: Option<Child>,
+    pub master: String,
+    pub ip: String,
+    pub ros_home: PathBuf,
+    out: PathBuf,
+    pub ns: Netns,
+}
+
+impl RosHost {
+    /// A roscore in `ns` on `ip` (a free port), its log `<name>_roscore.log` in `out`.
+    pub fn start(ns: Netns, ip: &str, out: &Path, name: &str) -> Result<RosHost> {
+        let ros_home = out.join(format!("ros_{name}"));
+        std::fs::create_dir_all(&ros_home)?;
+        let port = ns.run_in(crate::master::free_port)??;
+        let master = format!("http://{ip}:{port}");
+        let log = out.join(format!("{name}_roscore.log"));
+        let mut host = RosHost { core: None, master, ip: ip.to_string(), ros_home, out: out.to_path_buf(), ns };
+        host.core = Some(host.command("roscore", &format!("{name}_roscore.log"))?.args(["-p", &port.to_string()]).spawn().context("roscore")?);
+        let t0 = Instant::now();
+        while !host.ns.run_in(|| crate::master::system_state(&host.master).is_ok())? {
+            if t0.elapsed() > Duration::from_secs(30) {
+                bail!("the {name} host's roscore did not come up (see {})", log.display());
+            }
+            std::thread::sleep(Duration::from_millis(200));
+        }
+        Ok(host)
+    }
+
+    /// `program` on this host, with its master, address and ROS_HOME, stdout and stderr to `log`
+    /// in the output directory, in a process group of its own.
+    pub fn command(&self, program: &str, log: &str) -> Result<Command> {
+        let mut c = self.ns.command(program);
+        let f = std::fs::File::create(self.out.join(log))?;
+        c.env("ROS_MASTER_URI", &self.master).env("ROS_IP", &self.ip).env_remove("ROS_HOSTNAME").env("ROS_HOME", &self.ros_home).stdin(Stdio::null()).stderr(f.try_clone()?).stdout(f).process_group(0);
+        Ok(c)
+    }
+
+    /// The first message on `topic` as YAML (`rostopic echo -n 1`), waiting `timeout` at most.
+    pub fn echo_once(&self, topic: &str, timeout: Duration) -> Option<String> {
+        let mut child = self.command("rostopic", "/dev/null").ok()?.args(["echo", "-n", "1", topic]).stdout(Stdio::piped()).spawn().ok()?;
+        let t0 = Instant::now();
+        while matches!(child.try_wait(), Ok(None)) && t0.elapsed() < timeout {
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        if matches!(child.try_wait(), Ok(None)) {
+            stop(&mut child);
+        }
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut child.stdout.take()?, &mut text).ok()?;
+        let first = text.split("\n---").next().unwrap_or("").trim().to_string();
+        (!first.is_empty()).then_some(first)
+    }
+
+    /// Stop the roscore and kill what of this host's run is left (by its ROS_HOME).
+    fn stop(&mut self) {
+        if let Some(c) = self.core.as_mut() {
+            stop(c);
+        }
+        crate::shutdown::kill_rest_of_run(&self.ros_home);
+    }
+}
+
+impl Drop for RosHost {
+    fn drop(&mut self) {
+        self.stop();
+    }
 }
 
 impl TwoHosts {
@@ -63,31 +148,13 @@ impl TwoHosts {
         let uav = Netns::create(&format!("snow_uav_{tag}"))?;
         let ugv = Netns::create(&format!("snow_ugv_{tag}"))?;
         veth(&uav, &format!("su{tag}"), &format!("{UAV_IP}/24"), &ugv, &format!("sg{tag}"), &format!("{UGV_IP}/24"))?;
-        let password: String = (0..24).map(|_| rand::thread_rng().sample(rand::distributions::Alphanumeric) as char).collect();
-        let dict = out.join("link_users");
-        std::fs::write(&dict, format!("{USER}:{password}\n"))?;
-        std::fs::write(out.join("link_password"), &password)?;
-        for f in [&dict, &out.join("link_password")] {
-            std::fs::set_permissions(f, std::os::unix::fs::PermissionsExt::from_mode(0o600))?;
-        }
-        let ros_home = out.join("ros_ugv");
-        std::fs::create_dir_all(&ros_home)?;
-        let port = ugv.run_in(crate::master::free_port)??;
-        let ugv_master = format!("http://{UGV_IP}:{port}");
-        let cmd = |program: &str, log: &str| -> Result<Command> {
-            let mut c = ugv.command(program);
-            c.env("ROS_MASTER_URI", &ugv_master).env("ROS_IP", UGV_IP).env_remove("ROS_HOSTNAME").env("ROS_HOME", &ros_home).stdin(Stdio::null()).stdout(std::fs::File::create(out.join(log))?).stderr(Stdio::null()).process_group(0);
-            Ok(c)
-        };
-        let ugv_core = cmd("roscore", "ugv_roscore.log")?.args(["-p", &port.to_string()]).spawn().context("roscore on the UGV's host")?;
-        let t0 = Instant::now();
-        while !ugv.run_in(|| crate::master::system_state(&ugv_master).is_ok())? {
-            if t0.elapsed() > Duration::from_secs(30) {
-                bail!("the UGV host's roscore did not come up (see {})", out.join("ugv_roscore.log").display());
-            }
-            std::thread::sleep(Duration::from_millis(200));
-        }
-        let mut ugv_launch = cmd("roslaunch", "ugv_roslaunch.log")?;
+        // the radio's firewalls: into the UGV only its bridge's endpoint, into the UAV only the
+        // simulation's wires (a real UAV's bridge listens on nothing)
+        ugv.firewall(&[&format!("sg{tag}")], &[RADIO_PORT])?;
+        uav.firewall(&[&format!("su{tag}")], &[WIRES_PORT])?;
+        let dict = write_credentials(out)?;
+        let ugv = RosHost::start(ugv, UGV_IP, out, "ugv")?;
+        let mut ugv_launch = ugv.command("roslaunch", "ugv_roslaunch.log")?;
         ugv_launch.args([
             "--sigint-timeout=2",
             "--sigterm-timeout=1",
@@ -105,7 +172,7 @@ impl TwoHosts {
         let (air, t0) = (relay::Air::new(cfg.bandwidth_kbps), Instant::now());
         let relay = uav.run_in(|| -> Result<Relay> { Ok(relay::start_with(air.clone(), t0, std::net::TcpListener::bind("127.0.0.1:0")?, upstream, cfg.clone())?) })??;
         let relay_udp = uav.run_in(|| -> Result<Relay> { Ok(relay::start_udp_with(air.clone(), t0, std::net::UdpSocket::bind("127.0.0.1:0")?, upstream, cfg)?) })??;
-        Ok(TwoHosts { ugv_launch, ugv_core, relay, relay_udp, password_file: out.join("link_password"), ugv_master, ros_home, radio: radio.clone(), started: Instant::now(), home: None, uav, ugv })
+        Ok(TwoHosts { ugv_launch, relay, relay_udp, password_file: out.join(PASSWORD_FILE), radio: radio.clone(), started: Instant::now(), home: None, uav, ugv })
     }
 
     /// Move the calling thread into the UAV's host (the mission's harness runs there), until
@@ -139,8 +206,7 @@ impl TwoHosts {
     /// Stop the UGV's half and return this thread to its own namespace (again: a no-op).
     fn stop_ugv(&mut self) {
         stop(&mut self.ugv_launch);
-        stop(&mut self.ugv_core);
-        crate::shutdown::kill_rest_of_run(&self.ros_home);
+        self.ugv.stop();
         if let Some(home) = self.home.take() {
             if let Err(e) = snow_msgs::netns::restore(&home) {
                 eprintln!("[mission] {e:#}");
@@ -153,31 +219,8 @@ impl TwoHosts {
     pub fn finish(&mut self) -> Value {
         let wall_s = self.started.elapsed().as_secs_f64();
         // the UGV bridge publishes /link/received every second; 5 s at most (it may be gone)
-        let echo = self
-            .ugv
-            .command("rostopic")
-            .args(["echo", "-n", "1", "/link/received"])
-            .env("ROS_MASTER_URI", &self.ugv_master)
-            .env("ROS_IP", UGV_IP)
-            .env("ROS_HOME", &self.ros_home)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::null())
-            .process_group(0)
-            .spawn();
-        let mut text = String::new();
-        if let Ok(mut child) = echo {
-            let t0 = Instant::now();
-            while matches!(child.try_wait(), Ok(None)) && t0.elapsed() < Duration::from_secs(5) {
-                std::thread::sleep(Duration::from_millis(100));
-            }
-            if matches!(child.try_wait(), Ok(None)) {
-                stop(&mut child);
-            }
-            if let Some(mut out) = child.stdout.take() {
-                let _ = std::io::Read::read_to_string(&mut out, &mut text);
-            }
-        }
-        let received: Option<serde_yaml::Value> = serde_yaml::from_str(text.split("\n---").next().unwrap_or("")).ok().filter(|v: &serde_yaml::Value| v.is_mapping());
+        let text = self.ugv.echo_once("/link/received", Duration::from_secs(5)).unwrap_or_default();
+        let received: Option<serde_yaml::Value> = serde_yaml::from_str(&text).ok().filter(|v: &serde_yaml::Value| v.is_mapping());
         self.stop_ugv();
         let f = |k: &str| received.as_ref().and_then(|r| r.get(k)).and_then(|v| v.as_f64());
         let arr = |k: &str| received.as_ref().and_then(|r| r.get(k)).and_then(|v| serde_json::to_value(v).ok()).unwrap_or(Value::Null);
@@ -189,6 +232,10 @@ impl TwoHosts {
             "two_hosts": true,
             "control_latency_p50_ms": f("control_latency_p50_ms"),
             "control_latency_p99_ms": f("control_latency_p99_ms"),
+            "trajectory_latency_p50_ms": f("trajectory_latency_p50_ms"),
+            "trajectory_latency_p99_ms": f("trajectory_latency_p99_ms"),
+            "path_latency_p50_ms": f("path_latency_p50_ms"),
+            "path_latency_p99_ms": f("path_latency_p99_ms"),
             "wire_bytes_per_s": wire as f64 / wall_s.max(1e-9),
             "link_received": {
                 "msgs": arr("msgs"), "bytes": arr("bytes"), "lost_msgs": arr("lost_msgs"), "late_msgs": arr("late_msgs"),

@@ -3,6 +3,8 @@
 //! private roscore on a short course (config/sim_short_mission.yaml: about 35 m of road, a
 //! drift forming on it), and its report is checked against ground truth. The second test
 //! adds faults: a GPS outage, the link down for 6 s and the tracker killed while the UGV drives.
+//! The third runs the short course on two hosts (`--two-hosts`: the UAV's and the UGV's halves
+//! with a master each, link_bridge on Zenoh through a lossy radio).
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -115,6 +117,33 @@ fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     eprintln!("success {}, final distance {} m ({})", r["success"], r["final_distance_m"], out.display());
     assert!(num(&r, "path_length_m") > 5.0, "the UGV drove");
     assert_eq!(r["collided"], false);
+}
+
+#[test]
+fn a_short_mission_on_two_hosts_through_a_lossy_radio() {
+    // the UAV's and the UGV's halves on hosts of their own (network namespaces, a roscore each),
+    // joined by Zenoh through the radio's relay at the settings issue 35 measures
+    let cfg = root().join("config/sim_short_mission.yaml");
+    let radio = ["--two-hosts", "--loss", "0.05", "--latency-ms", "50", "--jitter-ms", "20", "--bandwidth-kbps", "2000"];
+    let (r, out) = mission("two_hosts", "250", &[&["--arg", &format!("sim_config:={}", cfg.display())][..], &radio[..]].concat());
+    eprintln!("success {}, cross-track {} m, control latency p50 {} p99 {} ms ({})", r["success"], r["cross_track_rms_m"], r["control_latency_p50_ms"], r["control_latency_p99_ms"], out.display());
+    assert_eq!(r["two_hosts"], true);
+    // as the one-host test: this world reached the goal in each two-host run so far
+    assert_eq!(r["success"], true, "the UGV did not reach the goal: final distance {} m ({})", r["final_distance_m"], out.display());
+    assert!(num(&r, "cross_track_rms_m") < 0.8 && num(&r, "cross_track_max_m") < 3.5, "cross-track {} / {}", r["cross_track_rms_m"], r["cross_track_max_m"]);
+    assert_eq!(r["collided"], false);
+    // the link: control crossed (the UGV's bridge counted it), nothing malformed, the relay
+    // lost segments (the radio's faults were there) and the wire stayed under the cap
+    let rx = &r["link_received"];
+    assert!(rx["msgs"][0].as_u64().unwrap_or(0) > 300, "control messages received: {rx}");
+    assert_eq!(rx["malformed_msgs"], 0, "{rx}");
+    let radio = &r["radio"];
+    assert!(radio["lost_segments"][0].as_u64().unwrap_or(0) + radio["udp_lost_datagrams"][0].as_u64().unwrap_or(0) > 10, "{radio}");
+    let wire = num(&r, "wire_bytes_per_s");
+    assert!(wire > 1000.0 && wire < 250e3, "{wire} B/s on the wire");
+    // 50 ms each way, +- 20: the median command crosses in under 100 ms
+    assert!(num(&r, "control_latency_p50_ms") < 100.0, "control latency p50 {}", r["control_latency_p50_ms"]);
+    assert!(num(&r, "trajectory_latency_p99_ms") < num(&r, "control_latency_p99_ms") + 1e-9);
 }
 
 /// PIDs of processes whose environment says `ROS_HOME=<ros_home>`: those of one run.

@@ -74,6 +74,9 @@ pub struct BridgeParams {
     pub tick_hz: f64,
     /// /link/stats per second.
     pub stats_hz: f64,
+    /// The channel the UGV's controller follows (`receive::PLANNER`): its latency is the link's
+    /// control latency (/link/received). The local trajectory with TEB, the global path without.
+    pub controller_input: String,
     /// Simulation only: a second session standing in for the UGV's own wires (the simulator's
     /// /clock to the UGV host, its /ugv/cmd_vel back to the simulator), outside the radio and
     /// without authentication (between the harness's own namespaces). Empty: none.
@@ -91,6 +94,7 @@ impl Default for BridgeParams {
             budget: Budget::default(),
             tick_hz: 50.0,
             stats_hz: 1.0,
+            controller_input: "/ugv/local_trajectory".into(),
             sim_wires: Endpoints::default(),
         }
     }

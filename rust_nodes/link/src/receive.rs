@@ -2,7 +2,8 @@
 //! first is messages lost on the way, an old number a repeat, 0 after more the peer's restart);
 //! per class, messages, payload bytes, lost, late (older than the class's `max_age_s` when they
 //! arrived: dropped, a stale command is worse than none) and malformed; the latency of the
-//! planner's commands (`PLANNER`: the local trajectory and the global path).
+//! planner's commands (`PLANNER`: the local trajectory and the global path), each apart, and as
+//! the control latency that of the one the UGV's controller follows.
 use crate::envelope::Envelope;
 use serde::Serialize;
 use snow_mission::CHANNELS;
@@ -33,18 +34,27 @@ pub struct Receiver {
     pub max_age_s: [f64; 3],
     last_seq: Vec<Option<u64>>,
     pub stats: ReceivedStats,
-    /// The planner's commands' latency (ms), the first `LATENCY_SAMPLES`.
-    latency_ms: Vec<f64>,
+    /// The planner's commands' latency (ms), per `PLANNER` channel, the first `LATENCY_SAMPLES`.
+    latency_ms: [Vec<f64>; PLANNER.len()],
+    /// The `PLANNER` channel the UGV's controller follows.
+    controller: usize,
 }
 
-/// The channels whose latency is the link's control latency: the planner to the UGV's controller.
+/// The planner's commands to the UGV: what its controller follows (the local trajectory with
+/// TEB, the global path without), and the global path TEB refines.
 pub const PLANNER: [&str; 2] = ["/ugv/local_trajectory", "/ugv/global_path"];
+
+/// `topic`'s place in `PLANNER`.
+pub fn planner_index(topic: &str) -> Option<usize> {
+    PLANNER.iter().position(|t| *t == topic)
+}
 
 pub const LATENCY_SAMPLES: usize = 200_000;
 
 impl Receiver {
-    pub fn new(max_age_s: [f64; 3]) -> Receiver {
-        Receiver { max_age_s, last_seq: vec![None; CHANNELS.len()], stats: ReceivedStats::default(), latency_ms: Vec::new() }
+    /// `controller`: the `PLANNER` channel the UGV's controller follows (< PLANNER.len()).
+    pub fn new(max_age_s: [f64; 3], controller: usize) -> Receiver {
+        Receiver { max_age_s, last_seq: vec![None; CHANNELS.len()], stats: ReceivedStats::default(), latency_ms: Default::default(), controller: controller.min(PLANNER.len() - 1) }
     }
 
     /// A sample of `bytes` payload bytes on channel `channel` (< CHANNELS.len()) arrived at ROS
@@ -69,22 +79,33 @@ impl Receiver {
         }
         self.stats.msgs[c] += 1;
         self.stats.bytes[c] += bytes as u64;
-        if PLANNER.contains(&CHANNELS[channel].0) && self.latency_ms.len() < LATENCY_SAMPLES {
-            self.latency_ms.push(now_wall_ns.saturating_sub(env.wall_ns) as f64 * 1e-6);
+        if let Some(k) = planner_index(CHANNELS[channel].0) {
+            if self.latency_ms[k].len() < LATENCY_SAMPLES {
+                self.latency_ms[k].push(now_wall_ns.saturating_sub(env.wall_ns) as f64 * 1e-6);
+            }
         }
         Verdict::Deliver
     }
 
-    /// The `q` quantile (0..=1) of the planner's commands' latency (ms), None before any.
+    /// The `q` quantile (0..=1) of the control latency (ms): the latency of the channel the
+    /// UGV's controller follows; None before any.
     pub fn control_latency_ms(&self, q: f64) -> Option<f64> {
-        if self.latency_ms.is_empty() {
-            return None;
-        }
-        let mut v = self.latency_ms.clone();
-        v.sort_by(f64::total_cmp);
-        let k = ((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
-        Some(v[k])
+        self.planner_latency_ms(self.controller, q)
     }
+
+    /// The `q` quantile of `PLANNER[k]`'s latency (ms) alone; None before any.
+    pub fn planner_latency_ms(&self, k: usize, q: f64) -> Option<f64> {
+        quantile(self.latency_ms[k].clone(), q)
+    }
+}
+
+fn quantile(mut v: Vec<f64>, q: f64) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let k = ((v.len() - 1) as f64 * q.clamp(0.0, 1.0)).round() as usize;
+    Some(v[k])
 }
 
 #[cfg(test)]
@@ -100,7 +121,7 @@ mod tests {
     fn gaps_are_lost_repeats_dropped_stale_commands_dropped() {
         let traj = channel_of("/ugv/local_trajectory").unwrap();
         let map = channel_of("/map/updates").unwrap();
-        let mut r = Receiver::new([0.5, 30.0, 2.0]);
+        let mut r = Receiver::new([0.5, 30.0, 2.0], 0);
         let now = |s: f64| (s * 1e9) as u64;
         assert_eq!(r.accept(traj, &env(0, 10.0, 1000), 100, now(10.01), 1_020 * 1_000_000), Verdict::Deliver);
         assert_eq!(r.accept(traj, &env(1, 10.1, 1100), 100, now(10.12), 1_140 * 1_000_000), Verdict::Deliver);
@@ -125,10 +146,20 @@ mod tests {
         assert_eq!(r.control_latency_ms(1.0), Some(40.0));
         assert!((r.control_latency_ms(0.5).unwrap() - 30.0).abs() < 1e-9 || (r.control_latency_ms(0.5).unwrap() - 20.0).abs() < 1e-9);
         // a first message that is not number 0: the ones before it went before this side was there
-        let mut r = Receiver::new([0.5, 30.0, 2.0]);
+        let mut r = Receiver::new([0.5, 30.0, 2.0], 0);
         r.accept(map, &env(3, 1.0, 0), 10, now(1.0), 0);
         r.accept(map, &env(5, 1.1, 0), 10, now(1.1), 0);
         assert_eq!(r.stats.lost[1], 1);
-        assert_eq!(Receiver::new([1.0; 3]).control_latency_ms(0.99), None);
+        assert_eq!(Receiver::new([1.0; 3], 0).control_latency_ms(0.99), None);
+        // each planner channel's own
+        let path = channel_of("/ugv/global_path").unwrap();
+        for (controller, expected) in [("/ugv/local_trajectory", 10.0), ("/ugv/global_path", 300.0)] {
+            let mut r = Receiver::new([1.0; 3], planner_index(controller).unwrap());
+            r.accept(traj, &env(0, 1.0, 1000), 10, now(1.0), 1_010 * 1_000_000);
+            r.accept(path, &env(0, 1.0, 1000), 10, now(1.0), 1_300 * 1_000_000);
+            assert_eq!((r.planner_latency_ms(0, 0.99), r.planner_latency_ms(1, 0.99)), (Some(10.0), Some(300.0)));
+            assert_eq!(r.control_latency_ms(1.0), Some(expected), "the controller's input: {controller}");
+        }
+        assert_eq!(planner_index("/ugv/odometry"), None);
     }
 }

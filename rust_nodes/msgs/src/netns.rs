@@ -5,6 +5,9 @@ use anyhow::{bail, Context, Result};
 use std::os::fd::AsRawFd;
 use std::process::Command;
 
+/// The ruleset `Netns::firewall` loads, the one the README gives robots.
+pub const RADIO_FIREWALL: &str = include_str!("../../../config/radio_firewall.nft");
+
 pub struct Netns {
     pub name: String,
 }
@@ -44,6 +47,46 @@ impl Netns {
     /// Move the calling thread into this namespace (`enter`).
     pub fn enter(&self) -> Result<()> {
         enter(&self.name)
+    }
+
+    /// The radio's host firewall (config/radio_firewall.nft) on `ifaces` of this namespace: only
+    /// TCP and UDP to `ports` come in on them (none for `[]`), and the replies to what the
+    /// namespace started.
+    pub fn firewall(&self, ifaces: &[&str], ports: &[u16]) -> Result<()> {
+        if ifaces.is_empty() {
+            bail!("a firewall needs an interface");
+        }
+        // port 0: nothing listens there
+        let ports = if ports.is_empty() { &[0][..] } else { ports };
+        let set = |v: Vec<String>| format!("{{{}}}", v.join(","));
+        let radio_if = set(ifaces.iter().map(|i| format!("\"{i}\"")).collect());
+        let zenoh_ports = set(ports.iter().map(|p| p.to_string()).collect());
+        let mut child = self
+            .command("nft")
+            .args(["-D", &format!("radio_if={radio_if}"), "-D", &format!("zenoh_ports={zenoh_ports}"), "-f", "/dev/stdin"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .context("running nft (Debian's nftables)")?;
+        std::io::Write::write_all(&mut child.stdin.take().expect("piped"), RADIO_FIREWALL.as_bytes())?;
+        let out = child.wait_with_output()?;
+        if !out.status.success() {
+            bail!("nft in {}: {}", self.name, String::from_utf8_lossy(&out.stderr).trim());
+        }
+        Ok(())
+    }
+
+    /// The TCP ports something listens on in this namespace, on any address (`ss -ltnH`).
+    pub fn listening_tcp_ports(&self) -> Result<Vec<u16>> {
+        let out = self.command("ss").args(["-ltnH"]).output().context("running ss (iproute2)")?;
+        if !out.status.success() {
+            bail!("ss in {}: {}", self.name, String::from_utf8_lossy(&out.stderr).trim());
+        }
+        let mut ports: Vec<u16> = String::from_utf8_lossy(&out.stdout).lines().filter_map(|l| l.split_whitespace().nth(3)?.rsplit(':').next()?.parse().ok()).collect();
+        ports.sort_unstable();
+        ports.dedup();
+        Ok(ports)
     }
 
     /// Run `f` on a thread of its own inside this namespace (`run_in`).
@@ -133,5 +176,37 @@ mod tests {
         drop(listener);
         drop(a);
         assert!(!std::path::Path::new(&format!("/var/run/netns/{name}")).exists(), "deleted");
+    }
+
+    #[test]
+    fn the_firewall_lets_only_its_ports_in_on_its_interface() {
+        let tag = std::process::id();
+        let a = Netns::create(&format!("snow_t_fa_{tag}")).unwrap();
+        let b = Netns::create(&format!("snow_t_fb_{tag}")).unwrap();
+        veth(&a, &format!("sfa{tag}"), "10.77.8.1/24", &b, &format!("sfb{tag}"), "10.77.8.2/24").unwrap();
+        // in b: the link's port, another port on every address, another one on b's address
+        let (open, any, own) = b.run_in(|| (TcpListener::bind("10.77.8.2:0").unwrap(), TcpListener::bind("0.0.0.0:0").unwrap(), TcpListener::bind("10.77.8.2:0").unwrap())).unwrap();
+        let port = |l: &TcpListener| l.local_addr().unwrap().port();
+        let reach = |ns: &Netns, addr: String| ns.run_in(move || TcpStream::connect_timeout(&addr.parse().unwrap(), std::time::Duration::from_millis(500)).is_ok()).unwrap();
+        assert!(reach(&a, format!("10.77.8.2:{}", port(&any))), "reachable before the firewall");
+        b.firewall(&[&format!("sfb{tag}")], &[port(&open)]).unwrap();
+        assert!(reach(&a, format!("10.77.8.2:{}", port(&open))), "the link's port");
+        assert!(!reach(&a, format!("10.77.8.2:{}", port(&any))), "a port on every address");
+        assert!(!reach(&a, format!("10.77.8.2:{}", port(&own))), "a port on the radio's address");
+        assert!(reach(&b, format!("127.0.0.1:{}", port(&any))), "loopback untouched");
+        // what b starts itself gets its replies
+        let back = a.run_in(|| TcpListener::bind("10.77.8.1:0").unwrap()).unwrap();
+        assert!(reach(&b, format!("10.77.8.1:{}", port(&back))), "b connects out");
+        // loaded again: replaced, not doubled
+        b.firewall(&[&format!("sfb{tag}")], &[port(&open)]).unwrap();
+        let rules = b.command("nft").args(["list", "ruleset"]).output().unwrap();
+        assert_eq!(String::from_utf8_lossy(&rules.stdout).matches("table inet snow_nav_radio").count(), 1);
+        let ports = b.listening_tcp_ports().unwrap();
+        for l in [&open, &any, &own] {
+            assert!(ports.contains(&port(l)), "{ports:?}");
+        }
+        assert!(b.firewall(&[], &[1]).is_err());
+        b.firewall(&[&format!("sfb{tag}")], &[]).unwrap();
+        assert!(!reach(&a, format!("10.77.8.2:{}", port(&open))), "no port open");
     }
 }

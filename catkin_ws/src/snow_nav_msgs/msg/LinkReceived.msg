@@ -9,6 +9,11 @@ uint64[3] late_msgs              # older than the class's max_age_s on arrival: 
 uint64[3] repeated_msgs          # a sequence number seen before: dropped
 uint64 malformed_msgs            # no envelope, an unknown key, bytes that do not decode or fail
                                  # the channel's checks: dropped
-float64 control_latency_p50_ms   # the planner's commands (local trajectory, global path): the
-                                 # sender's wall clock to ours; NaN before any
+float64 control_latency_p50_ms   # what the UGV's controller follows (controller_input: the
+                                 # local trajectory with TEB): the sender's wall clock to ours;
+                                 # NaN before any
 float64 control_latency_p99_ms
+float64 trajectory_latency_p50_ms # the local trajectory's
+float64 trajectory_latency_p99_ms
+float64 path_latency_p50_ms       # the global path's
+float64 path_latency_p99_ms

@@ -91,10 +91,12 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
     let two_hosts = runs.iter().any(|x| x["two_hosts"].as_bool() == Some(true));
     r["two_hosts"] = json!(two_hosts);
     if two_hosts {
-        let mut p99: Vec<f64> = runs.iter().filter_map(|x| x["control_latency_p99_ms"].as_f64()).collect();
-        p99.sort_by(f64::total_cmp);
-        r["control_latency_p99_ms_max"] = json!(p99.last());
-        r["control_latency_p99_ms_median"] = json!(p99.get(p99.len() / 2));
+        for key in ["control_latency_p99_ms", "trajectory_latency_p99_ms", "path_latency_p99_ms"] {
+            let mut p99: Vec<f64> = runs.iter().filter_map(|x| x[key].as_f64()).collect();
+            p99.sort_by(f64::total_cmp);
+            r[format!("{key}_max")] = json!(p99.last());
+            r[format!("{key}_median")] = json!(p99.get(p99.len() / 2));
+        }
         r["control_latency_p50_ms_mean"] = json!(mean_of(&runs, |x| x["control_latency_p50_ms"].as_f64()));
         r["wire_bytes_per_s"] = json!(mean_of(&runs, |x| x["wire_bytes_per_s"].as_f64()));
         r["radio"] = runs.iter().find_map(|x| x.get("radio").cloned()).unwrap_or(Value::Null);
@@ -116,8 +118,8 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
     }
     if two_hosts {
         md.push_str(&format!(
-            "\nTwo hosts, radio {}: control latency p99 {} ms at worst, {} ms in the median run, p50 {} ms (mean of the runs); {} bytes per second on the wire.\n\n",
-            r["radio"], f(&r["control_latency_p99_ms_max"], 0), f(&r["control_latency_p99_ms_median"], 0), f(&r["control_latency_p50_ms_mean"], 0), f(&r["wire_bytes_per_s"], 0)
+            "\nTwo hosts, radio {}: control latency p99 {} ms at worst, {} ms in the median run, p50 {} ms (mean of the runs); the global path's p99 {} ms at worst; {} bytes per second on the wire.\n\n",
+            r["radio"], f(&r["control_latency_p99_ms_max"], 0), f(&r["control_latency_p99_ms_median"], 0), f(&r["control_latency_p50_ms_mean"], 0), f(&r["path_latency_p99_ms_max"], 0), f(&r["wire_bytes_per_s"], 0)
         ));
     }
     md.push_str(&format!(

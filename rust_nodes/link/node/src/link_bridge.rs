@@ -233,7 +233,11 @@ struct Ugv {
 fn run_ugv(params: &BridgeParams, radio: &zenoh::Session) {
     let mut side = UgvSide { prefix: params.prefix.clone(), deliver: (0..CHANNELS.len()).map(|_| None).collect() };
     each_channel(&mut side);
-    let st = Arc::new(Mutex::new(Ugv { receiver: Receiver::new(params.budget.max_age_s), deliver: side.deliver, map: MapChannel::new() }));
+    let Some(controller) = snow_link::receive::planner_index(&params.controller_input) else {
+        ros_err!("link_bridge: controller_input {:?} is not one of {:?}", params.controller_input, snow_link::receive::PLANNER);
+        std::process::exit(2);
+    };
+    let st = Arc::new(Mutex::new(Ugv { receiver: Receiver::new(params.budget.max_age_s, controller), deliver: side.deliver, map: MapChannel::new() }));
     let (costmap, updates) = (channel_of("/map/costmap").unwrap(), channel_of("/map/updates").unwrap());
     let s1 = st.clone();
     let _sub = radio
@@ -309,6 +313,10 @@ fn run_ugv(params: &BridgeParams, radio: &zenoh::Session) {
                 malformed_msgs: r.stats.malformed,
                 control_latency_p50_ms: r.control_latency_ms(0.5).unwrap_or(f64::NAN),
                 control_latency_p99_ms: r.control_latency_ms(0.99).unwrap_or(f64::NAN),
+                trajectory_latency_p50_ms: r.planner_latency_ms(0, 0.5).unwrap_or(f64::NAN),
+                trajectory_latency_p99_ms: r.planner_latency_ms(0, 0.99).unwrap_or(f64::NAN),
+                path_latency_p50_ms: r.planner_latency_ms(1, 0.5).unwrap_or(f64::NAN),
+                path_latency_p99_ms: r.planner_latency_ms(1, 0.99).unwrap_or(f64::NAN),
             });
         }
     }
