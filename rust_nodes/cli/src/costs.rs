@@ -136,11 +136,15 @@ const NODE_BENCHES: [(&str, &str, &str); 3] = [("segmentation", "seg", "cpu_ms_p
 /// the UGV's controller (on the UGV's computer).
 const NOT_UAV_STACK: [&str; 3] = ["snow_sim", "record_sim", "pure_pursuit"];
 
-/// CPU of the UAV's stack (every process of the run but `NOT_UAV_STACK`: nodes, masters, static
-/// TF publishers) per simulated second.
+/// The prefix of the UGV host's processes in a two-host run ("ugv/link_bridge"): not the UAV's
+/// stack either.
+pub(crate) const UGV_HOST: &str = "ugv/";
+
+/// CPU of the UAV's stack (every process of the run but `NOT_UAV_STACK` and the UGV host's:
+/// nodes, masters, static TF publishers) per simulated second.
 pub(crate) fn uav_stack_cores(nodes: &Value) -> Value {
     let Some(n) = nodes.as_object() else { return Value::Null };
-    let v: Vec<f64> = n.iter().filter(|(k, _)| !NOT_UAV_STACK.contains(&k.as_str())).filter_map(|(_, v)| v["cpu_cores_per_sim_s"].as_f64()).collect();
+    let v: Vec<f64> = n.iter().filter(|(k, _)| !NOT_UAV_STACK.contains(&k.as_str()) && !k.starts_with(UGV_HOST)).filter_map(|(_, v)| v["cpu_cores_per_sim_s"].as_f64()).collect();
     if v.is_empty() { Value::Null } else { json!(v.iter().sum::<f64>()) }
 }
 
@@ -169,6 +173,37 @@ pub(crate) fn node_costs(cpu_s: &BTreeMap<String, f64>, work: &Value, sim_s: f64
         out.insert(node.clone(), v);
     }
     Value::Object(out)
+}
+
+/// The processes that carry the link: link_node on one host (both ends and the radio's model in
+/// one), the two link_bridges on two.
+const LINK_PROCESSES: [&str; 3] = ["link", "link_bridge", "ugv/link_bridge"];
+
+/// What the link costs in mission `r` (its report, with `link` and, on two hosts, `radio`):
+/// `processes`, their CPU s (`cpu_s`, sampled while `sim_s` simulated seconds passed) per
+/// simulated second and per message the UAV's side sent (`link.sent_msgs`, all classes), and
+/// the bytes on the wire per simulated second of the whole run: on one host what link_node
+/// counted as sent (framing included), on two what the radio's relays carried (both links,
+/// both ways: Zenoh's framing, TCP and UDP payload).
+pub(crate) fn link_cost(r: &Value, cpu_s: &BTreeMap<String, f64>, sim_s: f64) -> Value {
+    let procs: Vec<&str> = LINK_PROCESSES.iter().copied().filter(|p| cpu_s.contains_key(*p)).collect();
+    let cpu: f64 = procs.iter().map(|p| cpu_s[*p]).sum();
+    let msgs: Option<u64> = r["link"]["sent_msgs"].as_array().map(|a| a.iter().filter_map(Value::as_u64).sum());
+    let sum = |v: &Value| v.as_array().map(|a| a.iter().filter_map(Value::as_u64).sum::<u64>());
+    let wire = if r["two_hosts"].as_bool() == Some(true) {
+        sum(&r["radio"]["wire_bytes"]).zip(sum(&r["radio"]["udp_bytes"])).map(|(a, b)| a + b)
+    } else {
+        r["link"]["sent_total_bytes"].as_u64()
+    };
+    let run_sim_s = r["sim_time_s"].as_f64().filter(|s| *s > 0.0);
+    json!({
+        "processes": procs,
+        "cpu_s": cpu,
+        "cpu_cores_per_sim_s": (sim_s > 0.0).then(|| cpu / sim_s),
+        "sent_msgs": msgs,
+        "cpu_ms_per_msg": msgs.filter(|m| *m > 0).map(|m| cpu * 1e3 / m as f64),
+        "wire_bytes_per_sim_s": wire.zip(run_sim_s).map(|(w, s)| w as f64 / s),
+    })
 }
 
 /// The mean of a figure over the runs that have it.
@@ -231,7 +266,26 @@ mod tests {
         let nodes = serde_json::json!({
             "snow_sim": {"cpu_cores_per_sim_s": 0.3}, "record_sim": {"cpu_cores_per_sim_s": 0.1}, "pure_pursuit": {"cpu_cores_per_sim_s": 0.01},
             "segmentation": {"cpu_cores_per_sim_s": 0.25}, "tracker": {"cpu_cores_per_sim_s": 0.15}, "rosmaster": {"cpu_cores_per_sim_s": 0.01},
+            "ugv/link_bridge": {"cpu_cores_per_sim_s": 0.02}, "ugv/rosmaster": {"cpu_cores_per_sim_s": 0.01},
         });
         assert!((super::uav_stack_cores(&nodes).as_f64().unwrap() - 0.41).abs() < 1e-9);
+    }
+
+    #[test]
+    fn the_links_cost_is_its_processes_cpu_per_message_and_its_wire() {
+        use serde_json::json;
+        let cpu: std::collections::BTreeMap<String, f64> = [("link", 2.0), ("link_bridge", 3.0), ("ugv/link_bridge", 1.0), ("mapper", 50.0)].into_iter().map(|(k, v)| (k.to_string(), v)).collect();
+        let one = json!({"two_hosts": false, "sim_time_s": 100.0, "link": {"sent_msgs": [600, 300, 100], "sent_total_bytes": 5000}});
+        let c = super::link_cost(&one, &cpu.iter().filter(|(k, _)| !k.contains("bridge")).map(|(k, v)| (k.clone(), *v)).collect(), 50.0);
+        assert_eq!(c["processes"], json!(["link"]));
+        assert_eq!((c["cpu_ms_per_msg"].as_f64(), c["cpu_cores_per_sim_s"].as_f64(), c["wire_bytes_per_sim_s"].as_f64()), (Some(2.0), Some(0.04), Some(50.0)));
+        // two hosts: both bridges, and the relays' bytes (TCP both ways, UDP both ways)
+        let two = json!({"two_hosts": true, "sim_time_s": 100.0, "link": {"sent_msgs": [2000, 0, 0], "sent_total_bytes": 1}, "radio": {"wire_bytes": [7000, 1000], "udp_bytes": [1500, 500]}});
+        let c = super::link_cost(&two, &cpu.iter().filter(|(k, _)| k.as_str() != "link").map(|(k, v)| (k.clone(), *v)).collect(), 50.0);
+        assert_eq!(c["processes"], json!(["link_bridge", "ugv/link_bridge"]));
+        assert_eq!((c["cpu_ms_per_msg"].as_f64(), c["wire_bytes_per_sim_s"].as_f64()), (Some(2.0), Some(100.0)));
+        // no messages (the link never came up): no figure per message
+        let none = json!({"two_hosts": false, "sim_time_s": 0.0, "link": {"sent_msgs": [0, 0, 0]}});
+        assert_eq!((super::link_cost(&none, &cpu, 0.0)["cpu_ms_per_msg"].clone(), super::link_cost(&none, &cpu, 0.0)["wire_bytes_per_sim_s"].clone()), (json!(null), json!(null)));
     }
 }

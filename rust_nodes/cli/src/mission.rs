@@ -11,7 +11,7 @@ use snow_msgs::msg::sensor_msgs::Image;
 use snow_msgs::msg::snow_nav_msgs::{DriftArray, LinkStats, MapUpdate, UgvStatus};
 use snow_msgs::msg::std_msgs::String as RosString;
 use snow_msgs::msg::diagnostic_msgs::DiagnosticArray;
-use crate::costs::{mean_node_costs, mean_of, node_costs, node_work, uav_stack_cores, CpuSampler};
+use crate::costs::{link_cost, mean_node_costs, mean_of, node_costs, node_work, uav_stack_cores, CpuSampler, UGV_HOST};
 use crate::master::{free_port, sim_pace, system_state, SystemState};
 use snow_seg::metrics::Confusion;
 use std::collections::BTreeMap;
@@ -196,6 +196,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         .spawn()
         .context("roslaunch")?;
     let mut cpu = CpuSampler::new(&master);
+    // two hosts: the UGV's processes too (its bridge, pure pursuit, its master), as "ugv/NAME"
+    let mut ugv_cpu = hosts.as_ref().map(|h| CpuSampler::new(&h.ugv.master));
     let start = Instant::now();
     let limit = Duration::from_secs_f64(o.duration / o.rate.max(0.05) * 1.5 + 120.0);
     let mut kills = o.kills.clone();
@@ -212,12 +214,18 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
             break Some(s);
         }
         cpu.sample();
+        if let Some(c) = &mut ugv_cpu {
+            c.sample();
+        }
         let el = start.elapsed().as_secs_f64();
         if el >= next_pace {
             next_pace = el + if running_since.is_some() { 2.0 } else { 0.0 };
             if let Some(p) = sim_pace(&master) {
                 if running_since.is_none() {
                     cpu.restart();
+                    if let Some(c) = &mut ugv_cpu {
+                        c.restart();
+                    }
                     running_since = Some(Instant::now() - Duration::from_secs_f64(p.1));
                 }
                 pace = Some(p);
@@ -294,7 +302,10 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
         let tail = said[said.len().saturating_sub(2)..].join(" / ");
         bail!("no bag was recorded (see {}){}", o.out.join("roslaunch.log").display(), if tail.is_empty() { String::new() } else { format!(": roslaunch said: {tail}") });
     }
-    let cpu_s = cpu.cpu_s();
+    let mut cpu_s = cpu.cpu_s();
+    for (n, s) in ugv_cpu.map(|c| c.cpu_s()).unwrap_or_default() {
+        cpu_s.insert(format!("{UGV_HOST}{n}"), s);
+    }
     let mut r = analyse(&bag, &o.out, o.seed)?;
     let sim_s = r["sim_time_s"].as_f64().unwrap_or(0.0);
     // the real-time factor: the simulator's own pace while it ran (sim s / wall s from its
@@ -312,7 +323,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     r["sim_running_wall_s"] = json!(running_s);
     r["real_time_factor"] = json!(rtf);
     // per simulated second: the sim seconds the simulator stepped while CPU was counted
-    r["nodes"] = node_costs(&cpu_s, &r["node_work"], pace.map_or(rtf * running_s, |p| p.0));
+    let cpu_sim_s = pace.map_or(rtf * running_s, |p| p.0);
+    r["nodes"] = node_costs(&cpu_s, &r["node_work"], cpu_sim_s);
     r["uav_stack_cores_per_sim_s"] = uav_stack_cores(&r["nodes"]);
     r["launch_exit"] = json!(status.map(|s| s.code()).flatten());
     r["seed"] = json!(o.seed);
@@ -325,6 +337,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
             r[k] = v;
         }
     }
+    r["link_cost"] = link_cost(&r, &cpu_s, cpu_sim_s);
     r["killed"] = json!(killed);
     // nodes of the stack subscribed to ground truth (none may be; the recorder is left out)
     r["sim_topic_readers"] = json!(sim_readers);
@@ -598,6 +611,7 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
         json!({
             "sent_bytes": {"control": s.sent_bytes[0], "map": s.sent_bytes[1], "telemetry": s.sent_bytes[2]},
             "sent_total_bytes": s.sent_bytes.iter().sum::<u64>(),
+            "sent_msgs": s.sent_msgs,
             "stream_bytes": s.stream_bytes,
             "saving": if s.stream_bytes > 0 { 1.0 - s.sent_bytes.iter().sum::<u64>() as f64 / s.stream_bytes as f64 } else { 0.0 },
             "lost_msgs": s.lost_msgs, "dropped_msgs": s.dropped_msgs, "budget_bytes_per_s": s.budget_bytes_per_s,

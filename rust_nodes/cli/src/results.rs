@@ -94,6 +94,26 @@ const ROWS: &[Row] = &[
         goal: ">= 95 %; 0.6 cores at 10 Hz: not met",
     },
     Row {
+        what: "Whole missions on two hosts, the radio at 5 % loss, 50 +- 20 ms, 250 kB/s: success, worlds, cross-track RMS, control latency p99 (the local trajectory) in the worst run, the global path's",
+        record: "batch_short_two_hosts_b54ab28_330-349.json",
+        fields: &[pct("/success_rate"), f("/n_runs", 0, " worlds"), f("/cross_track_rms_m", 3, " m"), f("/control_latency_p99_ms_max", 0, " ms"), f("/path_latency_p99_ms_max", 0, " ms")],
+        goal: ">= 95 %; within 1.1x one host's; <= 150 ms",
+    },
+    Row { what: "... the same worlds on one host", record: "batch_short_one_host_b54ab28_330-349.json", fields: &[pct("/success_rate"), f("/n_runs", 0, " worlds"), f("/cross_track_rms_m", 3, " m")], goal: "" },
+    Row {
+        what: "A stranger on the radio without the credentials: the robots' ports reached, trajectories that reached the UGV, metres it was commanded",
+        record: "link_rogue.json",
+        fields: &[f("/ros_ports_reached", 0, ""), f("/rogue_messages_accepted", 0, ""), f("/ugv_moved_m", 1, " m")],
+        goal: "0, 0, 0 m",
+    },
+    Row {
+        what: "The link's processes, CPU ms per message sent, bytes per sim s on the wire: both link_bridges (two hosts, the radio as above)",
+        record: "bench_link_two_hosts.json",
+        fields: &[f("/link_cost/cpu_ms_per_msg", 3, " ms"), f("/link_cost/wire_bytes_per_sim_s", 0, " B/s")],
+        goal: "",
+    },
+    Row { what: "... link_node (one host, the same worlds)", record: "bench_link_one_host.json", fields: &[f("/link_cost/cpu_ms_per_msg", 3, " ms"), f("/link_cost/wire_bytes_per_sim_s", 0, " B/s")], goal: "" },
+    Row {
         what: "The radio link's bytes saved against streaming full grids (the batch's first world)",
         record: "batch_short_1-20.json",
         fields: &[pct("/runs/0/link/saving")],

@@ -77,6 +77,7 @@ fn a_short_mission_runs_end_to_end_on_the_road() {
     assert!(num(&r, "seg_road_iou") > 0.6, "U-Net IoU {}", r["seg_road_iou"]);
     // the link carried map updates, not full grids: far fewer bytes than streaming them
     assert!(r["link"]["saving"].as_f64().unwrap() > 0.5, "link {}", r["link"]);
+    assert!(r["link_cost"]["processes"] == serde_json::json!(["link"]) && num(&r["link_cost"], "cpu_ms_per_msg") > 0.0, "link cost {}", r["link_cost"]);
     assert!(r["cpu_cores"]["segmentation"].as_f64().unwrap() > 0.05, "CPU per node measured: {}", r["cpu_cores"]);
     // the nodes' work read back from /diagnostics, and the simulator's pace
     for n in ["segmentation", "tracker", "mapper", "ekf"] {
@@ -143,7 +144,15 @@ fn a_short_mission_on_two_hosts_through_a_lossy_radio() {
     assert!(wire > 1000.0 && wire < 250e3, "{wire} B/s on the wire");
     // 50 ms each way, +- 20: the median command crosses in under 100 ms
     assert!(num(&r, "control_latency_p50_ms") < 100.0, "control latency p50 {}", r["control_latency_p50_ms"]);
-    assert!(num(&r, "trajectory_latency_p99_ms") < num(&r, "control_latency_p99_ms") + 1e-9);
+    // the controller follows TEB's trajectory: its latency is the control latency, on the fast
+    // lane under the 150 ms asked of it (84 ms measured on this world)
+    assert_eq!(r["control_latency_p99_ms"], r["trajectory_latency_p99_ms"]);
+    assert!(num(&r, "trajectory_latency_p99_ms") < 150.0, "trajectory latency p99 {}", r["trajectory_latency_p99_ms"]);
+    // both bridges' CPU counted, the UGV's under its host's name
+    let cost = &r["link_cost"];
+    assert_eq!(cost["processes"], serde_json::json!(["link_bridge", "ugv/link_bridge"]), "{cost}");
+    assert!(num(cost, "cpu_ms_per_msg") > 0.0 && num(cost, "wire_bytes_per_sim_s") > 1000.0, "{cost}");
+    assert!(r["nodes"]["ugv/pure_pursuit"]["cpu_cores_per_sim_s"].as_f64().is_some_and(|c| c > 0.0), "{}", r["nodes"]);
 }
 
 /// PIDs of processes whose environment says `ROS_HOME=<ros_home>`: those of one run.

@@ -85,6 +85,12 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
         "uav_stack_cores_per_sim_s": mean_of(&runs, |r| r["uav_stack_cores_per_sim_s"].as_f64()),
         "real_time_factor": mean_of(&runs, |r| r["real_time_factor"].as_f64()),
         "real_time_factor_min": runs.iter().filter_map(|r| r["real_time_factor"].as_f64()).reduce(f64::min),
+        // the link's processes (mission report's link_cost), means of the runs
+        "link_cost": {
+            "cpu_ms_per_msg": mean_of(&runs, |r| r["link_cost"]["cpu_ms_per_msg"].as_f64()),
+            "cpu_cores_per_sim_s": mean_of(&runs, |r| r["link_cost"]["cpu_cores_per_sim_s"].as_f64()),
+            "wire_bytes_per_sim_s": mean_of(&runs, |r| r["link_cost"]["wire_bytes_per_sim_s"].as_f64()),
+        },
         "runs": runs,
     });
     // two hosts: the control latency's worst run and median run, the wire's mean
@@ -122,6 +128,11 @@ pub fn batch(seeds: &[u64], base: &MissionOpts, keep_heading_over_deg: Option<f6
             r["radio"], f(&r["control_latency_p99_ms_max"], 0), f(&r["control_latency_p99_ms_median"], 0), f(&r["control_latency_p50_ms_mean"], 0), f(&r["path_latency_p99_ms_max"], 0), f(&r["wire_bytes_per_s"], 0)
         ));
     }
+    md.push_str(&format!(
+        "\nThe link ({}): {} CPU ms per message sent, {} cores per simulated second, {} bytes per simulated second on the wire (means of the runs).\n",
+        if two_hosts { "both link_bridges" } else { "link_node" },
+        f(&r["link_cost"]["cpu_ms_per_msg"], 3), f(&r["link_cost"]["cpu_cores_per_sim_s"], 4), f(&r["link_cost"]["wire_bytes_per_sim_s"], 0)
+    ));
     md.push_str(&format!(
         "\nReal-time factor {} mean (min {}); the UAV's stack {} cores per simulated second (mean of the runs). By node (means of the runs):\n\n| process | CPU per sim s | processed | CPU ms per message | bench CPU ms | ratio |\n|---|---|---|---|---|---|\n",
         f(&r["real_time_factor"], 2), f(&r["real_time_factor_min"], 2), f(&r["uav_stack_cores_per_sim_s"], 3)

@@ -50,6 +50,13 @@ pub fn write_report(r: &Value, out: &Path) -> Result<()> {
             100.0 * l["saving"].as_f64().unwrap_or(0.0), per_class(&l["lost_msgs"]), per_class(&l["dropped_msgs"]), l["down_s"]
         ));
     }
+    if let Some(c) = r["link_cost"].as_object() {
+        md.push_str(&format!(
+            "\nThe link's processes ({}): {} CPU ms per message sent, {} cores per simulated second; {} bytes per simulated second on the wire.\n",
+            c["processes"].as_array().map(|p| p.iter().filter_map(Value::as_str).collect::<Vec<_>>().join(", ")).unwrap_or_default(),
+            f(&c["cpu_ms_per_msg"], 3), f(&c["cpu_cores_per_sim_s"], 4), f(&c["wire_bytes_per_sim_s"], 0)
+        ));
+    }
     if let Some(c) = r["nodes"].as_object() {
         md.push_str(&format!(
             "\nCPU while the simulator ran ({} s of wall time), by process: cores (CPU s per wall s), CPU s per simulated s, and for the nodes that report their work on /diagnostics the messages they processed, their CPU ms per message and the benchmark's (docs/runs/bench_*.json) beside it. The UAV's stack (all but the simulator, the recorder and pure pursuit): **{} cores per simulated second**.\n\n| process | cores | per sim s | processed | dropped | skipped | ms per message (wall) | CPU ms per message | bench CPU ms | ratio |\n|---|---|---|---|---|---|---|---|---|---|\n",
