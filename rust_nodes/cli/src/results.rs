@@ -8,7 +8,7 @@ use serde_json::Value;
 use std::fmt::Write;
 use std::path::Path;
 
-/// One figure of a row: a JSON pointer into the record, the factor it is shown at, its
+/// One figure of a row: a JSON pointer into the record (a number, or an array: its length), the factor it is shown at, its
 /// decimals and its unit.
 struct Field {
     pointer: &'static str,
@@ -125,7 +125,8 @@ const ROWS: &[Row] = &[
 fn figures(row: &Row, rec: &Value) -> Result<String> {
     let mut out = Vec::new();
     for fld in row.fields {
-        let v = rec.pointer(fld.pointer).and_then(Value::as_f64).with_context(|| format!("{} has no number at {}", row.record, fld.pointer))?;
+        // an array counts as its length (the ports a rogue reached, say)
+        let v = rec.pointer(fld.pointer).and_then(|v| v.as_f64().or_else(|| v.as_array().map(|a| a.len() as f64))).with_context(|| format!("{} has no number at {}", row.record, fld.pointer))?;
         out.push(format!("{:.*}{}", fld.decimals, v * fld.scale, fld.unit));
     }
     Ok(out.join(", "))
@@ -226,6 +227,10 @@ mod tests {
         assert_eq!(super::figures(row, &rec).unwrap(), "0.9757, 0.830");
         let err = super::figures(row, &serde_json::json!({"road_iou": 0.8})).unwrap_err().to_string();
         assert!(err.contains("/pixel_accuracy"), "{err}");
+        // an array: its length
+        let rogue = super::ROWS.iter().find(|r| r.record == "link_rogue.json").unwrap();
+        let rec = serde_json::json!({"ros_ports_reached": ["10.79.1.2:11311"], "rogue_messages_accepted": 0, "ugv_moved_m": 0.04});
+        assert_eq!(super::figures(rogue, &rec).unwrap(), "1, 0, 0.0 m");
         assert_eq!(super::cell("a | b\nc"), "a \\| b c");
         assert!(super::readme_with_table("no markers", Path::new("/nonexistent")).is_err());
     }
