@@ -20,7 +20,7 @@ use snow_link::envelope::{self, Envelope};
 use snow_link::{keys, qos, BridgeParams, Receiver, Role, Verdict};
 use snow_mission::link::{Link, Packet};
 use snow_mission::{channel_of, Class, MapChannel, CHANNELS};
-use snow_mission_node::crossing::{each_channel, Check, Side};
+use snow_mission_node::crossing::{self, each_channel, Check, Outbox, Side};
 use snow_msgs::msg::geometry_msgs::Twist;
 use snow_msgs::msg::rosgraph_msgs::Clock;
 use snow_msgs::msg::snow_nav_msgs::{LinkReceived, LinkStats, MapUpdate};
@@ -71,6 +71,12 @@ struct Uav {
     seq: Vec<u64>,
 }
 
+impl Outbox for Uav {
+    fn outbox(&mut self) -> (&mut Link, &mut MapChannel) {
+        (&mut self.link, &mut self.map)
+    }
+}
+
 struct UavSide {
     st: Arc<Mutex<Uav>>,
     kick: mpsc::Sender<()>,
@@ -79,28 +85,13 @@ struct UavSide {
 
 impl Side for UavSide {
     fn channel<T: rosrust::Message>(&mut self, i: usize, _latch: bool, check: Check<T>) {
-        let (topic, class, latest) = CHANNELS[i];
+        let (topic, class, _) = CHANNELS[i];
         if topic == "/link/heartbeat" {
             return;
         }
         let (st, kick, check) = (self.st.clone(), Mutex::new(self.kick.clone()), Mutex::new(check));
         let sub = rosrust::subscribe(topic, 20, move |m: T| {
-            if let Err(e) = (check.lock().unwrap())(&m) {
-                snow_msgs::log::warn(topic, format!("link_bridge: dropping a message of {topic}: {e}"));
-                return;
-            }
-            let Ok(bytes) = m.encode_vec() else {
-                snow_msgs::log::error(topic, format!("link_bridge: cannot encode a message of {topic}"));
-                return;
-            };
-            let t = rosrust::now().seconds();
-            let mut s = st.lock().unwrap();
-            if !s.map.offer(topic, bytes.len()) {
-                return;
-            }
-            s.link.offer(Packet { class, channel: i, bytes, t }, latest);
-            drop(s);
-            if class == Class::Control {
+            if crossing::offer("link_bridge", i, &m, &check, &st) && class == Class::Control {
                 let _ = kick.lock().unwrap().send(());
             }
         });

@@ -2,7 +2,8 @@
 //! UGV-side topic is latched, and what its messages must be to cross (unsound ones are dropped,
 //! and logged, before they take the radio's bandwidth or reach the UGV). Shared by link_node and
 //! link_bridge.
-use snow_mission::CHANNELS;
+use snow_mission::link::{Link, Packet};
+use snow_mission::{MapChannel, CHANNELS};
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry, Path};
 use snow_msgs::msg::snow_nav_msgs::MapUpdate;
 use snow_msgs::msg::std_msgs::{Bool, String as RosString};
@@ -32,6 +33,38 @@ pub fn each_channel(side: &mut impl Side) {
             }
         }
     }
+}
+
+/// The UAV side's end of a link (link_node's, link_bridge's): the queue the radio takes its
+/// messages from, and the map channel's bookkeeping.
+pub trait Outbox {
+    fn outbox(&mut self) -> (&mut Link, &mut MapChannel);
+}
+
+/// A message `m` of channel `i` taken on the UAV side: checked, serialised and offered to the
+/// map channel and the link; one that fails its check or does not encode is dropped and logged
+/// (rate-limited, as `node`). Whether it was queued.
+pub fn offer<T: rosrust::Message, S: Outbox>(node: &str, i: usize, m: &T, check: &Mutex<Check<T>>, st: &Mutex<S>) -> bool {
+    let (topic, class, latest) = CHANNELS[i];
+    if let Err(e) = (check.lock().unwrap())(m) {
+        snow_msgs::log::warn(topic, format!("{node}: dropping a message of {topic}: {e}"));
+        return false;
+    }
+    let bytes = match m.encode_vec() {
+        Ok(b) => b,
+        Err(e) => {
+            snow_msgs::log::error(topic, format!("{node}: cannot encode a message of {topic}: {e}"));
+            return false;
+        }
+    };
+    let t = rosrust::now().seconds();
+    let mut s = st.lock().unwrap();
+    let (link, map) = s.outbox();
+    if !map.offer(topic, bytes.len()) {
+        return false;
+    }
+    link.offer(Packet { class, channel: i, bytes, t }, latest);
+    true
 }
 
 /// A check on one channel's messages (it may keep state: the last stamp, the grid's size).

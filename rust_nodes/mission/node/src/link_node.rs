@@ -13,7 +13,7 @@
 use rosrust::{ros_err_throttle, ros_info, ros_warn};
 use snow_mission::link::{Link, Packet};
 use snow_mission::{channel_of, Class, MapChannel, CHANNELS};
-use snow_mission_node::crossing::{each_channel, Check, Side};
+use snow_mission_node::crossing::{self, each_channel, Check, Outbox, Side};
 use snow_mission_node::LinkParams;
 use snow_msgs::msg::snow_nav_msgs::{LinkStats, MapUpdate};
 use snow_msgs::msg::std_msgs::{Bool, Header};
@@ -23,6 +23,12 @@ use std::sync::{Arc, Mutex};
 struct State {
     link: Link,
     map: MapChannel,
+}
+
+impl Outbox for State {
+    fn outbox(&mut self) -> (&mut Link, &mut MapChannel) {
+        (&mut self.link, &mut self.map)
+    }
 }
 
 type Deliver = Box<dyn Fn(&[u8]) + Send + Sync>;
@@ -40,30 +46,14 @@ impl Side for Ends {
     /// Subscribe channel `i` on the UAV side and make its UGV-side publisher.
     fn channel<T: rosrust::Message>(&mut self, i: usize, latch: bool, check: Check<T>) {
         let check = Mutex::new(check);
-        let (topic, class, latest) = CHANNELS[i];
+        let topic = CHANNELS[i].0;
         let out = if topic == "/link/heartbeat" { topic.to_string() } else { format!("{}{topic}", self.prefix) };
         let mut publ = rosrust::publish::<T>(&out, 10).unwrap();
         publ.set_latching(latch);
         let st = self.st.clone();
         if topic != "/link/heartbeat" {
             let sub = rosrust::subscribe(topic, 20, move |m: T| {
-                if let Err(e) = (check.lock().unwrap())(&m) {
-                    snow_msgs::log::warn(topic, format!("link: dropping a message of {topic}: {e}"));
-                    return;
-                }
-                let bytes = match m.encode_vec() {
-                    Ok(b) => b,
-                    Err(e) => {
-                        ros_err_throttle!(5.0, "link: cannot encode a message of {topic}: {e}");
-                        return;
-                    }
-                };
-                let t = rosrust::now().seconds();
-                let mut s = st.lock().unwrap();
-                if !s.map.offer(topic, bytes.len()) {
-                    return;
-                }
-                s.link.offer(Packet { class, channel: i, bytes, t }, latest);
+                crossing::offer("link", i, &m, &check, &st);
             })
             .unwrap();
             self.subs.push(sub);
