@@ -5,7 +5,9 @@
 #   role                        uav: takes the channels from this master and sends them;
 #                               ugv: publishes what arrives under prefix
 #   zenoh.listen, zenoh.connect Zenoh endpoints (tcp/ADDRESS:PORT) of the radio session; by
-#                               default the UGV listens and the UAV connects to it. Never listen on
+#                               default the UGV listens and the UAV connects to it. A udp/ endpoint
+#                               beside the tcp/ one (both sides) carries the fast lane (heartbeat,
+#                               local trajectory) out of TCP's retransmissions. Never listen on
 #                               0.0.0.0 where strangers can reach it: name the radio's address
 #   auth.user, auth.password    Zenoh user/password authentication: the connecting side's
 #   auth.password_file          or a file holding the password (kept off the parameter server)

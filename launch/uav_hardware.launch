@@ -7,7 +7,9 @@
        odom) are relayed to MAVROS's setpoint_position/local, whose local frame must be odom
        (the datum below at the flight controller's local origin). README, "On your robots".
          roslaunch snow_nav uav_hardware.launch datum:="[46.55, 8.05, 0.0, 2400.0]"
-       and the goal on /mission/goal (geometry_msgs/PoseStamped, odom). -->
+       and the goal on /mission/goal (geometry_msgs/PoseStamped, odom). With link_connect the
+       UGV has its own computer and master (ugv_hardware.launch link_listen:=...): link_bridge
+       (role uav) sends it the link's channels over the radio (README, "Two computers"). -->
   <arg name="datum"/>  <!-- "[latitude deg, longitude deg, heading rad (0 = east), altitude m]": the odom frame's origin and x axis -->
   <arg name="imu" default="/mavros/imu/data"/>
   <arg name="gps_fix" default="/mavros/global_position/raw/fix"/>
@@ -34,6 +36,12 @@
   <arg name="mapper_config" default="$(find snow_nav)/config/mapper.yaml"/>
   <arg name="tracker_config" default="$(find snow_nav)/config/tracker.yaml"/>
   <arg name="octomap" default=""/>
+  <!-- two computers: the UGV bridge's Zenoh endpoint ("[tcp/10.0.0.2:7447]"); "[]" = none, the
+       UGV's controller on this master (one network you trust) -->
+  <arg name="link_connect" default="[]"/>
+  <arg name="link_user" default="uav"/>
+  <arg name="link_password_file" default=""/>  <!-- a file holding the password (user:password lines on the UGV's side) -->
+  <arg name="link_config" default="$(find snow_nav)/config/link_bridge.yaml"/>
 
   <node pkg="tf2_ros" type="static_transform_publisher" name="tf_map_odom" args="0 0 0 0 0 0 map odom"/>
   <node pkg="tf2_ros" type="static_transform_publisher" name="tf_uav_imu" args="$(arg imu_mount) uav/base_link $(arg imu_frame)"/>
@@ -56,4 +64,11 @@
     <arg name="exit_after_done" value="-1"/>
   </include>
   <node if="$(eval setpoint != '')" pkg="topic_tools" type="relay" name="setpoint_relay" args="/uav/setpoint $(arg setpoint)"/>
+  <include if="$(eval link_connect.strip() not in ('', '[]'))" file="$(find snow_nav)/launch/link_bridge.launch">
+    <arg name="role" value="uav"/>
+    <arg name="connect" value="$(arg link_connect)"/>
+    <arg name="user" value="$(arg link_user)"/>
+    <arg name="password_file" value="$(arg link_password_file)"/>
+    <arg name="config" value="$(arg link_config)"/>
+  </include>
 </launch>

@@ -3,8 +3,9 @@
 //! arg; the survey fixture played with its topics renamed to the drivers' (`rosbag play`'s
 //! remapping). The whole UAV side must run on those names alone: the EKF's odometry follows the
 //! flight, the road masks come, the map is made; no node reads the simulator's names; the
-//! mission's setpoints reach MAVROS's setpoint topic. (Only the names: the messages stay the
-//! simulator's, 32FC1 depth at 160x120.)
+//! mission's setpoints reach MAVROS's setpoint topic; with `link_connect` (two computers) the
+//! UAV's link_bridge takes the link's channels (tests/replay/ugv_hardware.rs drives the UGV
+//! through it). (Only the names: the messages stay the simulator's, 32FC1 depth at 160x120.)
 use snow_msgs::msg::geometry_msgs::PoseStamped;
 use snow_msgs::msg::nav_msgs::{OccupancyGrid, Odometry};
 use snow_msgs::msg::sensor_msgs::Image;
@@ -29,13 +30,29 @@ const MAX_FINAL_ERROR_M: f64 = 1.5;
 fn the_uav_stack_runs_on_the_drivers_topic_names_by_launch_arguments_alone() {
     let mut ros = Ros::start().unwrap();
     ros.set_param("/use_sim_time", "true").unwrap();
-    // the bag's frames: its IMU's, its camera's (and no driver to publish the optical frame)
+    // the bag's frames: its IMU's, its camera's (and no driver to publish the optical frame); a
+    // UGV bridge that is not there yet (the UAV's keeps trying)
+    let link = format!("link_connect:=[tcp/127.0.0.1:{}]", snow_msgs::roscore::free_port());
     let node = ros
-        .launch("uav", "snow_nav", "uav_hardware.launch", &["datum:=[46.55, 8.05, 0.0, 2400.0]", "imu_frame:=uav/imu_link", "camera_frame:=uav/camera_link", "camera_optical_frame:=uav/camera_optical", "model_threads:=1"])
+        .launch(
+            "uav",
+            "snow_nav",
+            "uav_hardware.launch",
+            &["datum:=[46.55, 8.05, 0.0, 2400.0]", "imu_frame:=uav/imu_link", "camera_frame:=uav/camera_link", "camera_optical_frame:=uav/camera_optical", "model_threads:=1", &link],
+        )
         .unwrap();
     let out = ros.dir.join("out.bag");
     ros.record(&out, &["/uav/odometry/filtered", "/uav/road_mask", "/map/costmap"]).unwrap();
-    for (topic, node) in [("/mavros/imu/data", "/ekf"), ("/mavros/global_position/raw/fix", "/navsat"), ("/camera/color/image_raw", "/segmentation"), ("/camera/color/image_raw", "/tracker"), ("/camera/aligned_depth_to_color/image_raw", "/mapper"), ("/camera/color/camera_info", "/mapper")] {
+    for (topic, node) in [
+        ("/mavros/imu/data", "/ekf"),
+        ("/mavros/global_position/raw/fix", "/navsat"),
+        ("/camera/color/image_raw", "/segmentation"),
+        ("/camera/color/image_raw", "/tracker"),
+        ("/camera/aligned_depth_to_color/image_raw", "/mapper"),
+        ("/camera/color/camera_info", "/mapper"),
+        ("/ugv/local_trajectory", "/link_bridge"),
+        ("/ugv/odometry", "/link_bridge"),
+    ] {
         if let Err(e) = ros.wait_for(topic, false, Some(node), Duration::from_secs(60)) {
             panic!("{node} does not read {topic}: {e}\n{}", ros.log_tail("uav"));
         }

@@ -2,7 +2,9 @@
 //! `/cmd_vel`, what most UGV drivers subscribe) with a config of the user's whose max speed is
 //! lower, under a private roscore, fed by this process as the UAV side would feed it (the local
 //! trajectory in odom, the tracked odometry, the track held). The commands must come on /cmd_vel, none on /ugv/cmd_vel,
-//! forward along the path and no faster than the config's max speed.
+//! forward along the path and no faster than the config's max speed. Then the same on two
+//! computers: the UGV's master with the bridge (`link_listen`), the UAV's bridge on a master of
+//! its own, the user/password as a real pair of robots would hold them.
 use snow_msgs::msg::{geometry_msgs::Twist, nav_msgs::Odometry, std_msgs::Bool, std_msgs::Header};
 use snow_nav_tests::Ros;
 use std::sync::{Arc, Mutex};
@@ -38,7 +40,7 @@ fn commands_go_to_the_remapped_cmd_vel_within_the_configured_max_speed() {
     let start = Instant::now();
     // the node subscribes after it starts: publish until it has answered for 3 s
     while start.elapsed() < Duration::from_secs(20) {
-        assert!(ros.is_running(node), "pure_pursuit_node died");
+        assert!(ros.is_running(node), "pure_pursuit_node died:\n{}", ros.log_tail("ugv"));
         let _ = path_pub.send(snow_msgs::grid::path_msg(&poses, header("odom")));
         let _ = track_pub.send(Bool { data: true });
         let mut o = Odometry { header: header("odom"), child_frame_id: "ugv/base_link".into(), ..Default::default() };
@@ -58,4 +60,44 @@ fn commands_go_to_the_remapped_cmd_vel_within_the_configured_max_speed() {
     assert!(cmds.iter().all(|t| t.linear.x >= 0.0 && t.angular.z.abs() < 0.05), "straight ahead along the path");
     assert_eq!(*stray.lock().unwrap(), 0, "nothing on /ugv/cmd_vel once remapped");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// ugv_hardware.launch with `link_listen`: link_bridge (role ugv) on this master, the UAV's
+/// bridge (link_bridge.launch role:=uav, as uav_hardware.launch's `link_connect` starts it) on a
+/// second master, joined over loopback with user/password; the UAV side's trajectory, tracked
+/// odometry and track reach pure pursuit across the link and its commands come on /cmd_vel.
+#[test]
+fn on_two_masters_through_the_link_commands_go_to_cmd_vel() {
+    let mut ugv = Ros::start().unwrap();
+    let mut uav = Ros::start().unwrap();
+    let port = snow_msgs::roscore::free_port();
+    let dict = ugv.dir.join("link_users");
+    std::fs::write(&dict, "uav:hardware-test-secret\n").unwrap();
+    let pw = uav.dir.join("link_password");
+    std::fs::write(&pw, "hardware-test-secret\n").unwrap();
+    let node = ugv.launch("ugv", "snow_nav", "ugv_hardware.launch", &[&format!("link_listen:=[tcp/127.0.0.1:{port}]"), &format!("dictionary_file:={}", dict.display())]).unwrap();
+    let poses: Vec<String> = (0..25).map(|i| format!("{{header: {{frame_id: odom}}, pose: {{position: {{x: {}}}, orientation: {{w: 1.0}}}}}}", 0.5 * i as f64)).collect();
+    let traj = format!("{{header: {{frame_id: odom}}, poses: [{}]}}", poses.join(", "));
+    uav.spawn("traj", "rostopic", &["pub", "-r", "10", "/ugv/local_trajectory", "nav_msgs/Path", &traj]).unwrap();
+    let odom = "{header: {stamp: now, frame_id: odom}, child_frame_id: ugv/base_link, pose: {pose: {orientation: {w: 1.0}}}}";
+    uav.spawn("odom", "rostopic", &["pub", "-s", "-r", "10", "/ugv/odometry", "nav_msgs/Odometry", odom]).unwrap();
+    uav.spawn("tracking", "rostopic", &["pub", "-r", "2", "/ugv/tracking", "std_msgs/Bool", "{data: true}"]).unwrap();
+    let bridge = uav.launch("bridge", "snow_nav", "link_bridge.launch", &["role:=uav", &format!("connect:=[tcp/127.0.0.1:{port}]"), "user:=uav", &format!("password_file:={}", pw.display())]).unwrap();
+    ugv.join_as("ugv_link_test");
+    let (got, stray): (Arc<Mutex<Vec<Twist>>>, Arc<Mutex<usize>>) = Default::default();
+    let g = got.clone();
+    let _c = rosrust::subscribe("/cmd_vel", 100, move |m: Twist| g.lock().unwrap().push(m)).unwrap();
+    let s = stray.clone();
+    let _u = rosrust::subscribe("/ugv/cmd_vel", 100, move |_m: Twist| *s.lock().unwrap() += 1).unwrap();
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(40) && got.lock().unwrap().iter().filter(|t| t.linear.x > 0.05).count() < 30 {
+        assert!(ugv.is_running(node), "ugv_hardware.launch died:\n{}", ugv.log_tail("ugv"));
+        assert!(uav.is_running(bridge), "the UAV's bridge died:\n{}", uav.log_tail("bridge"));
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    let moving = got.lock().unwrap().iter().filter(|t| t.linear.x > 0.05).count();
+    assert!(moving >= 30, "forward commands on /cmd_vel across the link: {moving}\nUGV:\n{}\nUAV bridge:\n{}", ugv.log_tail("ugv"), uav.log_tail("bridge"));
+    assert_eq!(*stray.lock().unwrap(), 0, "nothing on /ugv/cmd_vel once remapped");
+    let log = ugv.log_tail("ugv");
+    assert!(log.contains("link_bridge: the UAV's bridge is connected"), "the UGV's bridge did not log the UAV's:\n{log}");
 }

@@ -187,16 +187,9 @@ impl TwoHosts {
         vec![
             "two_hosts:=true".into(),
             // the reliable link with a small send buffer (the backlog waits in Zenoh's queues,
-            // where control overtakes it) and the fast lane's best-effort one
-            format!(
-                // quoted: '?' ends a plain YAML scalar in a list
-                "link_connect:=['tcp/{}{}#so_sndbuf={}', 'udp/{}{}']",
-                self.relay.addr,
-                snow_link::qos::RELIABLE_LINK,
-                relay::QUEUE_BYTES,
-                self.relay_udp.addr,
-                snow_link::qos::FAST_LANE_LINK
-            ),
+            // where control overtakes it) and the fast lane's best-effort one (the bridge gives
+            // each its role: snow_link::config::with_link_roles)
+            format!("link_connect:=['tcp/{}#so_sndbuf={}', 'udp/{}']", self.relay.addr, relay::QUEUE_BYTES, self.relay_udp.addr),
             format!("link_user:={USER}"),
             format!("link_password_file:={}", self.password_file.display()),
             format!("sim_wires_listen:=[tcp/{UAV_IP}:{WIRES_PORT}]"),

@@ -120,7 +120,34 @@ impl BridgeParams {
     }
 }
 
-/// A Zenoh configuration: a peer on these endpoints, no scouting, `auth` where given.
+/// The connecting side's endpoints with the links' roles: where both a TCP and a UDP endpoint are
+/// named, a TCP one without metadata carries the reliable priorities (`qos::RELIABLE_LINK`) and a
+/// UDP one the fast lane's (`qos::FAST_LANE_LINK`); an endpoint with metadata of its own, or a
+/// TCP endpoint alone (everything then goes by TCP), is kept as it is.
+pub fn with_link_roles(connect: &[String]) -> Vec<String> {
+    let proto = |e: &str| e.split('/').next().unwrap_or("").to_string();
+    let both = connect.iter().any(|e| proto(e) == "tcp") && connect.iter().any(|e| proto(e) == "udp");
+    connect
+        .iter()
+        .map(|e| {
+            let meta = match proto(e).as_str() {
+                "tcp" => crate::qos::RELIABLE_LINK,
+                "udp" => crate::qos::FAST_LANE_LINK,
+                _ => return e.clone(),
+            };
+            if !both || e.contains('?') {
+                return e.clone();
+            }
+            match e.split_once('#') {
+                Some((addr, config)) => format!("{addr}{meta}#{config}"),
+                None => format!("{e}{meta}"),
+            }
+        })
+        .collect()
+}
+
+/// A Zenoh configuration: a peer on these endpoints (the connecting ones `with_link_roles`), no
+/// scouting, `auth` where given.
 pub fn zenoh_config(ends: &Endpoints, auth: &Auth) -> Result<zenoh::Config, String> {
     let mut usrpwd = serde_json::Map::new();
     let mut password = auth.password.clone();
@@ -141,7 +168,7 @@ pub fn zenoh_config(ends: &Endpoints, auth: &Auth) -> Result<zenoh::Config, Stri
     let v = serde_json::json!({
         "mode": "peer",
         "listen": { "endpoints": ends.listen },
-        "connect": { "endpoints": ends.connect },
+        "connect": { "endpoints": with_link_roles(&ends.connect) },
         "scouting": { "multicast": { "enabled": false }, "gossip": { "enabled": false } },
         // a reliable link and a best-effort one (qos::FAST_LANE_LINK) to the same peer
         "transport": { "auth": { "usrpwd": usrpwd }, "unicast": { "max_links": 2 } },
@@ -174,6 +201,18 @@ mod tests {
         let missing = Auth { dictionary_file: "/nonexistent/dict".into(), ..Default::default() };
         assert!(zenoh_config(&ends, &missing).unwrap_err().contains("not a file"));
         assert!(zenoh_config(&Endpoints { listen: vec!["nonsense".into()], connect: vec![] }, &Auth::default()).is_err());
+    }
+
+    #[test]
+    fn tcp_and_udp_endpoints_get_the_reliable_and_the_fast_lane_roles() {
+        let v = |a: &[&str]| a.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let both = with_link_roles(&v(&["tcp/10.0.0.2:7447#so_sndbuf=32768", "udp/10.0.0.2:7447"]));
+        assert_eq!(both, v(&["tcp/10.0.0.2:7447?prio=2-7;rel=1#so_sndbuf=32768", "udp/10.0.0.2:7447?prio=1-1;rel=0"]));
+        assert_eq!(with_link_roles(&v(&["tcp/10.0.0.2:7447"])), v(&["tcp/10.0.0.2:7447"]), "TCP alone carries every priority");
+        let own = v(&["tcp/10.0.0.2:7447?prio=1-7;rel=1", "udp/10.0.0.2:7447?prio=1-1;rel=0"]);
+        assert_eq!(with_link_roles(&own), own);
+        let c = zenoh_config(&Endpoints { listen: vec![], connect: v(&["tcp/10.0.0.2:7447", "udp/10.0.0.2:7447"]) }, &Auth::default()).unwrap();
+        assert!(c.get_json("connect/endpoints").unwrap().contains("udp/10.0.0.2:7447?prio=1-1;rel=0"), "{}", c.get_json("connect/endpoints").unwrap());
     }
 
     #[test]
