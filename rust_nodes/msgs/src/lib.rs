@@ -7,6 +7,7 @@ pub mod diagnostics;
 pub mod grid;
 pub mod log;
 pub mod netns;
+pub mod rate;
 pub mod roscore;
 pub mod sync;
 pub mod valid;

@@ -131,19 +131,13 @@ impl Ros {
             }
             None => Command::new(program),
         };
-        c.args(args)
-            .env("ROS_MASTER_URI", &self.uri)
-            .env("ROS_IP", &self.ip)
-            .env_remove("ROS_HOSTNAME")
-            .env("ROS_HOME", &self.dir)
-            .env("ROS_LOG_DIR", self.dir.join("log"));
+        c.args(args).env("ROS_MASTER_URI", &self.uri).env("ROS_IP", &self.ip).env_remove("ROS_HOSTNAME").env("ROS_HOME", &self.dir).env("ROS_LOG_DIR", self.dir.join("log"));
         c
     }
 
     /// Run a command to completion (e.g. rosparam set, rosbag play); error on non-zero exit.
     pub fn run(&self, program: &str, args: &[&str], timeout: Duration) -> Result<String> {
-        let mut child = self.command(program, args).stdout(Stdio::piped()).stderr(Stdio::piped()).process_group(0).spawn()
-            .with_context(|| format!("starting {program}"))?;
+        let mut child = self.command(program, args).stdout(Stdio::piped()).stderr(Stdio::piped()).process_group(0).spawn().with_context(|| format!("starting {program}"))?;
         let t0 = Instant::now();
         loop {
             if let Some(st) = child.try_wait()? {
@@ -168,14 +162,7 @@ impl Ros {
     pub fn spawn(&mut self, name: &str, program: &str, args: &[&str]) -> Result<u32> {
         let log = self.dir.join(format!("{name}.log"));
         let f = std::fs::File::create(&log)?;
-        let child = self
-            .command(program, args)
-            .stdin(Stdio::null())
-            .stdout(f.try_clone()?)
-            .stderr(f)
-            .process_group(0)
-            .spawn()
-            .with_context(|| format!("starting {program}"))?;
+        let child = self.command(program, args).stdin(Stdio::null()).stdout(f.try_clone()?).stderr(f).process_group(0).spawn().with_context(|| format!("starting {program}"))?;
         let pid = child.id();
         self.procs.push(Proc { name: name.to_string(), child, log });
         Ok(pid)
@@ -257,6 +244,13 @@ impl Ros {
         if let Some(i) = self.procs.iter().position(|p| p.child.id() == pid) {
             let mut p = self.procs.remove(i);
             stop_group(&mut p.child, Duration::from_secs(8));
+        }
+    }
+
+    /// Stop the master (the roscore and its rosout), leaving the nodes running without it.
+    pub fn stop_master(&mut self) {
+        if let Some(core) = self.procs.iter().find(|p| p.name == "roscore").map(|p| p.child.id()) {
+            self.stop(core);
         }
     }
 

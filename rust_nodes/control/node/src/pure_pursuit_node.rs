@@ -57,7 +57,7 @@ fn main() {
     })
     .unwrap();
     ros_info!("pure_pursuit: {} Hz, watchdog {} s{}", params.node.rate_hz, params.node.timeout_s, if params.node.need_link { ", link required" } else { "" });
-    let rate = rosrust::rate(params.node.rate_hz.max(1.0));
+    let mut rate = snow_msgs::rate::Rate::new(params.node.rate_hz.max(1.0));
     let mut last_reason = None;
     let mut was_done = false;
     while rosrust::is_ok() {

@@ -63,7 +63,7 @@ fn main() {
     ros_info!("explorer: area {:?}, min frontier {} cells", cfg.explore.area, cfg.explore.min_frontier_size);
     let _ = done_pub.send(Bool { data: false });
     let mut done = false;
-    let rate = rosrust::rate(cfg.node.explore_rate_hz.max(0.1));
+    let mut rate = snow_msgs::rate::Rate::new(cfg.node.explore_rate_hz.max(0.1));
     while rosrust::is_ok() {
         let now = rosrust::now();
         let mut n = node.lock().unwrap();

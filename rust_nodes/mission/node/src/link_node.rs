@@ -92,7 +92,7 @@ fn main() {
         "link: {:.0} kB/s, loss {:.1} %, latency {:.0} ms, {} scheduled outages; UGV side under {}",
         params.link.budget_bytes_per_s / 1e3, params.link.loss * 100.0, params.link.latency_s * 1e3, params.link.outages.len(), params.prefix
     );
-    let rate = rosrust::rate(params.tick_hz.max(1.0));
+    let mut rate = snow_msgs::rate::Rate::new(params.tick_hz.max(1.0));
     let (mut last_hb, mut last_stats, mut was_up) = (f64::NEG_INFINITY, f64::NEG_INFINITY, true);
     let hb_bytes = Bool { data: true }.encode_vec().unwrap();
     while rosrust::is_ok() {

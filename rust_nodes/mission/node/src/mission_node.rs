@@ -100,7 +100,7 @@ fn main() {
     })
     .unwrap();
 
-    let rate = rosrust::rate(params.rate_hz.max(0.5));
+    let mut rate = snow_msgs::rate::Rate::new(params.rate_hz.max(0.5));
     let mut target_sent: Option<[f64; 3]> = None;
     let mut done_at = None;
     while rosrust::is_ok() {

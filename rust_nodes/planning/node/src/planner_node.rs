@@ -41,7 +41,15 @@ fn main() {
                 Ok(r) if r.exact => {
                     let _ = p2.send(n.path());
                     if let Some(rp) = out.repair {
-                        ros_info!("planner: the map blocked the path {:.1} m ahead: the {:.1} m round the block re-planned ({:.1} m) in {:.0} ms after the update (planner {:.0} ms){}", rp.block_ahead_m, rp.replaced_m, rp.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
+                        ros_info!(
+                            "planner: the map blocked the path {:.1} m ahead: the {:.1} m round the block re-planned ({:.1} m) in {:.0} ms after the update (planner {:.0} ms){}",
+                            rp.block_ahead_m,
+                            rp.replaced_m,
+                            rp.length_m,
+                            t0.elapsed().as_secs_f64() * 1e3,
+                            r.solve_ms,
+                            narrow(&r, &n)
+                        );
                     } else {
                         let why = if out.trigger == snow_plan::Trigger::Rising { "snow rose on the path" } else { "the map blocked the path" };
                         ros_info!("planner: {why}: new path {:.1} m in {:.0} ms after the update (planner {:.0} ms){}", r.length_m, t0.elapsed().as_secs_f64() * 1e3, r.solve_ms, narrow(&r, &n));
@@ -121,8 +129,8 @@ fn main() {
                         ros_info!("planner: goal ({:.1}, {:.1}): path {:.1} m, cost {:.1}, {:.0} ms{}", g.pose.position.x, g.pose.position.y, r.length_m, r.cost, r.solve_ms, narrow(&r, &n));
                     }
                     Ok(_) => {
-                    ros_warn!("planner: no path to ({:.1}, {:.1}) in {} s", g.pose.position.x, g.pose.position.y, n.params.planner.planning_time_s);
-                }
+                        ros_warn!("planner: no path to ({:.1}, {:.1}) in {} s", g.pose.position.x, g.pose.position.y, n.params.planner.planning_time_s);
+                    }
                     Err(e) => {
                         snow_msgs::log::error("planner: plan", format!("planner: {e}"));
                     }
@@ -137,11 +145,17 @@ fn main() {
     let _g2 = rosrust::subscribe("/ugv/goal", 1, goal_cb(node.clone(), path_pub.clone())).unwrap();
     ros_info!("planner: Reeds-Shepp radius {} m, RRT* {} s ({} s to re-plan), listening", params.planner.turning_radius_m, params.planner.planning_time_s, params.planner.replanning_time_s);
     // a goal without a path (a re-plan failed): try again every second (wall time: a sim clock
-    // that has stopped must not keep the node from shutting down)
+    // that has stopped must not keep the node from shutting down; in slices, so that a stop is
+    // seen at once)
     let mut again = false;
     while rosrust::is_ok() {
         if !std::mem::take(&mut again) {
-            std::thread::sleep(std::time::Duration::from_secs(1));
+            for _ in 0..20 {
+                if !rosrust::is_ok() {
+                    break;
+                }
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
         }
         // plan on a copy, so that map updates are not held up for the planning time
         let Some((mut planner, cost, grid, from)) = node.lock().unwrap().retry_request() else { continue };

@@ -47,7 +47,7 @@ fn main() {
     })
     .unwrap();
     ros_info!("teb: {} m window at {} Hz", params.window_m, params.rate_hz);
-    let rate = rosrust::rate(params.rate_hz.max(0.5));
+    let mut rate = snow_msgs::rate::Rate::new(params.rate_hz.max(0.5));
     let (mut n_opt, mut ms_sum) = (0u64, 0.0);
     while rosrust::is_ok() {
         let t0 = Instant::now();
