@@ -338,8 +338,17 @@ mod tests {
             // two ways, 30-50 ms each
             assert!((60.0..250.0).contains(&rt), "{rt} ms");
         }
-        assert_eq!(relay.stats.bytes[0].load(Ordering::Relaxed), 500);
-        assert_eq!(relay.stats.bytes[1].load(Ordering::Relaxed), 500);
+        // each direction's thread counts a segment after its write returns, which may be after
+        // the echo reached the client
+        let counted = |dir: usize| {
+            let t0 = Instant::now();
+            while relay.stats.bytes[dir].load(Ordering::Relaxed) < 500 && t0.elapsed() < Duration::from_secs(2) {
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            relay.stats.bytes[dir].load(Ordering::Relaxed)
+        };
+        assert_eq!(counted(0), 500);
+        assert_eq!(counted(1), 500);
     }
 
     #[test]
