@@ -107,6 +107,10 @@ fn gps_outage_link_loss_and_a_killed_tracker_stop_the_ugv_safely() {
     assert!(r["killed"].as_array().is_some_and(|k| !k.is_empty()), "the tracker was killed");
     let log = std::fs::read_to_string(out.join("roslaunch.log")).unwrap();
     assert!(log.contains("[tracker-") && log.matches("process[tracker").count() >= 2, "roslaunch respawned the tracker");
+    // the tracked odometry resumes within 2 s of the kill (the longest gap in it while the UGV
+    // drives: 0.44 s measured on this run, 0.2 s between frames without a fault)
+    let gap = num(&r, "ugv_odometry_max_gap_s");
+    assert!(gap < 2.0, "the tracked odometry stopped for {gap:.2} s");
     assert!(r["link_down_samples"].as_u64().unwrap() >= 2, "the link was down (samples from 2 s into the outage)");
     let v = num(&r, "speed_while_link_down_max");
     assert!(v < 0.15, "the UGV stopped while the link was down: {v} m/s");
