@@ -36,7 +36,7 @@
   <arg name="mapper_config" default="$(find snow_nav)/config/mapper.yaml"/>
   <arg name="tracker_config" default="$(find snow_nav)/config/tracker.yaml"/>
   <arg name="octomap" default=""/>
-  <!-- two computers: the UGV bridge's Zenoh endpoint ("[tcp/10.0.0.2:7447]"); "[]" = none, the
+  <!-- two computers: the UGV bridge's Zenoh endpoints ("[tcp/10.0.0.2:7447, udp/10.0.0.2:7447]"); "[]" = none, the
        UGV's controller on this master (one network you trust) -->
   <arg name="link_connect" default="[]"/>
   <arg name="link_user" default="uav"/>

@@ -12,11 +12,11 @@
        listening on the radio's address for the UAV's bridge (uav_hardware.launch link_connect:=),
        pure pursuit following what crosses the link (/link/...) and stopping when its heartbeat
        stops (README, "Two computers"; rust_nodes/link/README.md).
-         roslaunch snow_nav ugv_hardware.launch link_listen:="[tcp/10.0.0.2:7447]" dictionary_file:=$HOME/.snow_nav/link_users -->
+         roslaunch snow_nav ugv_hardware.launch link_listen:="[tcp/10.0.0.2:7447, udp/10.0.0.2:7447]" dictionary_file:=$HOME/.snow_nav/link_users -->
   <arg name="cmd_vel" default="/cmd_vel"/>
   <arg name="path" default="/ugv/local_trajectory"/>  <!-- one master: the trajectory followed -->
   <arg name="config" default="$(find snow_nav)/config/pure_pursuit.yaml"/>
-  <arg name="link_listen" default=""/>           <!-- two computers: the radio's address on this one, never 0.0.0.0 -->
+  <arg name="link_listen" default=""/>           <!-- two computers: the radio's address on this one (tcp/, and udp/ for the fast lane), never 0.0.0.0 -->
   <arg name="dictionary_file" default=""/>       <!-- the UAV bridges accepted (user:password lines); "" = anyone -->
   <arg name="local_planner" default="teb"/>      <!-- two computers: teb follows /link/ugv/local_trajectory, global the global path -->
   <arg name="link_config" default="$(find snow_nav)/config/link_bridge.yaml"/>

@@ -25,23 +25,103 @@ impl Rate {
     /// burst of ticks to catch up), and one whose clock jumped back (a bag looped) waits one
     /// period from the new time.
     pub fn sleep(&mut self) -> bool {
-        let now = rosrust::now().nanos();
+        self.sleep_on(|| rosrust::now().nanos(), rosrust::is_ok, std::thread::sleep)
+    }
+
+    /// `sleep` on a clock (`now_ns`), a shutdown flag (`ok`) and a wall-clock pause of our own.
+    fn sleep_on(&mut self, now_ns: impl Fn() -> i64, ok: impl Fn() -> bool, mut pause: impl FnMut(Duration)) -> bool {
+        let now = now_ns();
         let next = match self.next_ns {
             Some(n) if now - n > self.period_ns => {
                 self.next_ns = Some(now + self.period_ns);
-                return rosrust::is_ok();
+                return ok();
             }
             Some(n) if n - now <= self.period_ns => n,
             _ => now + self.period_ns,
         };
-        while rosrust::is_ok() {
-            let left = next - rosrust::now().nanos();
+        while ok() {
+            let left = next - now_ns();
             if left <= 0 {
                 self.next_ns = Some(next + self.period_ns);
                 return true;
             }
-            std::thread::sleep(SLICE.min(Duration::from_nanos(left as u64)));
+            pause(SLICE.min(Duration::from_nanos(left as u64)));
         }
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::Cell;
+
+    /// A clock that the pauses move on (a wall second is a clock second while it `runs`), and
+    /// a node asked to stop after `stop_after` pauses.
+    struct Sim {
+        now: Cell<i64>,
+        runs: Cell<bool>,
+        pauses: Cell<usize>,
+        stop_after: usize,
+    }
+
+    impl Sim {
+        fn new(now: i64) -> Sim {
+            Sim { now: Cell::new(now), runs: Cell::new(true), pauses: Cell::new(0), stop_after: usize::MAX }
+        }
+        fn tick(&mut self, rate: &mut Rate) -> bool {
+            let s = &*self;
+            rate.sleep_on(
+                || s.now.get(),
+                || s.pauses.get() < s.stop_after,
+                |d| {
+                    s.pauses.set(s.pauses.get() + 1);
+                    if s.runs.get() {
+                        s.now.set(s.now.get() + d.as_nanos() as i64)
+                    }
+                },
+            )
+        }
+    }
+
+    const MS: i64 = 1_000_000;
+
+    #[test]
+    fn ticks_once_a_period_and_goes_on_at_once_when_behind() {
+        let mut r = Rate::new(10.0);
+        let mut c = Sim::new(1000 * MS);
+        assert!(c.tick(&mut r));
+        assert_eq!(c.now.get(), 1100 * MS);
+        c.now.set(1150 * MS); // the loop's work took half a period
+        assert!(c.tick(&mut r));
+        assert_eq!(c.now.get(), 1200 * MS, "the next tick on the period");
+        c.now.set(1500 * MS); // three periods of work: on at once, no burst after
+        assert!(c.tick(&mut r));
+        assert_eq!(c.now.get(), 1500 * MS);
+        assert!(c.tick(&mut r));
+        assert_eq!(c.now.get(), 1600 * MS);
+    }
+
+    #[test]
+    fn a_clock_that_jumped_back_waits_one_period_from_the_new_time() {
+        let mut r = Rate::new(10.0);
+        let mut c = Sim::new(5000 * MS);
+        assert!(c.tick(&mut r));
+        c.now.set(1000 * MS);
+        assert!(c.tick(&mut r));
+        assert_eq!(c.now.get(), 1100 * MS);
+    }
+
+    #[test]
+    fn a_stop_is_seen_while_the_clock_stands_still() {
+        let mut r = Rate::new(10.0);
+        let mut c = Sim::new(1000 * MS);
+        assert!(c.tick(&mut r));
+        // the clock stopped (the simulator is gone), then the node is asked to stop: the sleep
+        // returns within a slice instead of waiting for a clock that will not come
+        c.runs.set(false);
+        c.stop_after = c.pauses.get() + 3;
+        assert!(!c.tick(&mut r));
+        assert_eq!(c.pauses.get(), c.stop_after, "seen at the first look after the stop");
     }
 }
