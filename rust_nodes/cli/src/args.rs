@@ -148,7 +148,7 @@ pub struct MissionArgs {
     /// Sim seconds per wall second.
     #[arg(long, default_value_t = 1.0)]
     pub rate: f64,
-    /// Link outages START:DURATION (sim s), repeatable.
+    /// Link outages START:DURATION (sim s), repeatable: link_node's, or with --two-hosts the radio relay's (nothing crosses it either way).
     #[arg(long = "link-outage", value_parser = parse_pair)]
     pub link_outages: Vec<(f64, f64)>,
     /// Kill a node NAME@SECONDS (wall time after the launch); the launch respawns it. Repeatable.

@@ -120,12 +120,12 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     // landed in out/ros/out/... and the report found no bag
     let abs = std::fs::canonicalize(&o.out)?;
     let o = &MissionOpts { out: abs, ..o.clone() };
-    if o.two_hosts.is_some() && !o.link_outages.is_empty() {
-        bail!("--link-outage is link_node's (one host); two hosts have the radio's relay, which takes no outages from here yet");
-    }
     let mut hosts = match &o.two_hosts {
         Some(radio) => {
-            let mut h = crate::two_hosts::TwoHosts::start(&o.out, radio, o.seed)?;
+            // the outages in sim s, on the radio's relay in wall s from the simulator's first
+            // step at the run's rate
+            let wall: Vec<[f64; 2]> = o.link_outages.iter().map(|[s, d]| [s / o.rate.max(1e-3), d / o.rate.max(1e-3)]).collect();
+            let mut h = crate::two_hosts::TwoHosts::start(&o.out, radio, &wall, o.seed)?;
             // from here on this thread (and what it starts) is on the UAV's host
             h.enter_uav()?;
             Some(h)
@@ -227,6 +227,9 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
                         c.restart();
                     }
                     running_since = Some(Instant::now() - Duration::from_secs_f64(p.1));
+                    if let Some(h) = &hosts {
+                        h.start_outages(sim_zero(&master, p, o.rate));
+                    }
                 }
                 pace = Some(p);
             }
@@ -306,7 +309,10 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     for (n, s) in ugv_cpu.map(|c| c.cpu_s()).unwrap_or_default() {
         cpu_s.insert(format!("{UGV_HOST}{n}"), s);
     }
-    let mut r = analyse(&bag, &o.out, o.seed)?;
+    // two hosts: the link is down in the relay's outages (the bridges' sessions outlive a short
+    // one); one host: when link_node says so
+    let radio_outages = if o.two_hosts.is_some() { o.link_outages.clone() } else { Vec::new() };
+    let mut r = analyse(&bag, &o.out, o.seed, &radio_outages)?;
     let sim_s = r["sim_time_s"].as_f64().unwrap_or(0.0);
     // the real-time factor: the simulator's own pace while it ran (sim s / wall s from its
     // first step), else the whole run's (start-up and shut-down included)
@@ -519,8 +525,21 @@ pub(crate) fn direction_changes(cmds: &[(f64, f64)]) -> usize {
     n
 }
 
-/// The mission's figures from its bag (ground truth from /sim/: evaluation only).
-pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
+/// When the simulator's clock was at 0, as near as its pace shows it: the pace is set once a
+/// second, so the next setting after `first` is waited for (at most 1.5 s) and taken as now.
+fn sim_zero(master: &str, first: (f64, f64), rate: f64) -> Instant {
+    let t0 = Instant::now();
+    let mut p = first;
+    while p == first && t0.elapsed() < Duration::from_millis(1500) {
+        std::thread::sleep(Duration::from_millis(20));
+        p = sim_pace(master).unwrap_or(p);
+    }
+    Instant::now().checked_sub(Duration::from_secs_f64(p.0.max(0.0) / rate.max(1e-3))).unwrap_or(t0)
+}
+
+/// The mission's figures from its bag (ground truth from /sim/: evaluation only). The link was
+/// down where /link/stats says so, and in `radio_outages` ([start, duration], sim s) where given.
+pub fn analyse(bag: &Path, out: &Path, seed: u64, radio_outages: &[[f64; 2]]) -> Result<Value> {
     let topics = [
         "/mission/goal", "/mission/state", "/sim/ugv/odometry", "/sim/ugv/status", "/sim/uav/odometry", "/uav/odometry/filtered", "/ugv/odometry",
         "/ugv/global_path", "/ugv/local_trajectory", "/sim/road_mask", "/uav/road_mask", "/link/stats", "/map/semantic_grid", "/map/updates", "/sim/drifts", "/ugv/cmd_vel", "/ugv/tracking",
@@ -628,12 +647,23 @@ pub fn analyse(bag: &Path, out: &Path, seed: u64) -> Result<Value> {
     };
     let mut down_speed: Option<f64> = None;
     let mut down_samples = 0;
+    let mut down_at = |t: f64| {
+        if let Some(v) = speed_at(t) {
+            down_speed = Some(down_speed.map_or(v, |d: f64| d.max(v)));
+            down_samples += 1;
+        }
+    };
     for w in link.windows(3) {
         if w.iter().all(|x| !x.1.up) {
-            if let Some(v) = speed_at(w[2].0) {
-                down_speed = Some(down_speed.map_or(v, |d: f64| d.max(v)));
-                down_samples += 1;
-            }
+            down_at(w[2].0);
+        }
+    }
+    // the relay's outages, sampled as link_node's stats are (a second apart)
+    for &[start, dur] in radio_outages {
+        let mut t = start + 2.0;
+        while t < start + dur {
+            down_at(t);
+            t += 1.0;
         }
     }
     let tracking: Vec<(f64, bool)> = decode_timed::<snow_msgs::msg::std_msgs::Bool>(&msgs, "/ugv/tracking").into_iter().map(|(t, b)| (t, b.data)).collect();

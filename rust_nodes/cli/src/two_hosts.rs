@@ -141,7 +141,9 @@ impl Drop for RosHost {
 
 impl TwoHosts {
     /// Make the two hosts, start the UGV's half and the relay; `seed` seeds the radio.
-    pub fn start(out: &Path, radio: &Radio, seed: u64) -> Result<TwoHosts> {
+    /// `outages`: [start_s, duration_s] of wall time from the instant `start_outages` names (the
+    /// simulator's clock at 0), none before it is called.
+    pub fn start(out: &Path, radio: &Radio, outages: &[[f64; 2]], seed: u64) -> Result<TwoHosts> {
         static RUNS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
         let n = RUNS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let tag = format!("{}{}", std::process::id(), (b'a' + (n % 26) as u8) as char);
@@ -166,12 +168,12 @@ impl TwoHosts {
             "use_sim_time:=true",
         ]);
         let ugv_launch = ugv_launch.spawn().context("roslaunch ugv.launch")?;
-        let cfg = RelayConfig { loss: radio.loss, latency_ms: radio.latency_ms, jitter_ms: radio.jitter_ms, bandwidth_kbps: radio.bandwidth_kbps, seed, ..Default::default() };
+        let cfg = RelayConfig { loss: radio.loss, latency_ms: radio.latency_ms, jitter_ms: radio.jitter_ms, bandwidth_kbps: radio.bandwidth_kbps, outages: outages.to_vec(), seed, ..Default::default() };
         let upstream = format!("{UGV_IP}:{RADIO_PORT}").parse()?;
-        // one radio: the two links share its capacity, first come first served
-        let (air, t0) = (relay::Air::new(cfg.bandwidth_kbps), Instant::now());
-        let relay = uav.run_in(|| -> Result<Relay> { Ok(relay::start_with(air.clone(), t0, std::net::TcpListener::bind("127.0.0.1:0")?, upstream, cfg.clone())?) })??;
-        let relay_udp = uav.run_in(|| -> Result<Relay> { Ok(relay::start_udp_with(air.clone(), t0, std::net::UdpSocket::bind("127.0.0.1:0")?, upstream, cfg)?) })??;
+        // one radio: the two links share its capacity (first come, first served) and its outages
+        let (air, t0, outage_clock) = (relay::Air::new(cfg.bandwidth_kbps), Instant::now(), relay::OutageClock::held());
+        let relay = uav.run_in(|| -> Result<Relay> { Ok(relay::start_with(air.clone(), t0, outage_clock.clone(), std::net::TcpListener::bind("127.0.0.1:0")?, upstream, cfg.clone())?) })??;
+        let relay_udp = uav.run_in(|| -> Result<Relay> { Ok(relay::start_udp_with(air.clone(), t0, outage_clock, std::net::UdpSocket::bind("127.0.0.1:0")?, upstream, cfg)?) })??;
         Ok(TwoHosts { ugv_launch, relay, relay_udp, password_file: out.join(PASSWORD_FILE), radio: radio.clone(), started: Instant::now(), home: None, uav, ugv })
     }
 
@@ -180,6 +182,11 @@ impl TwoHosts {
     pub fn enter_uav(&mut self) -> Result<()> {
         self.home = Some(snow_msgs::netns::save()?);
         self.uav.enter()
+    }
+
+    /// The radio's outages are counted from `at` (the simulator's clock at 0).
+    pub fn start_outages(&self, at: Instant) {
+        self.relay.outage_clock.start_at(at.saturating_duration_since(self.relay.started).as_secs_f64());
     }
 
     /// mission.launch's arguments for the UAV's half.

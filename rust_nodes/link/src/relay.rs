@@ -8,8 +8,9 @@
 //! wait `retransmit_ms` more (head-of-line blocking, as TCP does). One-way `latency_ms` plus a
 //! uniform `jitter_ms` either way, order kept; `bandwidth_kbps` (kilobits per second, each way)
 //! as a token bucket of `BURST_S` of traffic; during `outages` ([start_s, duration_s] from the
-//! relay's start) nothing is forwarded, and what waits goes when it ends (a long outage may let
-//! Zenoh's lease expire and the session close; the bridge reconnects).
+//! relay's start, or from when `Relay::outage_clock` is started) nothing is forwarded, and what
+//! waits goes when it ends (a long outage may let Zenoh's lease expire and the session close; the
+//! bridge reconnects).
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -39,7 +40,8 @@ pub struct RelayConfig {
     pub jitter_ms: f64,
     /// Each way, kilobits per second; 0: no cap.
     pub bandwidth_kbps: f64,
-    /// [start_s, duration_s] from the relay's start.
+    /// [start_s, duration_s] from the outage clock's start (the relay's, unless it is held:
+    /// `OutageClock`).
     pub outages: Vec<[f64; 2]>,
     /// What a lost segment costs (ms): TCP's retransmission timeout.
     pub retransmit_ms: f64,
@@ -64,6 +66,40 @@ impl RelayConfig {
             t = o[0] + o[1];
         }
         t
+    }
+}
+
+/// Where the outages' schedule starts, in s after the relay's start: at once (0) by default, or
+/// held until `start_at` (a harness whose schedule is in simulated time, which begins later).
+/// Shared by the relay's threads.
+#[derive(Clone, Debug)]
+pub struct OutageClock(Arc<AtomicU64>);
+
+impl Default for OutageClock {
+    fn default() -> Self {
+        OutageClock(Arc::new(AtomicU64::new(0f64.to_bits())))
+    }
+}
+
+impl OutageClock {
+    /// No outage until `start_at`.
+    pub fn held() -> OutageClock {
+        OutageClock(Arc::new(AtomicU64::new(f64::NAN.to_bits())))
+    }
+    /// The schedule starts `s` s after the relay's start.
+    pub fn start_at(&self, s: f64) {
+        self.0.store(s.to_bits(), Ordering::SeqCst);
+    }
+    fn origin(&self) -> Option<f64> {
+        Some(f64::from_bits(self.0.load(Ordering::SeqCst))).filter(|o| o.is_finite())
+    }
+    /// Whether `cfg`'s link is down `now` s after the relay's start.
+    fn down(&self, cfg: &RelayConfig, now: f64) -> bool {
+        self.origin().is_some_and(|o| cfg.down(now - o))
+    }
+    /// When the outage holding `now` ends (s after the relay's start), or `now`.
+    fn up_again(&self, cfg: &RelayConfig, now: f64) -> f64 {
+        self.origin().map_or(now, |o| cfg.up_again(now - o) + o)
     }
 }
 
@@ -94,7 +130,11 @@ impl Air {
         s.0 = (s.0 + (now - s.1).max(0.0) * self.rate).min(self.depth);
         s.1 = now.max(s.1);
         s.0 -= bytes as f64;
-        if s.0 >= 0.0 { 0.0 } else { -s.0 / self.rate }
+        if s.0 >= 0.0 {
+            0.0
+        } else {
+            -s.0 / self.rate
+        }
     }
 }
 
@@ -111,6 +151,8 @@ pub struct Relay {
     pub addr: SocketAddr,
     pub stats: Arc<RelayStats>,
     pub started: Instant,
+    /// Where `outages` are counted from.
+    pub outage_clock: OutageClock,
     stop: Arc<AtomicBool>,
 }
 
@@ -124,12 +166,13 @@ impl Drop for Relay {
 
 /// Listen on `listener` and relay each connection to `upstream` under `cfg`.
 pub fn start(listener: TcpListener, upstream: SocketAddr, cfg: RelayConfig) -> std::io::Result<Relay> {
-    start_with(Air::new(cfg.bandwidth_kbps), Instant::now(), listener, upstream, cfg)
+    start_with(Air::new(cfg.bandwidth_kbps), Instant::now(), OutageClock::default(), listener, upstream, cfg)
 }
 
-/// `start` on a shared `air`, its clock (outages) from `started`.
-pub fn start_with(air: Arc<Air>, started: Instant, listener: TcpListener, upstream: SocketAddr, cfg: RelayConfig) -> std::io::Result<Relay> {
+/// `start` on a shared `air`, its clock from `started`, its outages on `outage_clock`.
+pub fn start_with(air: Arc<Air>, started: Instant, outage_clock: OutageClock, listener: TcpListener, upstream: SocketAddr, cfg: RelayConfig) -> std::io::Result<Relay> {
     let addr = listener.local_addr()?;
+    let oc = outage_clock.clone();
     let stats = Arc::new(RelayStats::default());
     let stop = Arc::new(AtomicBool::new(false));
     let (st, sp) = (stats.clone(), stop.clone());
@@ -149,12 +192,12 @@ pub fn start_with(air: Arc<Air>, started: Instant, listener: TcpListener, upstre
             for (dir, (from, to)) in [(down.try_clone(), up.try_clone()), (up.try_clone(), down.try_clone())].into_iter().enumerate() {
                 let (Ok(from), Ok(to)) = (from, to) else { continue };
                 let seed = cfg.seed.wrapping_mul(1000).wrapping_add(2 * n + dir as u64);
-                pump(from, to, cfg.clone(), seed, dir, started, air.clone(), st.clone(), sp.clone());
+                pump(from, to, cfg.clone(), seed, dir, (started, oc.clone()), air.clone(), st.clone(), sp.clone());
             }
             n += 1;
         }
     })?;
-    Ok(Relay { addr, stats, started, stop })
+    Ok(Relay { addr, stats, started, outage_clock, stop })
 }
 
 /// The kernel's socket buffers kept to a radio's size (they would otherwise hold megabytes
@@ -172,11 +215,11 @@ fn small_buffers(s: &TcpStream) {
 /// probability `loss`, and with it the datagram (dropped, not retransmitted), delayed by the latency and jitter, held to the bandwidth, and dropped during
 /// an outage (a radio out of range does not keep them).
 pub fn start_udp(socket: UdpSocket, upstream: SocketAddr, cfg: RelayConfig) -> std::io::Result<Relay> {
-    start_udp_with(Air::new(cfg.bandwidth_kbps), Instant::now(), socket, upstream, cfg)
+    start_udp_with(Air::new(cfg.bandwidth_kbps), Instant::now(), OutageClock::default(), socket, upstream, cfg)
 }
 
-/// `start_udp` on a shared `air`, its clock (outages) from `started`.
-pub fn start_udp_with(air: Arc<Air>, started: Instant, socket: UdpSocket, upstream: SocketAddr, cfg: RelayConfig) -> std::io::Result<Relay> {
+/// `start_udp` on a shared `air`, its clock from `started`, its outages on `outage_clock`.
+pub fn start_udp_with(air: Arc<Air>, started: Instant, outage_clock: OutageClock, socket: UdpSocket, upstream: SocketAddr, cfg: RelayConfig) -> std::io::Result<Relay> {
     let addr = socket.local_addr()?;
     let up = UdpSocket::bind(if upstream.is_ipv4() { "0.0.0.0:0" } else { "[::]:0" })?;
     up.connect(upstream)?;
@@ -187,7 +230,7 @@ pub fn start_udp_with(air: Arc<Air>, started: Instant, socket: UdpSocket, upstre
         let (from, to) = if dir == 0 { (socket.try_clone()?, up.try_clone()?) } else { (up.try_clone()?, socket.try_clone()?) };
         from.set_read_timeout(Some(Duration::from_millis(100)))?;
         let (tx, rx) = mpsc::sync_channel::<(f64, Vec<u8>)>(QUEUE_BYTES / 512);
-        let (st, sp, c, cl) = (stats.clone(), stop.clone(), cfg.clone(), client.clone());
+        let (st, sp, c, cl, oc) = (stats.clone(), stop.clone(), cfg.clone(), client.clone(), outage_clock.clone());
         std::thread::spawn(move || {
             let mut rng = ChaCha8Rng::seed_from_u64(c.seed.wrapping_mul(1000).wrapping_add(500 + dir as u64));
             let mut buf = vec![0u8; 65536];
@@ -202,7 +245,7 @@ pub fn start_udp_with(air: Arc<Air>, started: Instant, socket: UdpSocket, upstre
                 let now = started.elapsed().as_secs_f64();
                 // a datagram larger than a packet goes as IP fragments: losing any loses it
                 let lost = c.loss > 0.0 && (0..n.div_ceil(MSS).max(1)).any(|_| rng.gen::<f64>() < c.loss);
-                if c.down(now) || lost {
+                if oc.down(&c, now) || lost {
                     st.lost_segments[dir].fetch_add(1, Ordering::Relaxed);
                     continue;
                 }
@@ -226,13 +269,23 @@ pub fn start_udp_with(air: Arc<Air>, started: Instant, socket: UdpSocket, upstre
             }
         });
     }
-    Ok(Relay { addr, stats, started, stop })
+    Ok(Relay { addr, stats, started, outage_clock, stop })
 }
 
 /// One direction: a reader that stamps each chunk with when it may leave, a writer that sends
 /// it then (after any outage, within the bandwidth).
 #[allow(clippy::too_many_arguments)]
-fn pump(mut from: TcpStream, mut to: TcpStream, cfg: RelayConfig, seed: u64, dir: usize, started: Instant, air: Arc<Air>, stats: Arc<RelayStats>, stop: Arc<AtomicBool>) {
+fn pump(
+    mut from: TcpStream,
+    mut to: TcpStream,
+    cfg: RelayConfig,
+    seed: u64,
+    dir: usize,
+    (started, outage_clock): (Instant, OutageClock),
+    air: Arc<Air>,
+    stats: Arc<RelayStats>,
+    stop: Arc<AtomicBool>,
+) {
     let (tx, rx) = mpsc::sync_channel::<(f64, Vec<u8>)>(QUEUE_BYTES / CHUNK);
     small_buffers(&from);
     small_buffers(&to);
@@ -279,7 +332,7 @@ fn pump(mut from: TcpStream, mut to: TcpStream, cfg: RelayConfig, seed: u64, dir
             wait_until(due, &mut now);
             // segment by segment: an outage or the cap may fall in the middle of a chunk
             for seg in bytes.chunks(MSS) {
-                wait_until(cfg.up_again(now), &mut now);
+                wait_until(outage_clock.up_again(&cfg, now), &mut now);
                 let wait = air.reserve(dir, seg.len(), now);
                 wait_until(now + wait, &mut now);
                 if to.write_all(seg).is_err() {
@@ -299,6 +352,10 @@ mod tests {
 
     /// An echo server on loopback, a relay in front of it, a client through the relay.
     fn through(cfg: RelayConfig) -> (Relay, TcpStream) {
+        through_on(cfg, OutageClock::default())
+    }
+
+    fn through_on(cfg: RelayConfig, clock: OutageClock) -> (Relay, TcpStream) {
         let echo = TcpListener::bind("127.0.0.1:0").unwrap();
         let echo_addr = echo.local_addr().unwrap();
         std::thread::spawn(move || {
@@ -314,7 +371,7 @@ mod tests {
                 });
             }
         });
-        let relay = start(TcpListener::bind("127.0.0.1:0").unwrap(), echo_addr, cfg).unwrap();
+        let relay = start_with(Air::new(cfg.bandwidth_kbps), Instant::now(), clock, TcpListener::bind("127.0.0.1:0").unwrap(), echo_addr, cfg).unwrap();
         let client = TcpStream::connect(relay.addr).unwrap();
         client.set_nodelay(true).unwrap();
         (relay, client)
@@ -371,6 +428,20 @@ mod tests {
         let expect = 1.3 - down_for;
         assert!(rt >= expect - 0.05 && rt < expect + 0.6, "{rt} s, the outage had {expect} s left");
         assert!(round_trip(&mut c, 10) < Duration::from_millis(500), "up after it");
+    }
+
+    #[test]
+    fn a_held_outage_clock_counts_the_outages_from_when_it_is_started() {
+        // down for 0.5 s from 0.2 s after the clock's start, which is 0.6 s after the relay's
+        let (relay, mut c) = through_on(RelayConfig { outages: vec![[0.2, 0.5]], ..Default::default() }, OutageClock::held());
+        std::thread::sleep(Duration::from_millis(300));
+        assert!(round_trip(&mut c, 10) < Duration::from_millis(250), "no outage while the clock is held");
+        relay.outage_clock.start_at(0.6);
+        assert!(round_trip(&mut c, 10) < Duration::from_millis(250), "up before the outage");
+        std::thread::sleep((relay.started + Duration::from_millis(900)).saturating_duration_since(Instant::now()));
+        let rt = round_trip(&mut c, 10).as_secs_f64();
+        let left = 1.3 - relay.started.elapsed().as_secs_f64() + rt;
+        assert!(rt > 0.2 && rt < left + 0.6, "{rt} s round trip, the outage had about {left:.2} s left");
     }
 
     #[test]
