@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up (scripts/setup.sh), then cargo nextest (unit, property and
-# integration tests, rosbag-replay tests under private roscores; four slots on two cores, the
-# missions alone: .config/nextest.toml) and the catkin tests
+# integration tests, rosbag-replay tests under private roscores; eight slots on two cores, the
+# missions one at a time: .config/nextest.toml) and the catkin tests
 # (rostest). Exits non-zero on any failure. .ci/run calls exactly this.
 set -uo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
