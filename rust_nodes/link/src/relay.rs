@@ -491,4 +491,29 @@ mod tests {
         let lost = relay.stats.lost_segments[0].load(Ordering::Relaxed) + relay.stats.lost_segments[1].load(Ordering::Relaxed);
         assert_eq!(lost as usize + back, 50, "each datagram either lost (one way or the other) or back");
     }
+
+    #[test]
+    fn datagrams_sent_in_a_held_clocks_outage_are_dropped() {
+        let echo = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let echo_addr = echo.local_addr().unwrap();
+        std::thread::spawn(move || {
+            let mut b = [0u8; 2048];
+            while let Ok((n, p)) = echo.recv_from(&mut b) {
+                let _ = echo.send_to(&b[..n], p);
+            }
+        });
+        let clock = OutageClock::held();
+        let relay =
+            start_udp_with(Air::new(0.0), Instant::now(), clock.clone(), UdpSocket::bind("127.0.0.1:0").unwrap(), echo_addr, RelayConfig { outages: vec![[0.0, 60.0]], ..Default::default() }).unwrap();
+        let c = UdpSocket::bind("127.0.0.1:0").unwrap();
+        c.set_read_timeout(Some(Duration::from_millis(500))).unwrap();
+        let echoed = |i: u8| {
+            c.send_to(&[i; 10], relay.addr).unwrap();
+            let mut b = [0u8; 64];
+            c.recv_from(&mut b).is_ok()
+        };
+        assert!(echoed(1), "held: no outage yet");
+        relay.outage_clock.start_at(relay.started.elapsed().as_secs_f64());
+        assert!(!(2..6).any(echoed), "a datagram crossed in the outage");
+    }
 }
