@@ -461,16 +461,22 @@ mod tests {
         assert!(cfg.up_again(3.0) == 3.0 && !cfg.down(0.0));
     }
 
-    #[test]
-    fn datagrams_are_lost_not_retransmitted_and_delayed() {
+    /// A datagram echo server on loopback; its address.
+    fn udp_echo() -> SocketAddr {
         let echo = UdpSocket::bind("127.0.0.1:0").unwrap();
-        let echo_addr = echo.local_addr().unwrap();
+        let addr = echo.local_addr().unwrap();
         std::thread::spawn(move || {
             let mut b = [0u8; 2048];
             while let Ok((n, p)) = echo.recv_from(&mut b) {
                 let _ = echo.send_to(&b[..n], p);
             }
         });
+        addr
+    }
+
+    #[test]
+    fn datagrams_are_lost_not_retransmitted_and_delayed() {
+        let echo_addr = udp_echo();
         let relay = start_udp(UdpSocket::bind("127.0.0.1:0").unwrap(), echo_addr, RelayConfig { loss: 0.2, latency_ms: 30.0, seed: 9, ..Default::default() }).unwrap();
         let c = UdpSocket::bind("127.0.0.1:0").unwrap();
         c.set_read_timeout(Some(Duration::from_millis(200))).unwrap();
@@ -494,14 +500,7 @@ mod tests {
 
     #[test]
     fn datagrams_sent_in_a_held_clocks_outage_are_dropped() {
-        let echo = UdpSocket::bind("127.0.0.1:0").unwrap();
-        let echo_addr = echo.local_addr().unwrap();
-        std::thread::spawn(move || {
-            let mut b = [0u8; 2048];
-            while let Ok((n, p)) = echo.recv_from(&mut b) {
-                let _ = echo.send_to(&b[..n], p);
-            }
-        });
+        let echo_addr = udp_echo();
         let clock = OutageClock::held();
         let relay =
             start_udp_with(Air::new(0.0), Instant::now(), clock.clone(), UdpSocket::bind("127.0.0.1:0").unwrap(), echo_addr, RelayConfig { outages: vec![[0.0, 60.0]], ..Default::default() }).unwrap();
