@@ -122,8 +122,8 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
     let o = &MissionOpts { out: abs, ..o.clone() };
     let mut hosts = match &o.two_hosts {
         Some(radio) => {
-            // the outages in sim s, on the radio's relay in wall s from the simulator's first
-            // step at the run's rate
+            // the outages in sim s, on the radio's relay in wall s from the simulator's clock 0
+            // at the run's rate
             let wall: Vec<[f64; 2]> = o.link_outages.iter().map(|[s, d]| [s / o.rate.max(1e-3), d / o.rate.max(1e-3)]).collect();
             let mut h = crate::two_hosts::TwoHosts::start(&o.out, radio, &wall, o.seed)?;
             // from here on this thread (and what it starts) is on the UAV's host
@@ -227,7 +227,7 @@ pub fn run(o: &MissionOpts) -> Result<Value> {
                         c.restart();
                     }
                     running_since = Some(Instant::now() - Duration::from_secs_f64(p.1));
-                    if let Some(h) = &hosts {
+                    if let Some(h) = hosts.as_ref().filter(|_| !o.link_outages.is_empty()) {
                         h.start_outages(sim_zero(&master, p, o.rate));
                     }
                 }
